@@ -1,0 +1,8 @@
+add_library(kage_render STATIC render.cpp)
+target_include_directories(kage_render PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(kage_render PUBLIC kage_nodes PRIVATE nlohmann_json::nlohmann_json TBB::tbb)
+target_compile_options(kage_render PRIVATE -Wall -Wextra)
+
+add_executable(kage main.cpp)
+target_link_libraries(kage PRIVATE kage_render CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
+target_compile_options(kage PRIVATE -Wall -Wextra)

@@ -1,0 +1,14 @@
+add_library(kage_core STATIC
+  cache.cpp
+  colour.cpp
+  curve.cpp
+  gaussian.cpp
+  hash.cpp
+  image.cpp
+  image_io.cpp
+)
+target_include_directories(kage_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(kage_core
+  PUBLIC TBB::tbb
+  PRIVATE PkgConfig::OpenImageIO PkgConfig::OpenColorIO)
+target_compile_options(kage_core PRIVATE -Wall -Wextra)

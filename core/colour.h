@@ -1,0 +1,26 @@
+#pragma once
+// Colour conversion with OpenColorIO, used only at the edges: Read converts into scene-linear,
+// Write and the viewer convert out of it. kage ships a small config (scene-linear Rec.709 and
+// sRGB) inside the binary, so nothing needs to be set up; $OCIO, or a graph's `ocio_config`
+// setting, selects a studio config instead.
+#include <cstddef>
+#include <string>
+
+namespace kage::colour {
+
+// Selects the config: a file path, or "" for $OCIO when set and the built-in config otherwise.
+// Throws kage::Error naming the file when it cannot be loaded.
+void useConfig(const std::string& path);
+// What useConfig chose: the file path, or "built-in".
+std::string configName();
+
+// The config's scene-linear space (its scene_linear role).
+std::string sceneLinear();
+bool hasSpace(const std::string& name);
+
+// Converts the RGB of `pixels` RGBA pixels in place from one colour space to another. The colour
+// must be unassociated (not premultiplied); alpha is left as it is. Throws kage::Error naming an
+// unknown space.
+void convert(float* rgba, size_t pixels, const std::string& from, const std::string& to);
+
+} // namespace kage::colour

@@ -1,0 +1,59 @@
+#pragma once
+// The image every node passes on.
+//
+// Conventions, once for the whole engine:
+// - Pixels are scene-linear, premultiplied (associated alpha) float RGBA. Colour conversion happens
+//   only at the edges (Read, Write, the viewer), with OpenColorIO.
+// - The *frame* (format) is the layer's W x H grid, origin top-left, rows downward, as the shadow
+//   model counts pixels. The *data window* is the region that can be non-zero; it may be smaller
+//   than the frame (a character covering a fifth of it) or reach beyond it (overscan for a blur).
+//   Pixels outside the data window are zero, and only the data window is stored, so work follows it.
+#include "core/box.h"
+
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+namespace kage {
+
+class Image {
+public:
+    static constexpr int channels = 4;
+
+    Image() = default;
+    // Zero-filled image with the given frame and data window.
+    Image(Box2i frame, Box2i dataWindow);
+
+    const Box2i& frame() const { return frame_; }
+    const Box2i& dataWindow() const { return window_; }
+    int frameWidth() const { return frame_.width(); }
+    int frameHeight() const { return frame_.height(); }
+
+    // Row y of the data window: 4 floats per pixel, starting at dataWindow().x0.
+    float* row(int y) { return pixels_.data() + size_t(y - window_.y0) * rowFloats(); }
+    const float* row(int y) const { return pixels_.data() + size_t(y - window_.y0) * rowFloats(); }
+    float* pixel(int x, int y) { return row(y) + size_t(x - window_.x0) * channels; }
+    const float* pixel(int x, int y) const { return row(y) + size_t(x - window_.x0) * channels; }
+
+    // Channel c at (x, y), 0 outside the data window.
+    float at(int x, int y, int c) const { return window_.contains(x, y) ? pixel(x, y)[c] : 0.0f; }
+
+    size_t rowFloats() const { return size_t(window_.width()) * channels; }
+    size_t bytes() const { return pixels_.size() * sizeof(float) + sizeof(*this); }
+    float* data() { return pixels_.data(); }
+    const float* data() const { return pixels_.data(); }
+
+    // A copy restricted (or zero-extended) to `window`.
+    Image windowed(Box2i window) const;
+    // The smallest box holding every pixel with a non-zero channel.
+    Box2i nonZeroBounds() const;
+
+private:
+    Box2i frame_;
+    Box2i window_;
+    std::vector<float> pixels_;
+};
+
+using ImagePtr = std::shared_ptr<const Image>;
+
+} // namespace kage

@@ -1,0 +1,132 @@
+// Draws the example shot's character: a synthetic, anti-aliased figure with alpha that walks
+// across the frame and then jumps, as an 8-bit sRGB PNG sequence (nothing copyrighted, so the
+// examples and tests can ship and regenerate it).
+//
+//   make_character OUTDIR [--frames N] [--width W] [--height H] [--jump-from F]
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Vec {
+    double x, y;
+};
+
+double segmentDistance(Vec p, Vec a, Vec b)
+{
+    const double dx = b.x - a.x, dy = b.y - a.y;
+    const double t = std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / (dx * dx + dy * dy + 1e-12), 0.0, 1.0);
+    return std::hypot(p.x - a.x - t * dx, p.y - a.y - t * dy);
+}
+
+struct Capsule {
+    Vec a, b;
+    double radius;
+    float rgb[3];
+};
+
+// The figure at frame f: positions in pixels, image rows downward.
+std::vector<Capsule> pose(int f, int frames, int jumpFrom, double W, double H)
+{
+    const double s = H / 540.0;              // drawn for 540 rows, scaled to the frame
+    const double groundV = 0.86 * H;         // where the feet stand
+    const double walkT = double(std::min(f, jumpFrom) - 1) / std::max(1, frames - 1);
+    double x = W * (0.22 + 0.5 * walkT);
+    double lift = 0;
+    if (f > jumpFrom) {
+        const double t = double(f - jumpFrom) / std::max(1, frames - jumpFrom);  // 0..1 over the jump
+        lift = 4 * t * (1 - t) * 0.22 * H;
+        x += W * 0.12 * t;
+    }
+    const double phase = f * 0.9;
+    const double swing = f > jumpFrom ? 0.25 : 0.45 * std::sin(phase);
+    const double hipV = groundV - 120 * s - lift, shoulderV = hipV - 95 * s;
+    const float skin[3] = {0.96f, 0.80f, 0.66f}, shirt[3] = {0.20f, 0.45f, 0.80f}, trousers[3] = {0.25f, 0.22f, 0.30f};
+    const double leg = 118 * s, arm = 80 * s;
+    std::vector<Capsule> c;
+    const auto limb = [&](Vec from, double len, double angle, double r, const float* rgb) {
+        c.push_back({from, {from.x + len * std::sin(angle), from.y + len * std::cos(angle)}, r, {rgb[0], rgb[1], rgb[2]}});
+    };
+    limb({x, hipV}, leg, swing, 13 * s, trousers);
+    limb({x, hipV}, leg, -swing, 13 * s, trousers);
+    c.push_back({{x, hipV}, {x, shoulderV}, 30 * s, {shirt[0], shirt[1], shirt[2]}});
+    limb({x, shoulderV + 8 * s}, arm, -swing * 0.8 + 0.2, 10 * s, shirt);
+    limb({x, shoulderV + 8 * s}, arm, swing * 0.8 - 0.2, 10 * s, shirt);
+    c.push_back({{x, shoulderV - 42 * s}, {x, shoulderV - 40 * s}, 30 * s, {skin[0], skin[1], skin[2]}});
+    return c;
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+    if (argc < 2) {
+        std::cerr << "usage: make_character OUTDIR [--frames N] [--width W] [--height H] [--jump-from F]\n";
+        return 2;
+    }
+    const std::string dir = argv[1];
+    int frames = 24, W = 960, H = 540, jumpFrom = -1;
+    for (int i = 2; i + 1 < argc; i += 2) {
+        const std::string k = argv[i];
+        const int v = std::atoi(argv[i + 1]);
+        if (v <= 0) {
+            std::cerr << "make_character: " << k << " needs a positive number\n";
+            return 2;
+        }
+        if (k == "--frames") frames = v;
+        else if (k == "--width") W = v;
+        else if (k == "--height") H = v;
+        else if (k == "--jump-from") jumpFrom = v;
+        else {
+            std::cerr << "make_character: unknown option " << k << "\n";
+            return 2;
+        }
+    }
+    if (jumpFrom < 0) jumpFrom = frames * 2 / 3;
+    std::filesystem::create_directories(dir);
+    constexpr int ss = 4;  // 4 x 4 samples a pixel for the anti-aliased edge
+    std::vector<unsigned char> px(size_t(W) * H * 4);
+    for (int f = 1; f <= frames; ++f) {
+        const auto shapes = pose(f, frames, jumpFrom, W, H);
+        for (int j = 0; j < H; ++j)
+            for (int i = 0; i < W; ++i) {
+                float rgb[3] = {0, 0, 0};
+                int hits = 0;
+                for (int sy = 0; sy < ss; ++sy)
+                    for (int sx = 0; sx < ss; ++sx) {
+                        const Vec p{i + (sx + 0.5) / ss, j + (sy + 0.5) / ss};
+                        // The last shape drawn that covers the sample wins (painter's order).
+                        const Capsule* top = nullptr;
+                        for (const Capsule& c : shapes)
+                            if (segmentDistance(p, c.a, c.b) <= c.radius) top = &c;
+                        if (!top) continue;
+                        ++hits;
+                        for (int k = 0; k < 3; ++k) rgb[k] += top->rgb[k];
+                    }
+                unsigned char* o = &px[(size_t(j) * W + i) * 4];
+                for (int k = 0; k < 3; ++k) o[k] = hits ? (unsigned char)std::lround(255 * rgb[k] / hits) : 0;
+                o[3] = (unsigned char)std::lround(255.0 * hits / (ss * ss));
+            }
+        char name[64];
+        std::snprintf(name, sizeof name, "walk.%04d.png", f);
+        const std::string path = (std::filesystem::path(dir) / name).string();
+        auto out = OIIO::ImageOutput::create(path);
+        OIIO::ImageSpec spec(W, H, 4, OIIO::TypeDesc::UINT8);
+        spec.attribute("oiio:UnassociatedAlpha", 1);  // colour as drawn; alpha apart
+        spec.attribute("oiio:ColorSpace", "sRGB");
+        if (!out || !out->open(path, spec) || !out->write_image(OIIO::TypeDesc::UINT8, px.data()) || !out->close()) {
+            std::cerr << "make_character: cannot write " << path << ": " << OIIO::geterror() << "\n";
+            return 1;
+        }
+    }
+    std::cout << "make_character: " << frames << " frames of " << W << " x " << H << " in " << dir << "\n";
+    return 0;
+}

@@ -1,0 +1,194 @@
+#include "graph/evaluator.h"
+
+#include "core/error.h"
+
+#include <filesystem>
+#include <sstream>
+
+namespace kage {
+
+// ---- Context ---------------------------------------------------------------------------------
+
+const ExecNode& Context::node() const { return eval_->graph_.nodes[size_t(node_)]; }
+
+Value Context::param(const std::string& name) const
+{
+    const ExecNode& n = node();
+    const int i = n.type->paramIndex(name);
+    if (i < 0) fail("internal: no parameter '" + name + "'");
+    return n.params[size_t(i)]->at(frame_);
+}
+
+bool Context::connected(int input) const
+{
+    const ExecNode& n = node();
+    return input >= 0 && size_t(input) < n.inputs.size() && n.inputs[size_t(input)].has_value();
+}
+
+Hash Context::inputHash(int input) const
+{
+    return inputHash(input, frame_, node().type->inputOverscan(*this, input));
+}
+
+Hash Context::inputHash(int input, double frame, int overscan) const
+{
+    if (!connected(input)) fail("input '" + node().type->inputs()[size_t(input)].name + "' is not connected");
+    return eval_->hash(*node().inputs[size_t(input)], frame, overscan);
+}
+
+ImagePtr Context::inputImage(int input) const
+{
+    return inputImage(input, frame_, node().type->inputOverscan(*this, input));
+}
+
+ImagePtr Context::inputImage(int input, double frame, int overscan) const
+{
+    if (!connected(input)) return nullptr;
+    return eval_->pullImage(*node().inputs[size_t(input)], frame, overscan);
+}
+
+std::optional<FrameRange> Context::inputFrameRange(int input) const
+{
+    if (!connected(input)) return std::nullopt;
+    return eval_->frameRange(node().inputs[size_t(input)]->node);
+}
+
+std::string Context::outputPath(const std::string& file) const
+{
+    const std::filesystem::path p(file);
+    if (p.is_absolute() || eval_->outputDirectory_.empty()) return file;
+    return (std::filesystem::path(eval_->outputDirectory_) / p).string();
+}
+
+std::shared_ptr<const void> Context::memoImpl(const Hash& key, const std::function<Result()>& make) const
+{
+    if (auto hit = eval_->cache_.find(key)) return hit;
+    Result r = make();
+    eval_->cache_.insert(key, r.data, r.bytes);
+    return r.data;
+}
+
+void Context::fail(const std::string& message) const
+{
+    std::ostringstream os;
+    os << "node '" << path() << "' at frame " << frame_ << ": " << message;
+    throw Error(os.str());
+}
+
+// ---- Evaluator -------------------------------------------------------------------------------
+
+size_t Evaluator::MemoKeyHash::operator()(const MemoKey& k) const
+{
+    size_t h = std::hash<int>()(k.node) * 31 + std::hash<int>()(k.output);
+    h = h * 31 + std::hash<double>()(k.frame);
+    return h * 31 + std::hash<int>()(k.overscan);
+}
+
+Evaluator::Evaluator(const ExecGraph& graph, Cache& cache)
+    : graph_(graph), cache_(cache), counts_(graph.nodes.size(), 0)
+{
+}
+
+Source Evaluator::passThroughSource(Source s, double frame, int overscan, int& inputOverscan) const
+{
+    inputOverscan = overscan;
+    for (;;) {
+        const ExecNode& n = graph_.nodes[size_t(s.node)];
+        Context ctx(*this, s.node, frame, inputOverscan);
+        const auto p = n.type->passThrough(ctx);
+        if (!p || !n.inputs[size_t(*p)]) return s;
+        inputOverscan = n.type->inputOverscan(ctx, *p);
+        s = *n.inputs[size_t(*p)];
+    }
+}
+
+Hash Evaluator::hash(Source s, double frame, int overscan) const
+{
+    const MemoKey key{s.node, s.output, frame, overscan};
+    {
+        std::lock_guard lock(memoMutex_);
+        if (auto it = hashMemo_.find(key); it != hashMemo_.end()) return it->second;
+    }
+    int r = 0;
+    const Source leaf = passThroughSource(s, frame, overscan, r);
+    Hasher h;
+    const ExecNode& n = graph_.nodes[size_t(leaf.node)];
+    n.type->hash(Context(*this, leaf.node, frame, r), leaf.output, h);
+    const Hash out = h.finish();
+    std::lock_guard lock(memoMutex_);
+    hashMemo_[key] = out;
+    return out;
+}
+
+Result Evaluator::pull(Source s, double frame, int overscan) const
+{
+    int r = 0;
+    const Source leaf = passThroughSource(s, frame, overscan, r);
+    const Hash key = hash(leaf, frame, r);
+    if (auto hit = cache_.find(key)) return {hit, 0};
+    const ExecNode& n = graph_.nodes[size_t(leaf.node)];
+    Result out;
+    try {
+        out = n.type->compute(Context(*this, leaf.node, frame, r), leaf.output);
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        std::ostringstream os;
+        os << "node '" << n.path << "' at frame " << frame << ": " << e.what();
+        throw Error(os.str());
+    }
+    {
+        std::lock_guard lock(countMutex_);
+        ++counts_[size_t(leaf.node)];
+    }
+    cache_.insert(key, out.data, out.bytes);
+    return out;
+}
+
+ImagePtr Evaluator::pullImage(Source s, double frame, int overscan) const
+{
+    return std::static_pointer_cast<const Image>(pull(s, frame, overscan).data);
+}
+
+void Evaluator::execute(int node, double frame) const
+{
+    const ExecNode& n = graph_.nodes[size_t(node)];
+    try {
+        n.type->execute(Context(*this, node, frame, 0));
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        std::ostringstream os;
+        os << "node '" << n.path << "' at frame " << frame << ": " << e.what();
+        throw Error(os.str());
+    }
+    std::lock_guard lock(countMutex_);
+    ++counts_[size_t(node)];
+}
+
+std::optional<FrameRange> Evaluator::frameRange(int node) const
+{
+    return graph_.nodes[size_t(node)].type->frameRange(Context(*this, node, 0, 0));
+}
+
+void Evaluator::invalidate() const
+{
+    std::lock_guard lock(memoMutex_);
+    hashMemo_.clear();
+}
+
+std::map<std::string, int> Evaluator::computeCounts() const
+{
+    std::lock_guard lock(countMutex_);
+    std::map<std::string, int> out;
+    for (size_t i = 0; i < counts_.size(); ++i) out[graph_.nodes[i].path] = counts_[i];
+    return out;
+}
+
+void Evaluator::resetCounts() const
+{
+    std::lock_guard lock(countMutex_);
+    std::fill(counts_.begin(), counts_.end(), 0);
+}
+
+} // namespace kage

@@ -1,0 +1,122 @@
+#pragma once
+// Pull-based, lazy, cached evaluation of an ExecGraph.
+//
+// A request names an output, a frame and an overscan: the region asked for is the frame grown by
+// that many pixels (a blur asks its input for its own reach more), so generators and the shadow
+// compute no more than is looked at, and no less than a filter downstream needs.
+// Asking for one output at one frame and overscan hashes the nodes it depends on
+// (memoised for the pull), looks each result up in the cache by that hash and computes only what
+// is missing. Nodes reach their inputs and parameters through a Context, so a node never knows how
+// results are cached or scheduled.
+#include "core/cache.h"
+#include "graph/exec.h"
+
+#include <atomic>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <unordered_map>
+
+namespace kage {
+
+class Evaluator;
+
+// What a node sees while it hashes or computes one output at one frame and overscan.
+class Context {
+public:
+    double frame() const { return frame_; }
+    int overscan() const { return overscan_; }
+    const ExecNode& node() const;
+    const std::string& path() const { return node().path; }
+
+    Value param(const std::string& name) const;
+    double getFloat(const std::string& name) const { return param(name).v[0]; }
+    int getInt(const std::string& name) const { return int(param(name).v[0]); }
+    bool getBool(const std::string& name) const { return param(name).v[0] != 0; }
+    std::string getString(const std::string& name) const { return param(name).s; }
+    bool isAuto(const std::string& name) const { return param(name).automatic; }
+
+    bool connected(int input) const;
+    // An input's hash and result at the current frame and the overscan this node asks of it
+    // (NodeType::inputOverscan), or at another frame and overscan.
+    Hash inputHash(int input) const;
+    Hash inputHash(int input, double frame, int overscan) const;
+    ImagePtr inputImage(int input) const;
+    ImagePtr inputImage(int input, double frame, int overscan) const;
+    std::optional<FrameRange> inputFrameRange(int input) const;
+    // Where an output node puts a relative file: the render's output folder, else the current one.
+    std::string outputPath(const std::string& file) const;
+
+    // A side result (statistics of an input, say) cached like any other result under `key`.
+    template <class T, class F>
+    std::shared_ptr<const T> memo(const Hash& key, F&& make) const
+    {
+        return std::static_pointer_cast<const T>(memoImpl(key, [&]() {
+            auto p = std::make_shared<const T>(make());
+            return Result{p, sizeof(T) + p->bytes()};
+        }));
+    }
+
+    // Throws kage::Error prefixed with the node's path and the frame.
+    [[noreturn]] void fail(const std::string& message) const;
+
+private:
+    friend class Evaluator;
+    Context(const Evaluator& e, int node, double frame, int overscan) : eval_(&e), node_(node), frame_(frame), overscan_(overscan) {}
+    std::shared_ptr<const void> memoImpl(const Hash& key, const std::function<Result()>& make) const;
+
+    const Evaluator* eval_;
+    int node_;
+    double frame_;
+    int overscan_;
+};
+
+class Evaluator {
+public:
+    Evaluator(const ExecGraph& graph, Cache& cache);
+
+    Hash hash(Source s, double frame, int overscan) const;
+    Result pull(Source s, double frame, int overscan) const;
+    ImagePtr pullImage(Source s, double frame, int overscan) const;
+    // Runs an output node (Write) at a frame: pulls its inputs and writes.
+    void execute(int node, double frame) const;
+    std::optional<FrameRange> frameRange(int node) const;
+
+    // The folder relative output files go to ("" for the current folder).
+    void setOutputDirectory(std::string dir) { outputDirectory_ = std::move(dir); }
+    const std::string& outputDirectory() const { return outputDirectory_; }
+
+    // Forgets memoised hashes: call after editing a parameter value in place.
+    void invalidate() const;
+
+    const ExecGraph& graph() const { return graph_; }
+    Cache& cache() const { return cache_; }
+
+    // How often each node (by path) was computed: what the invalidation tests count.
+    std::map<std::string, int> computeCounts() const;
+    void resetCounts() const;
+
+private:
+    friend class Context;
+    struct MemoKey {
+        int node, output;
+        double frame;
+        int overscan;
+        bool operator==(const MemoKey&) const = default;
+    };
+    struct MemoKeyHash {
+        size_t operator()(const MemoKey& k) const;
+    };
+    // A node that passes through resolves to the source it hands on.
+    Source passThroughSource(Source s, double frame, int overscan, int& inputOverscan) const;
+
+    const ExecGraph& graph_;
+    Cache& cache_;
+    std::string outputDirectory_;
+    mutable std::mutex memoMutex_;
+    mutable std::unordered_map<MemoKey, Hash, MemoKeyHash> hashMemo_;
+    mutable std::mutex countMutex_;
+    mutable std::vector<int> counts_;
+};
+
+} // namespace kage

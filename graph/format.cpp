@@ -1,0 +1,771 @@
+#include "graph/format.h"
+
+#include "core/error.h"
+#include "graph/registry.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <sstream>
+
+#ifndef KAGE_LIBRARY_DIR
+#define KAGE_LIBRARY_DIR ""
+#endif
+
+namespace kage {
+
+using json = nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+// ---- Where things are in the text -------------------------------------------------------------
+// nlohmann::json keeps no source positions, so validation errors find theirs again with this small
+// scanner: it walks the text along a path of object keys and returns the offset of the last key.
+class Locator {
+public:
+    explicit Locator(const std::string& text) : t_(text) {}
+
+    size_t find(const std::vector<std::string>& keys) const
+    {
+        size_t pos = 0, best = 0;
+        skipWs(pos);
+        for (const std::string& key : keys) {
+            if (pos >= t_.size() || t_[pos] != '{') return best;
+            ++pos;
+            bool found = false;
+            while (true) {
+                skipWs(pos);
+                if (pos >= t_.size() || t_[pos] != '"') return best;
+                const size_t keyPos = pos;
+                const std::string k = readString(pos);
+                skipWs(pos);
+                if (pos < t_.size() && t_[pos] == ':') ++pos;
+                skipWs(pos);
+                if (k == key) {
+                    best = keyPos;
+                    found = true;
+                    break;
+                }
+                skipValue(pos);
+                skipWs(pos);
+                if (pos < t_.size() && t_[pos] == ',') ++pos;
+                else return best;
+            }
+            if (!found) return best;
+        }
+        return best;
+    }
+
+    std::string lineCol(size_t offset) const
+    {
+        size_t line = 1, col = 1;
+        for (size_t i = 0; i < offset && i < t_.size(); ++i) {
+            if (t_[i] == '\n') {
+                ++line;
+                col = 1;
+            } else {
+                ++col;
+            }
+        }
+        return std::to_string(line) + ":" + std::to_string(col);
+    }
+
+private:
+    void skipWs(size_t& p) const
+    {
+        while (p < t_.size() && (t_[p] == ' ' || t_[p] == '\n' || t_[p] == '\r' || t_[p] == '\t')) ++p;
+    }
+    std::string readString(size_t& p) const
+    {
+        std::string s;
+        ++p;
+        while (p < t_.size() && t_[p] != '"') {
+            if (t_[p] == '\\' && p + 1 < t_.size()) ++p;
+            s += t_[p++];
+        }
+        ++p;
+        return s;
+    }
+    void skipValue(size_t& p) const
+    {
+        int depth = 0;
+        while (p < t_.size()) {
+            const char c = t_[p];
+            if (c == '"') {
+                readString(p);
+                if (depth == 0) return;
+                continue;
+            }
+            if (c == '{' || c == '[') ++depth;
+            else if (c == '}' || c == ']') {
+                if (depth == 0) return;
+                if (--depth == 0) {
+                    ++p;
+                    return;
+                }
+            } else if (depth == 0 && (c == ',')) {
+                return;
+            }
+            ++p;
+        }
+    }
+    const std::string& t_;
+};
+
+std::string describe(const json& j)
+{
+    std::string s = j.dump();
+    return s.size() > 40 ? s.substr(0, 37) + "..." : s;
+}
+
+// Closest name by edit distance, for "did you mean" hints.
+std::string suggest(const std::string& word, const std::vector<std::string>& names)
+{
+    size_t bestD = 3;
+    std::string best;
+    for (const std::string& n : names) {
+        std::vector<size_t> prev(n.size() + 1), cur(n.size() + 1);
+        for (size_t j = 0; j <= n.size(); ++j) prev[j] = j;
+        for (size_t i = 1; i <= word.size(); ++i) {
+            cur[0] = i;
+            for (size_t j = 1; j <= n.size(); ++j)
+                cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (word[i - 1] == n[j - 1] ? 0 : 1)});
+            std::swap(prev, cur);
+        }
+        if (prev[n.size()] < bestD) {
+            bestD = prev[n.size()];
+            best = n;
+        }
+    }
+    return best.empty() ? "" : " (did you mean '" + best + "'?)";
+}
+
+// ---- Parameter values <-> JSON ----------------------------------------------------------------
+
+// Reads a constant. Returns false with `why` set when the JSON is not of the parameter's type.
+bool constantFromJson(const json& j, const ParamSpec& spec, Value& out, std::string& why)
+{
+    out = Value{};
+    if (j.is_string() && j.get<std::string>() == "auto" && spec.allowAuto) {
+        out.automatic = true;
+        return true;
+    }
+    const int n = componentCount(spec.type);
+    const auto number = [&](const json& e, double& d) {
+        if (e.is_number()) {
+            d = e.get<double>();
+            return true;
+        }
+        if (e.is_string() && spec.allowInfinity && (e.get<std::string>() == "inf")) {
+            d = INFINITY;
+            return true;
+        }
+        return false;
+    };
+    switch (spec.type) {
+    case ParamType::Bool:
+        if (!j.is_boolean()) break;
+        out.v[0] = j.get<bool>() ? 1 : 0;
+        return true;
+    case ParamType::Float:
+    case ParamType::Int:
+        if (!number(j, out.v[0])) break;
+        return true;
+    case ParamType::Vec2:
+    case ParamType::Vec3:
+    case ParamType::Color:
+        if (!j.is_array() || int(j.size()) != n) break;
+        for (int c = 0; c < n; ++c)
+            if (!number(j[size_t(c)], out.v[size_t(c)])) {
+                why = "expects " + std::to_string(n) + " numbers, got " + describe(j);
+                return false;
+            }
+        return true;
+    case ParamType::Enum:
+    case ParamType::String:
+    case ParamType::Path:
+        if (!j.is_string()) break;
+        out.s = j.get<std::string>();
+        return true;
+    }
+    if (spec.type == ParamType::Vec2 || spec.type == ParamType::Vec3 || spec.type == ParamType::Color)
+        why = "expects a " + std::string(paramTypeName(spec.type)) + " of " + std::to_string(n) + " numbers, got " + describe(j);
+    else
+        why = "expects a " + std::string(paramTypeName(spec.type)) + (spec.allowAuto ? " or \"auto\"" : "") + ", got " + describe(j);
+    return false;
+}
+
+json constantToJson(const Value& v, const ParamSpec& spec)
+{
+    if (v.automatic) return "auto";
+    const auto number = [&](double d) -> json {
+        if (std::isinf(d)) return "inf";
+        if (spec.type == ParamType::Int) return (long long)d;
+        return d;
+    };
+    switch (spec.type) {
+    case ParamType::Bool: return v.v[0] != 0;
+    case ParamType::Float:
+    case ParamType::Int: return number(v.v[0]);
+    case ParamType::Vec2: return json::array({number(v.v[0]), number(v.v[1])});
+    case ParamType::Vec3:
+    case ParamType::Color: return json::array({number(v.v[0]), number(v.v[1]), number(v.v[2])});
+    default: return v.s;
+    }
+}
+
+// Reads a parameter value (constant or keys). Throws Error(why) without position; the caller adds it.
+ParamValue paramFromJson(const json& j, const ParamSpec& spec)
+{
+    std::string why;
+    if (j.is_object()) {
+        if (!isNumeric(spec.type)) throw Error("a " + std::string(paramTypeName(spec.type)) + " parameter cannot be keyed");
+        if (j.size() != 1 || !j.contains("keys") || !j["keys"].is_array() || j["keys"].empty())
+            throw Error("an animated value is {\"keys\": [[frame, value, \"interpolation\"], ...]}");
+        ParamValue pv(spec.defaultValue);
+        pv.setConstant(Value{});
+        double previous = -INFINITY;
+        for (const json& k : j["keys"]) {
+            if (!k.is_array() || k.size() < 2 || k.size() > 3 || !k[0].is_number())
+                throw Error("a key is [frame, value] or [frame, value, \"interpolation\"], got " + describe(k));
+            AnimKey key;
+            key.frame = k[0].get<double>();
+            if (!std::isfinite(key.frame)) throw Error("a key's frame must be finite");
+            if (key.frame <= previous) throw Error("keys must be in increasing frame order, with one key a frame");
+            previous = key.frame;
+            Value v;
+            if (!constantFromJson(k[1], spec, v, why) || v.automatic) throw Error("key at frame " + describe(k[0]) + ": " + (why.empty() ? "cannot be \"auto\"" : why));
+            if (!spec.accepts(v, why)) throw Error("key at frame " + describe(k[0]) + ": " + why);
+            key.v = v.v;
+            if (k.size() == 3) {
+                if (!k[2].is_string() || !parseInterp(k[2].get<std::string>(), key.interp))
+                    throw Error("interpolation " + describe(k[2]) + " is not one of constant linear smooth spline");
+            }
+            pv.setKey(key);
+        }
+        return pv;
+    }
+    Value v;
+    if (!constantFromJson(j, spec, v, why)) throw Error(why);
+    if (!spec.accepts(v, why)) throw Error(why);
+    return ParamValue(v);
+}
+
+json paramToJson(const ParamValue& pv, const ParamSpec& spec)
+{
+    if (!pv.animated()) return constantToJson(pv.constant(), spec);
+    json keys = json::array();
+    for (const AnimKey& k : pv.keys()) {
+        Value v;
+        v.v = k.v;
+        keys.push_back(json::array({k.frame, constantToJson(v, spec), interpName(k.interp)}));
+    }
+    return json{{"keys", keys}};
+}
+
+bool isDefault(const ParamValue& pv, const ParamSpec& spec)
+{
+    if (pv.animated()) return false;
+    const Value& a = pv.constant();
+    const Value& b = spec.defaultValue;
+    if (a.automatic || b.automatic) return a.automatic == b.automatic;
+    const int n = componentCount(spec.type);
+    if (n == 0) return a.s == b.s;
+    for (int c = 0; c < n; ++c)
+        if (a.v[size_t(c)] != b.v[size_t(c)]) return false;
+    return true;
+}
+
+bool parseLink(const std::string& s, Link& out)
+{
+    if (s.empty()) return false;
+    const size_t dot = s.find('.', s[0] == '@' ? 1 : 0);
+    out.node = s.substr(0, dot);
+    out.output = dot == std::string::npos ? "" : s.substr(dot + 1);
+    return !out.node.empty() && out.node != "@";
+}
+
+bool validName(const std::string& s)
+{
+    if (s.empty()) return false;
+    for (char c : s)
+        if (!(std::isalnum((unsigned char)c) || c == '_' || c == '-')) return false;
+    return true;
+}
+
+// ---- Loading ----------------------------------------------------------------------------------
+
+// Throws an Error at the position of a key path; never returns.
+using FailFn = std::function<void(const std::vector<std::string>&, const std::string&)>;
+
+class Loader {
+public:
+    Loader(const Registry& r, const LoadOptions& o) : registry_(r), options_(o) {}
+
+    Graph loadFile(const std::string& path)
+    {
+        std::ifstream in(path, std::ios::binary);
+        if (!in) throw Error(path + ": cannot open graph file");
+        std::stringstream ss;
+        ss << in.rdbuf();
+        return parse(ss.str(), path);
+    }
+
+    Graph parse(const std::string& text, const std::string& path)
+    {
+        const Locator loc(text);
+        const std::string file = path.empty() ? "<graph>" : path;
+        const FailFn fail = [&](const std::vector<std::string>& keys, const std::string& msg) {
+            throw Error(file + ":" + loc.lineCol(loc.find(keys)) + ": " + msg);
+        };
+
+        json doc;
+        try {
+            doc = json::parse(text);
+        } catch (const json::parse_error& e) {
+            // e.byte is one past the offending character.
+            const std::string what = e.what();
+            const size_t colon = what.find("error: ");
+            throw Error(file + ":" + loc.lineCol(e.byte > 0 ? e.byte - 1 : 0) + ": malformed JSON: " +
+                        (colon == std::string::npos ? what : what.substr(colon + 7)));
+        }
+        if (!doc.is_object()) fail({}, "a graph file is a JSON object");
+
+        Graph g;
+        g.path = path;
+        if (!doc.contains("kage")) fail({}, "missing \"kage\": the format version (this kage writes " + std::to_string(formatVersion) + ")");
+        if (!doc["kage"].is_number_integer()) fail({"kage"}, "\"kage\" is the format version, a whole number");
+        const int version = doc["kage"].get<int>();
+        if (version > formatVersion)
+            fail({"kage"}, "format version " + std::to_string(version) + " is newer than this kage reads (" +
+                               std::to_string(formatVersion) + "): upgrade kage");
+        if (version < 1) fail({"kage"}, "format version " + std::to_string(version) + " does not exist");
+        migrate(doc, version);
+
+        for (const auto& [key, value] : doc.items())
+            if (key != "kage" && key != "settings" && key != "nodes" && key != "group")
+                fail({key}, "unknown section '" + key + "'" + suggest(key, {"kage", "settings", "nodes", "group"}));
+
+        if (doc.contains("settings")) {
+            const json& s = doc["settings"];
+            if (!s.is_object()) fail({"settings"}, "\"settings\" is an object");
+            for (const auto& [key, value] : s.items()) {
+                if (!value.is_string()) fail({"settings", key}, "setting '" + key + "' is a string");
+                if (key == "frames") g.settings.frames = value.get<std::string>();
+                else if (key == "ocio_config") g.settings.ocioConfig = value.get<std::string>();
+                else fail({"settings", key}, "unknown setting '" + key + "'" + suggest(key, {"frames", "ocio_config"}));
+            }
+        }
+
+        if (!doc.contains("nodes") || !doc["nodes"].is_object()) fail({"nodes"}, "missing \"nodes\": an object of nodes by name");
+        for (const auto& [name, nj] : doc["nodes"].items()) {
+            const std::vector<std::string> at{"nodes", name};
+            if (!validName(name)) fail(at, "node name '" + name + "' may hold only letters, digits, '_' and '-'");
+            if (!nj.is_object()) fail(at, "node '" + name + "' is an object");
+            NodeDesc n;
+            n.name = name;
+            for (const auto& [key, value] : nj.items())
+                if (key != "type" && key != "file" && key != "params" && key != "inputs" && key != "ui")
+                    fail({"nodes", name, key}, "node '" + name + "': unknown field '" + key + "'" +
+                                                   suggest(key, {"type", "file", "params", "inputs", "ui"}));
+            if (!nj.contains("type") || !nj["type"].is_string()) fail(at, "node '" + name + "' needs a \"type\"");
+            n.type = nj["type"].get<std::string>();
+            const NodeType* type = nullptr;
+            if (n.type == groupTypeName) {
+                if (!nj.contains("file") || !nj["file"].is_string())
+                    fail(at, "group node '" + name + "' needs a \"file\": the group definition it instantiates");
+                n.groupFile = nj["file"].get<std::string>();
+                try {
+                    n.group = loadGroup(n.groupFile, g.directory());
+                } catch (const Error& e) {
+                    fail({"nodes", name, "file"}, "group node '" + name + "': " + e.what());
+                }
+            } else {
+                type = registry_.find(n.type);
+                if (!type) fail({"nodes", name, "type"}, "node '" + name + "': unknown node type '" + n.type + "'" + suggest(n.type, registry_.names()));
+                if (nj.contains("file")) fail({"nodes", name, "file"}, "node '" + name + "': only a Group has a \"file\"");
+            }
+            if (nj.contains("params")) {
+                if (!nj["params"].is_object()) fail({"nodes", name, "params"}, "node '" + name + "': \"params\" is an object");
+                for (const auto& [pname, pj] : nj["params"].items()) {
+                    const ParamSpec* spec = findParamSpec(n, type, pname);
+                    if (!spec) {
+                        std::vector<std::string> names;
+                        if (n.group)
+                            for (const auto& p : n.group->params) names.push_back(p.name);
+                        else
+                            for (const auto& p : type->params()) names.push_back(p.name);
+                        fail({"nodes", name, "params", pname}, "node '" + name + "': unknown parameter '" + pname + "'" + suggest(pname, names));
+                    }
+                    try {
+                        n.params[pname] = paramFromJson(pj, *spec);
+                    } catch (const Error& e) {
+                        fail({"nodes", name, "params", pname}, "node '" + name + "': parameter '" + pname + "' " + e.what());
+                    }
+                }
+            }
+            if (nj.contains("inputs")) {
+                if (!nj["inputs"].is_object()) fail({"nodes", name, "inputs"}, "node '" + name + "': \"inputs\" is an object");
+                for (const auto& [port, lj] : nj["inputs"].items()) {
+                    const std::vector<std::string> pat{"nodes", name, "inputs", port};
+                    const std::vector<PortSpec>& ports = n.group ? n.group->inputs : type->inputs();
+                    const PortSpec* ps = nullptr;
+                    std::vector<std::string> names;
+                    for (const auto& p : ports) {
+                        names.push_back(p.name);
+                        if (p.name == port) ps = &p;
+                    }
+                    if (!ps) fail(pat, "node '" + name + "': unknown input '" + port + "'" + suggest(port, names));
+                    Link link;
+                    if (!lj.is_string() || !parseLink(lj.get<std::string>(), link))
+                        fail(pat, "node '" + name + "': input '" + port + "' is \"node\" or \"node.output\", got " + describe(lj));
+                    n.inputs[port] = link;
+                }
+            }
+            if (nj.contains("ui")) n.metadata = nj["ui"].dump();
+            g.nodes[name] = std::move(n);
+        }
+
+        if (doc.contains("group")) parseInterface(doc["group"], g, fail);
+        checkLinks(g, fail);
+        return g;
+    }
+
+private:
+    // Upgrades a document written by an older kage to the current form. Version 1 is the first,
+    // so there is nothing to do yet; each future version adds a step here, and old files keep loading.
+    static void migrate(json& doc, int version)
+    {
+        (void)version;
+        doc["kage"] = formatVersion;
+    }
+
+    void checkLinks(const Graph& g, const FailFn& fail) const
+    {
+        for (const auto& [name, n] : g.nodes) {
+            const NodeType* type = n.group ? nullptr : registry_.find(n.type);
+            const std::vector<PortSpec>& ports = n.group ? n.group->inputs : type->inputs();
+            for (const auto& [port, link] : n.inputs) {
+                const std::vector<std::string> at{"nodes", name, "inputs", port};
+                std::string expected;
+                for (const auto& p : ports)
+                    if (p.name == port) expected = p.type;
+                std::string got;
+                if (link.isGroupInput()) {
+                    if (!g.interface) fail(at, "node '" + name + "': input '" + port + "' links to group input '" + link.node + "', but this file is not a group");
+                    for (const auto& p : g.interface->inputs)
+                        if (p.name == link.groupPort()) got = p.type;
+                    if (got.empty()) fail(at, "node '" + name + "': input '" + port + "' links to '" + link.node + "', which is not an input of this group");
+                } else {
+                    if (link.node == name) fail(at, "node '" + name + "': input '" + port + "' links to the node itself");
+                    const NodeDesc* src = g.find(link.node);
+                    if (!src) {
+                        std::vector<std::string> names;
+                        for (const auto& [k, v] : g.nodes) names.push_back(k);
+                        fail(at, "node '" + name + "': input '" + port + "' links to missing node '" + link.node + "'" + suggest(link.node, names));
+                    }
+                    got = outputType(*src, link.output);
+                    if (got.empty()) fail(at, "node '" + name + "': input '" + port + "' links to missing output '" + link.text() + "'");
+                }
+                if (got != expected)
+                    fail(at, "node '" + name + "': input '" + port + "' takes " + expected + ", but '" + link.text() + "' gives " + got);
+            }
+        }
+    }
+
+    std::string outputType(const NodeDesc& n, const std::string& output) const
+    {
+        const std::vector<PortSpec>* outs = nullptr;
+        if (n.group) outs = &n.group->outputs;
+        else if (const NodeType* t = registry_.find(n.type)) outs = &t->outputs();
+        if (!outs || outs->empty()) return "";
+        if (output.empty()) return (*outs)[0].type;
+        for (const auto& p : *outs)
+            if (p.name == output) return p.type;
+        return "";
+    }
+
+    void parseInterface(const json& gj, Graph& g, const FailFn& fail)
+    {
+        if (!gj.is_object()) fail({"group"}, "\"group\" is an object");
+        GroupDef def;
+        def.path = g.path;
+        def.name = gj.value("name", fs::path(g.path).stem().string());
+        def.doc = gj.value("doc", "");
+        const auto ports = [&](const char* key, std::vector<PortSpec>& out) {
+            if (!gj.contains(key)) return;
+            if (!gj[key].is_array()) fail({"group", key}, std::string("group \"") + key + "\" is a list of ports");
+            for (const json& pj : gj[key]) {
+                if (!pj.is_object() || !pj.contains("name") || !pj["name"].is_string())
+                    fail({"group", key}, std::string("each of the group's ") + key + " is {\"name\": ..., \"doc\": ...}");
+                PortSpec p;
+                p.name = pj["name"].get<std::string>();
+                p.type = pj.value("type", imagePort);
+                p.optional = pj.value("optional", false);
+                p.doc = pj.value("doc", "");
+                if (key == std::string("outputs")) {
+                    Link link;
+                    if (!pj.contains("from") || !pj["from"].is_string() || !parseLink(pj["from"].get<std::string>(), link))
+                        fail({"group", key}, "group output '" + p.name + "' needs \"from\": the inner \"node\" or \"node.output\"");
+                    if (!g.find(link.node)) fail({"group", key}, "group output '" + p.name + "' comes from missing node '" + link.node + "'");
+                    def.outputLinks[p.name] = link;
+                }
+                out.push_back(p);
+            }
+        };
+        ports("inputs", def.inputs);
+        ports("outputs", def.outputs);
+        if (def.outputs.empty()) fail({"group"}, "a group needs at least one output");
+        if (gj.contains("parameters")) {
+            if (!gj["parameters"].is_object()) fail({"group", "parameters"}, "group \"parameters\" maps a name to \"node.param\" or a list of them");
+            for (const auto& [pname, tj] : gj["parameters"].items()) {
+                const std::vector<std::string> at{"group", "parameters", pname};
+                PromotedParam pp;
+                pp.name = pname;
+                std::vector<std::string> targets;
+                if (tj.is_string()) targets.push_back(tj.get<std::string>());
+                else if (tj.is_array())
+                    for (const json& t : tj)
+                        if (t.is_string()) targets.push_back(t.get<std::string>());
+                if (targets.empty()) fail(at, "promoted parameter '" + pname + "' needs \"node.param\" targets");
+                for (size_t i = 0; i < targets.size(); ++i) {
+                    const size_t dot = targets[i].find('.');
+                    const std::string node = targets[i].substr(0, dot);
+                    const std::string param = dot == std::string::npos ? "" : targets[i].substr(dot + 1);
+                    const NodeDesc* n = g.find(node);
+                    const ParamSpec* spec = n ? findParamSpec(*n, n->group ? nullptr : registry_.find(n->type), param) : nullptr;
+                    if (!spec) fail(at, "promoted parameter '" + pname + "' targets missing '" + targets[i] + "'");
+                    if (i == 0) {
+                        pp.spec = *spec;
+                        pp.spec.name = pname;
+                        // The value inside the group is the promoted parameter's default.
+                        if (auto it = n->params.find(param); it != n->params.end() && !it->second.animated())
+                            pp.spec.defaultValue = it->second.constant();
+                        else if (n->group)
+                            pp.spec.defaultValue = spec->defaultValue;
+                    } else if (spec->type != pp.spec.type) {
+                        fail(at, "promoted parameter '" + pname + "' targets parameters of different types");
+                    }
+                    pp.targets.emplace_back(node, param);
+                }
+                def.params.push_back(std::move(pp));
+            }
+        }
+        g.interface = std::move(def);
+    }
+
+    std::shared_ptr<const GroupDef> loadGroup(const std::string& file, const std::string& fromDir)
+    {
+        std::vector<std::string> dirs{fromDir};
+        dirs.insert(dirs.end(), options_.searchPath.begin(), options_.searchPath.end());
+        std::string found;
+        for (const std::string& d : dirs) {
+            if (d.empty()) continue;
+            const fs::path p = fs::path(file).is_absolute() ? fs::path(file) : fs::path(d) / file;
+            std::error_code ec;
+            if (fs::is_regular_file(p, ec)) {
+                found = fs::weakly_canonical(p, ec).string();
+                break;
+            }
+        }
+        if (found.empty()) {
+            std::string where;
+            for (const std::string& d : dirs)
+                if (!d.empty()) where += " " + d;
+            throw Error("group file '" + file + "' not found (looked in" + where + ")");
+        }
+        if (auto it = groups_.find(found); it != groups_.end()) return it->second;
+        for (const std::string& s : stack_)
+            if (s == found) throw Error("group file '" + found + "' includes itself");
+        stack_.push_back(found);
+        Graph inner = loadFile(found);
+        stack_.pop_back();
+        if (!inner.interface) throw Error("'" + found + "' is a graph, not a group: it has no \"group\" section");
+        auto def = std::make_shared<GroupDef>(*inner.interface);
+        inner.interface.reset();
+        def->graph = std::make_shared<const Graph>(std::move(inner));
+        groups_[found] = def;
+        return def;
+    }
+
+    const Registry& registry_;
+    const LoadOptions& options_;
+    std::vector<std::string> stack_;
+    std::map<std::string, std::shared_ptr<const GroupDef>> groups_;
+};
+
+// ---- Saving -----------------------------------------------------------------------------------
+
+json toJson(const Graph& g, const Registry& registry)
+{
+    json doc;
+    doc["kage"] = formatVersion;
+    json settings = json::object();
+    if (!g.settings.frames.empty()) settings["frames"] = g.settings.frames;
+    if (!g.settings.ocioConfig.empty()) settings["ocio_config"] = g.settings.ocioConfig;
+    if (!settings.empty()) doc["settings"] = settings;
+    json nodes = json::object();
+    for (const auto& [name, n] : g.nodes) {
+        json nj;
+        nj["type"] = n.type;
+        if (n.group) nj["file"] = n.groupFile;
+        const NodeType* type = n.group ? nullptr : registry.find(n.type);
+        json params = json::object();
+        for (const auto& [pname, pv] : n.params) {
+            const ParamSpec* spec = findParamSpec(n, type, pname);
+            if (spec && !isDefault(pv, *spec)) params[pname] = paramToJson(pv, *spec);
+        }
+        if (!params.empty()) nj["params"] = params;
+        json inputs = json::object();
+        for (const auto& [port, link] : n.inputs) inputs[port] = link.text();
+        if (!inputs.empty()) nj["inputs"] = inputs;
+        if (!n.metadata.empty()) nj["ui"] = json::parse(n.metadata);
+        nodes[name] = nj;
+    }
+    doc["nodes"] = nodes;
+    if (g.interface) {
+        const GroupDef& d = *g.interface;
+        json gj;
+        gj["name"] = d.name;
+        if (!d.doc.empty()) gj["doc"] = d.doc;
+        const auto ports = [&](const std::vector<PortSpec>& ps, bool outputs) {
+            json arr = json::array();
+            for (const PortSpec& p : ps) {
+                json pj{{"name", p.name}};
+                if (p.type != imagePort) pj["type"] = p.type;
+                if (p.optional) pj["optional"] = true;
+                if (!p.doc.empty()) pj["doc"] = p.doc;
+                if (outputs) pj["from"] = d.outputLinks.at(p.name).text();
+                arr.push_back(pj);
+            }
+            return arr;
+        };
+        if (!d.inputs.empty()) gj["inputs"] = ports(d.inputs, false);
+        gj["outputs"] = ports(d.outputs, true);
+        json params = json::object();
+        for (const PromotedParam& p : d.params) {
+            if (p.targets.size() == 1) params[p.name] = p.targets[0].first + "." + p.targets[0].second;
+            else {
+                json arr = json::array();
+                for (const auto& [node, param] : p.targets) arr.push_back(node + "." + param);
+                params[p.name] = arr;
+            }
+        }
+        if (!params.empty()) gj["parameters"] = params;
+        doc["group"] = gj;
+    }
+    return doc;
+}
+
+} // namespace
+
+std::vector<std::string> LoadOptions::defaultSearchPath()
+{
+    std::vector<std::string> out;
+    if (const char* env = std::getenv("KAGE_PATH")) {
+        std::string s = env;
+        size_t start = 0;
+        while (start <= s.size()) {
+            const size_t colon = s.find(':', start);
+            const std::string part = s.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
+            if (!part.empty()) out.push_back(part);
+            if (colon == std::string::npos) break;
+            start = colon + 1;
+        }
+    }
+    if (*KAGE_LIBRARY_DIR) out.push_back(KAGE_LIBRARY_DIR);
+    return out;
+}
+
+Graph loadGraph(const std::string& path, const Registry& registry, const LoadOptions& options)
+{
+    Loader loader(registry, options);
+    return loader.loadFile(path);
+}
+
+Graph parseGraph(const std::string& text, const std::string& path, const Registry& registry, const LoadOptions& options)
+{
+    Loader loader(registry, options);
+    return loader.parse(text, path);
+}
+
+std::string saveGraph(const Graph& graph, const Registry& registry)
+{
+    return toJson(graph, registry).dump(2) + "\n";
+}
+
+void writeGraph(const Graph& graph, const Registry& registry, const std::string& path)
+{
+    const std::string text = saveGraph(graph, registry);
+    const std::string tmp = path + ".kage-tmp";
+    {
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        if (!out) throw Error(path + ": cannot write graph file");
+        out << text;
+        out.flush();
+        if (!out) {
+            std::error_code ec;
+            fs::remove(tmp, ec);
+            throw Error(path + ": writing the graph failed (disk full?)");
+        }
+    }
+    std::error_code ec;
+    fs::rename(tmp, path, ec);
+    if (ec) {
+        fs::remove(tmp, ec);
+        throw Error(path + ": cannot replace the graph file: " + ec.message());
+    }
+}
+
+ParamValue parseParamValue(const std::string& text, const ParamSpec& spec, const std::string& where)
+{
+    json j;
+    try {
+        j = json::parse(text);
+    } catch (const json::parse_error&) {
+        j = text;  // a bare word: a string, an enum choice or "auto"
+    }
+    // A bare number for a string parameter is still the string the user typed.
+    if ((spec.type == ParamType::String || spec.type == ParamType::Path || spec.type == ParamType::Enum) && !j.is_string())
+        j = text;
+    try {
+        return paramFromJson(j, spec);
+    } catch (const Error& e) {
+        throw Error(where + ": " + e.what());
+    }
+}
+
+void applySet(Graph& graph, const Registry& registry, const std::string& assignment)
+{
+    const size_t eq = assignment.find('=');
+    const std::string lhs = assignment.substr(0, eq);
+    const size_t dot = lhs.rfind('.');
+    if (eq == std::string::npos || dot == std::string::npos || dot == 0 || dot + 1 == lhs.size())
+        throw Error("--set '" + assignment + "': expected NODE.PARAM=VALUE");
+    const std::string node = lhs.substr(0, dot), param = lhs.substr(dot + 1);
+    NodeDesc* n = graph.find(node);
+    if (!n) {
+        std::vector<std::string> names;
+        for (const auto& [k, v] : graph.nodes) names.push_back(k);
+        throw Error("--set " + lhs + ": no node '" + node + "'" + suggest(node, names));
+    }
+    const NodeType* type = n->group ? nullptr : registry.find(n->type);
+    const ParamSpec* spec = findParamSpec(*n, type, param);
+    if (!spec) {
+        std::vector<std::string> names;
+        if (n->group)
+            for (const auto& p : n->group->params) names.push_back(p.name);
+        else if (type)
+            for (const auto& p : type->params()) names.push_back(p.name);
+        throw Error("--set " + lhs + ": node '" + node + "' has no parameter '" + param + "'" + suggest(param, names));
+    }
+    n->params[param] = parseParamValue(assignment.substr(eq + 1), *spec, "--set " + lhs);
+}
+
+} // namespace kage

@@ -1,0 +1,50 @@
+#include "graph/graph.h"
+
+#include <filesystem>
+
+namespace kage {
+
+const PromotedParam* GroupDef::param(const std::string& n) const
+{
+    for (const auto& p : params)
+        if (p.name == n) return &p;
+    return nullptr;
+}
+
+const PromotedParam* GroupDef::promotionOf(const std::string& node, const std::string& param) const
+{
+    for (const auto& p : params)
+        for (const auto& [n, q] : p.targets)
+            if (n == node && q == param) return &p;
+    return nullptr;
+}
+
+NodeDesc* Graph::find(const std::string& name)
+{
+    auto it = nodes.find(name);
+    return it == nodes.end() ? nullptr : &it->second;
+}
+
+const NodeDesc* Graph::find(const std::string& name) const
+{
+    auto it = nodes.find(name);
+    return it == nodes.end() ? nullptr : &it->second;
+}
+
+std::string Graph::directory() const
+{
+    if (path.empty()) return ".";
+    const auto dir = std::filesystem::path(path).parent_path();
+    return dir.empty() ? "." : dir.string();
+}
+
+const ParamSpec* findParamSpec(const NodeDesc& node, const NodeType* type, const std::string& param)
+{
+    if (node.group) {
+        const PromotedParam* p = node.group->param(param);
+        return p ? &p->spec : nullptr;
+    }
+    return type ? type->param(param) : nullptr;
+}
+
+} // namespace kage

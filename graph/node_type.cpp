@@ -1,0 +1,53 @@
+#include "graph/node_type.h"
+
+#include "graph/evaluator.h"
+
+namespace kage {
+
+namespace {
+template <class T>
+int indexOf(const std::vector<T>& v, const std::string& name)
+{
+    for (size_t i = 0; i < v.size(); ++i)
+        if (v[i].name == name) return int(i);
+    return -1;
+}
+} // namespace
+
+int NodeType::inputIndex(const std::string& name) const { return indexOf(inputs_, name); }
+int NodeType::outputIndex(const std::string& name) const { return indexOf(outputs_, name); }
+int NodeType::paramIndex(const std::string& name) const { return indexOf(params_, name); }
+
+const ParamSpec* NodeType::param(const std::string& name) const
+{
+    const int i = paramIndex(name);
+    return i < 0 ? nullptr : &params_[size_t(i)];
+}
+
+void NodeType::hashParamsAndInputs(const Context& ctx, Hasher& h) const
+{
+    h.append(name_).append(version_);
+    for (const ParamSpec& p : params_) hashValue(h, p.type, ctx.param(p.name));
+    for (size_t i = 0; i < inputs_.size(); ++i) {
+        if (ctx.connected(int(i))) h.append(ctx.inputHash(int(i)));
+        else h.append("unconnected");
+    }
+}
+
+void NodeType::hash(const Context& ctx, int output, Hasher& h) const
+{
+    hashParamsAndInputs(ctx, h);
+    h.append(output);
+}
+
+int NodeType::inputOverscan(const Context& ctx, int) const { return ctx.overscan(); }
+
+std::optional<FrameRange> NodeType::frameRange(const Context& ctx) const
+{
+    for (size_t i = 0; i < inputs_.size(); ++i)
+        if (ctx.connected(int(i)))
+            if (auto r = ctx.inputFrameRange(int(i))) return r;
+    return std::nullopt;
+}
+
+} // namespace kage

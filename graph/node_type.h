@@ -1,0 +1,101 @@
+#pragma once
+// A node type: what the registry knows of a kind of node, and how it hashes and computes.
+//
+// As in Gaffer, every output has a matched pair of steps: hash() says what the result depends on,
+// compute() makes it. The evaluator caches results by that hash, so the hash must cover everything
+// compute() reads: the default covers the type, its version, every parameter's value at the frame
+// and every input's hash, and nothing else (not the frame number, not the node's name), so equal
+// work is shared across frames and across identical nodes. A type whose result also depends on
+// the frame (Read) or the overscan it was asked for (the shadow) adds that in its own hash().
+#include "core/box.h"
+#include "core/hash.h"
+#include "core/image.h"
+#include "graph/param.h"
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace kage {
+
+class Context;
+
+// Port types are names, so that user node types can pass their own kinds of data; built-in nodes
+// pass "image".
+inline const std::string imagePort = "image";
+
+struct PortSpec {
+    std::string name;
+    std::string type = imagePort;
+    bool optional = false;
+    std::string doc;
+};
+
+struct FrameRange {
+    int first = 1, last = 1;
+    bool operator==(const FrameRange&) const = default;
+};
+
+// A computed result: type-erased data and its size for the cache's budget.
+struct Result {
+    std::shared_ptr<const void> data;
+    size_t bytes = 0;
+
+    static Result image(Image img)
+    {
+        auto p = std::make_shared<const Image>(std::move(img));
+        const size_t b = p->bytes();
+        return {std::move(p), b};
+    }
+};
+
+class NodeType {
+public:
+    NodeType(std::string name, int version, std::string doc)
+        : name_(std::move(name)), version_(version), doc_(std::move(doc))
+    {
+    }
+    virtual ~NodeType() = default;
+
+    const std::string& name() const { return name_; }
+    int version() const { return version_; }
+    const std::string& doc() const { return doc_; }
+    const std::vector<PortSpec>& inputs() const { return inputs_; }
+    const std::vector<PortSpec>& outputs() const { return outputs_; }
+    const std::vector<ParamSpec>& params() const { return params_; }
+    int inputIndex(const std::string& name) const;
+    int outputIndex(const std::string& name) const;
+    int paramIndex(const std::string& name) const;
+    const ParamSpec* param(const std::string& name) const;
+
+    // The input whose result this node hands on unchanged at the current settings (a blur of
+    // sigma 0), or nothing. Such a node shares its input's hash and result: nothing is computed or
+    // cached twice.
+    virtual std::optional<int> passThrough(const Context&) const { return std::nullopt; }
+    virtual void hash(const Context& ctx, int output, Hasher& h) const;
+    virtual Result compute(const Context& ctx, int output) const = 0;
+    // The overscan this node asks of an input when its own output is asked with ctx.overscan().
+    virtual int inputOverscan(const Context& ctx, int input) const;
+    // The frames this node has material for; by default its first connected input's.
+    virtual std::optional<FrameRange> frameRange(const Context& ctx) const;
+    // Output nodes (Write) are executed by a render, once a frame, and never cached.
+    virtual bool isOutput() const { return false; }
+    virtual void execute(const Context&) const {}
+
+protected:
+    void addInput(PortSpec p) { inputs_.push_back(std::move(p)); }
+    void addOutput(PortSpec p) { outputs_.push_back(std::move(p)); }
+    void addParam(ParamSpec p) { params_.push_back(std::move(p)); }
+    // Appends every parameter at the frame and every input's hash: the default hash's body.
+    void hashParamsAndInputs(const Context& ctx, Hasher& h) const;
+
+private:
+    std::string name_;
+    int version_;
+    std::string doc_;
+    std::vector<PortSpec> inputs_, outputs_;
+    std::vector<ParamSpec> params_;
+};
+
+} // namespace kage

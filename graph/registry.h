@@ -1,0 +1,31 @@
+#pragma once
+// Node types by name. Built-in types and a user's own register the same way.
+#include "graph/node_type.h"
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace kage {
+
+class Registry {
+public:
+    // Throws kage::Error when a type of that name is already registered.
+    void add(std::unique_ptr<NodeType> type);
+    const NodeType* find(const std::string& name) const;
+    std::vector<const NodeType*> all() const;  // sorted by name
+    std::vector<std::string> names() const;
+
+    // The process-wide registry holding the built-in nodes, registered on first use (defined in
+    // kage_nodes, so the engine itself does not depend on the node library).
+    static Registry& global();
+
+private:
+    std::map<std::string, std::unique_ptr<NodeType>> types_;
+};
+
+// Registers kage's built-in node types (nodes/); defined in kage_nodes.
+void registerBuiltinNodes(Registry& registry);
+
+} // namespace kage

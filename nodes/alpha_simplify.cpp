@@ -1,0 +1,73 @@
+// AlphaSimplify: the paper's shape simplification (shared/shadow-model.md, "Simplification and
+// blur"). B = Gaussian(alpha, sigma) with zeros outside the layer, then the anti-aliased threshold
+// A' = clamp(0.5 + (B - threshold) / |grad B|, 0, 1), whose 0.5 level set is the plain mask
+// B >= threshold. The result is an occluder matte: all four channels hold A'.
+#include "core/gaussian.h"
+#include "graph/evaluator.h"
+#include "graph/registry.h"
+
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+
+namespace kage {
+namespace {
+
+class AlphaSimplify final : public NodeType {
+public:
+    AlphaSimplify() : NodeType("AlphaSimplify", 1, "Rounds off the silhouette in the alpha: a Gaussian, then an anti-aliased threshold.")
+    {
+        addInput({"in", imagePort, false, "the occluder (its alpha is used)"});
+        addOutput({"out", imagePort, false, "the simplified matte, A' in all four channels"});
+        addParam(floatParam("sigma", 0, 0, 1000, "Gaussian sigma in pixels; 0 passes the input through, with no threshold"));
+        addParam(floatParam("threshold", 0.5, 0, 1, "the level of the blurred alpha that becomes the new edge"));
+    }
+
+    std::optional<int> passThrough(const Context& ctx) const override
+    {
+        if (ctx.getFloat("sigma") == 0) return 0;
+        return std::nullopt;
+    }
+
+    Result compute(const Context& ctx, int) const override
+    {
+        const ImagePtr in = ctx.inputImage(0);
+        const double sigma = ctx.getFloat("sigma");
+        const float t = float(ctx.getFloat("threshold"));
+        const Box2i frame = in->frame();
+        // Zeros outside the layer: only the part of the alpha inside the frame takes part.
+        const Box2i src = intersect(in->dataWindow(), frame);
+        std::vector<float> alpha(size_t(src.area()));
+        for (int y = src.y0; y < src.y1; ++y)
+            for (int x = src.x0; x < src.x1; ++x)
+                alpha[size_t(y - src.y0) * size_t(src.width()) + size_t(x - src.x0)] = in->pixel(x, y)[3];
+        // B reaches the kernel radius beyond the alpha; A' may be non-zero only where B is.
+        const Box2i win = intersect(src.grown(gaussianRadius(sigma)), frame);
+        const std::vector<float> b = gaussianBlurPlane(alpha, src, sigma, win);
+        const auto B = [&](int x, int y) {
+            return win.contains(x, y) ? b[size_t(y - win.y0) * size_t(win.width()) + size_t(x - win.x0)] : 0.0f;
+        };
+        Image out(frame, win);
+        tbb::parallel_for(win.y0, win.y1, [&](int y) {
+            float* o = out.row(y);
+            for (int x = win.x0; x < win.x1; ++x, o += 4) {
+                const float v = B(x, y);
+                const float gx = 0.5f * (B(x + 1, y) - B(x - 1, y));
+                const float gy = 0.5f * (B(x, y + 1) - B(x, y - 1));
+                const float g = std::sqrt(gx * gx + gy * gy);
+                float a;
+                if (g == 0.0f) a = v >= t ? 1.0f : 0.0f;
+                else a = std::clamp(0.5f + (v - t) / g, 0.0f, 1.0f);
+                o[0] = o[1] = o[2] = o[3] = a;
+            }
+        });
+        const Box2i bounds = out.nonZeroBounds();
+        return Result::image(bounds == win ? std::move(out) : out.windowed(bounds));
+    }
+};
+
+} // namespace
+
+void registerAlphaSimplify(Registry& r) { r.add(std::make_unique<AlphaSimplify>()); }
+
+} // namespace kage

@@ -1,0 +1,77 @@
+// Composite: A with B, premultiplied, as Nuke's Merge and the W3C compositing formulas define
+// them (multiply is the W3C separable blend with source-over, so transparent areas keep the other
+// image). Every operation can be non-zero wherever either input is, so the data window is the
+// union of the inputs'.
+#include "graph/evaluator.h"
+#include "graph/registry.h"
+
+#include <tbb/parallel_for.h>
+
+namespace kage {
+namespace {
+
+enum class Op { Over, Under, Multiply, Screen, Plus };
+
+Op toOp(const std::string& s)
+{
+    if (s == "under") return Op::Under;
+    if (s == "multiply") return Op::Multiply;
+    if (s == "screen") return Op::Screen;
+    if (s == "plus") return Op::Plus;
+    return Op::Over;
+}
+
+class Composite final : public NodeType {
+public:
+    Composite() : NodeType("Composite", 1, "Combines A with B: over, under, multiply, screen or plus, on premultiplied images.")
+    {
+        addInput({"A", imagePort, true, "the foreground; unconnected, B passes through"});
+        addInput({"B", imagePort, false, "the background; its frame is the output's"});
+        addOutput({"out", imagePort, false, "the composite"});
+        addParam(enumParam("operation", {"over", "under", "multiply", "screen", "plus"}, "over", "how A combines with B"));
+    }
+
+    std::optional<int> passThrough(const Context& ctx) const override
+    {
+        if (!ctx.connected(0)) return 1;
+        return std::nullopt;
+    }
+
+    Result compute(const Context& ctx, int) const override
+    {
+        const ImagePtr a = ctx.inputImage(0);
+        const ImagePtr b = ctx.inputImage(1);
+        const Op op = toOp(ctx.getString("operation"));
+        const Box2i win = unite(a->dataWindow(), b->dataWindow());
+        Image out(b->frame(), win);
+        tbb::parallel_for(win.y0, win.y1, [&](int y) {
+            float* o = out.row(y);
+            for (int x = win.x0; x < win.x1; ++x, o += 4) {
+                float A[4], B[4];
+                for (int c = 0; c < 4; ++c) {
+                    A[c] = a->at(x, y, c);
+                    B[c] = b->at(x, y, c);
+                }
+                const float aa = A[3], ba = B[3];
+                for (int c = 0; c < 4; ++c) {
+                    switch (op) {
+                    case Op::Over: o[c] = A[c] + B[c] * (1 - aa); break;
+                    case Op::Under: o[c] = B[c] + A[c] * (1 - ba); break;
+                    case Op::Plus: o[c] = A[c] + B[c]; break;
+                    case Op::Screen: o[c] = A[c] + B[c] - A[c] * B[c]; break;
+                    case Op::Multiply:
+                        o[c] = c < 3 ? A[c] * B[c] + A[c] * (1 - ba) + B[c] * (1 - aa) : aa + ba - aa * ba;
+                        break;
+                    }
+                }
+            }
+        });
+        return Result::image(std::move(out));
+    }
+};
+
+} // namespace
+
+void registerComposite(Registry& r) { r.add(std::make_unique<Composite>()); }
+
+} // namespace kage

@@ -1,0 +1,42 @@
+// Constant: a background that fills a frame of the given size with one colour.
+#include "graph/evaluator.h"
+#include "graph/registry.h"
+
+#include <tbb/parallel_for.h>
+
+namespace kage {
+namespace {
+
+
+class Constant final : public NodeType {
+public:
+    Constant() : NodeType("Constant", 1, "A frame of one premultiplied colour.")
+    {
+        addOutput({"out", imagePort, false, "the filled frame"});
+        addParam(colorParam("color", {0.5, 0.5, 0.5}, "scene-linear RGB (unpremultiplied)"));
+        addParam(floatParam("alpha", 1, 0, 1, "opacity"));
+        addParam(intParam("width", 1920, 1, 16384, "frame width in pixels"));
+        addParam(intParam("height", 1080, 1, 16384, "frame height in pixels"));
+    }
+
+    Result compute(const Context& ctx, int) const override
+    {
+        const Box2i frame{0, 0, ctx.getInt("width"), ctx.getInt("height")};
+        const Value c = ctx.param("color");
+        const float a = float(ctx.getFloat("alpha"));
+        const float px[4] = {float(c.v[0]) * a, float(c.v[1]) * a, float(c.v[2]) * a, a};
+        Image out(frame, a == 0 ? Box2i{} : frame);
+        tbb::parallel_for(out.dataWindow().y0, out.dataWindow().y1, [&](int y) {
+            float* o = out.row(y);
+            for (int x = 0; x < frame.x1; ++x, o += 4)
+                for (int k = 0; k < 4; ++k) o[k] = px[k];
+        });
+        return Result::image(std::move(out));
+    }
+};
+
+} // namespace
+
+void registerConstant(Registry& r) { r.add(std::make_unique<Constant>()); }
+
+} // namespace kage

@@ -1,0 +1,148 @@
+// Read: one image (a background plate) or an image sequence by pattern ("####", "%04d", "@"),
+// converted to scene-linear premultiplied float with OpenColorIO. A frame missing from a sequence
+// is an error, holds the nearest earlier frame, or is black, as the `missing` policy says.
+#include "core/error.h"
+#include "core/image_io.h"
+#include "graph/evaluator.h"
+#include "graph/frames.h"
+#include "graph/registry.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <regex>
+#include <set>
+
+namespace kage {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The frame numbers present on disk for a pattern, rescanned when the folder changes.
+std::set<int> scanSequence(const std::string& pattern)
+{
+    struct Entry {
+        fs::file_time_type stamp;
+        std::set<int> frames;
+    };
+    static std::mutex mutex;
+    static std::map<std::string, Entry> scans;
+
+    const fs::path p(pattern);
+    const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+    std::error_code ec;
+    const auto stamp = fs::last_write_time(dir, ec);
+    if (ec) return {};
+    std::lock_guard lock(mutex);
+    if (auto it = scans.find(pattern); it != scans.end() && it->second.stamp == stamp) return it->second.frames;
+
+    // The file name with its frame token turned into a digits group.
+    const std::string name = p.filename().string();
+    static const std::regex token(R"(#+|@+|%0?\d*d)");
+    std::smatch m;
+    std::set<int> frames;
+    if (std::regex_search(name, m, token)) {
+        const auto quote = [](const std::string& s) { return std::regex_replace(s, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)"); };
+        const std::regex re(quote(m.prefix().str()) + "(-?\\d+)" + quote(m.suffix().str()));
+        for (const auto& e : fs::directory_iterator(dir, ec)) {
+            std::smatch fm;
+            const std::string f = e.path().filename().string();
+            if (std::regex_match(f, fm, re)) frames.insert(std::stoi(fm[1].str()));
+        }
+    }
+    scans[pattern] = {stamp, frames};
+    return frames;
+}
+
+struct Resolved {
+    std::string path;   // the file to read
+    bool black = false; // a missing frame under the "black" policy: `path` gives the size
+};
+
+class Read final : public NodeType {
+public:
+    Read() : NodeType("Read", 1, "Reads an image or an image sequence, into scene-linear premultiplied float.")
+    {
+        addOutput({"out", imagePort, false, "the image at the frame"});
+        addParam(stringParam("file", "", "image file, or a sequence: frames/walk.####.png, walk.%04d.png, walk.@@@@.png; relative to the graph file", ParamType::Path));
+        addParam(stringParam("colorspace", "auto", "OpenColorIO colour space of the file; auto: its tag, else sRGB for 8/16-bit and scene-linear for float"));
+        addParam(intParam("frame_offset", 0, -1000000, 1000000, "added to the shot frame to give the file's frame number"));
+        addParam(enumParam("missing", {"error", "hold", "black"}, "error", "a frame missing from the sequence: an error, the nearest earlier frame held, or black"));
+    }
+
+    void hash(const Context& ctx, int output, Hasher& h) const override
+    {
+        hashParamsAndInputs(ctx, h);
+        h.append(output);
+        const Resolved r = resolve(ctx);
+        h.append(r.path).append(r.black);
+        // The file's identity on disk, so a re-rendered plate is read again.
+        std::error_code ec;
+        const auto size = fs::file_size(r.path, ec);
+        h.append(uint64_t(ec ? 0 : size));
+        const auto stamp = fs::last_write_time(r.path, ec);
+        h.append(int64_t(ec ? 0 : stamp.time_since_epoch().count()));
+    }
+
+    Result compute(const Context& ctx, int) const override
+    {
+        const Resolved r = resolve(ctx);
+        if (r.black) {
+            auto in = OIIO::ImageInput::open(r.path);
+            if (!in) ctx.fail(r.path + ": cannot read image: " + OIIO::geterror());
+            const OIIO::ImageSpec& s = in->spec();
+            return Result::image(Image(Box2i{0, 0, s.full_width, s.full_height}, Box2i{}));
+        }
+        try {
+            return Result::image(readImage(r.path, ctx.getString("colorspace")));
+        } catch (const Error& e) {
+            ctx.fail(e.what());
+        }
+    }
+
+    std::optional<FrameRange> frameRange(const Context& ctx) const override
+    {
+        const std::string pattern = filePattern(ctx);
+        if (!hasFramePattern(pattern)) return std::nullopt;
+        const std::set<int> frames = scanSequence(pattern);
+        if (frames.empty()) return std::nullopt;
+        const int offset = ctx.getInt("frame_offset");
+        return FrameRange{*frames.begin() - offset, *frames.rbegin() - offset};
+    }
+
+private:
+    static std::string filePattern(const Context& ctx)
+    {
+        const std::string file = ctx.getString("file");
+        if (file.empty()) ctx.fail("parameter 'file' is empty");
+        const fs::path p(file);
+        return p.is_absolute() ? file : (fs::path(ctx.node().directory) / p).string();
+    }
+
+    static Resolved resolve(const Context& ctx)
+    {
+        const std::string pattern = filePattern(ctx);
+        if (!hasFramePattern(pattern)) return {pattern, false};
+        const int fileFrame = int(std::lround(ctx.frame())) + ctx.getInt("frame_offset");
+        const std::string path = expandFramePattern(pattern, fileFrame);
+        std::error_code ec;
+        if (fs::exists(path, ec)) return {path, false};
+        const std::string policy = ctx.getString("missing");
+        const std::set<int> frames = scanSequence(pattern);
+        if (policy == "error" || frames.empty())
+            ctx.fail("missing frame " + std::to_string(fileFrame) + ": " + path + " does not exist" +
+                     (frames.empty() ? "" : " (the sequence has " + std::to_string(*frames.begin()) + "-" + std::to_string(*frames.rbegin()) + "; set missing to hold or black to render past gaps)"));
+        // Hold: the nearest earlier frame, or the first one when the gap is before the sequence.
+        auto it = frames.upper_bound(fileFrame);
+        const int held = it == frames.begin() ? *frames.begin() : *std::prev(it);
+        return {expandFramePattern(pattern, held), policy == "black"};
+    }
+};
+
+} // namespace
+
+void registerRead(Registry& r) { r.add(std::make_unique<Read>()); }
+
+} // namespace kage

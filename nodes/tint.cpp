@@ -1,0 +1,49 @@
+// Tint: multiplies a premultiplied image by a colour and an opacity, (rgb * color * opacity,
+// alpha * opacity). The shadow group gives a coverage matte its colour and opacity with it.
+#include "graph/evaluator.h"
+#include "graph/registry.h"
+
+#include <tbb/parallel_for.h>
+
+namespace kage {
+namespace {
+
+class Tint final : public NodeType {
+public:
+    Tint() : NodeType("Tint", 1, "Multiplies RGB by a colour and all channels by an opacity.")
+    {
+        addInput({"in", imagePort, false, "a premultiplied image"});
+        addOutput({"out", imagePort, false, "the tinted image"});
+        addParam(colorParam("color", {1, 1, 1}, "scene-linear RGB factor"));
+        addParam(floatParam("opacity", 1, 0, 1, "factor for all four channels"));
+    }
+
+    std::optional<int> passThrough(const Context& ctx) const override
+    {
+        const Value c = ctx.param("color");
+        if (c.v[0] == 1 && c.v[1] == 1 && c.v[2] == 1 && ctx.getFloat("opacity") == 1) return 0;
+        return std::nullopt;
+    }
+
+    Result compute(const Context& ctx, int) const override
+    {
+        const ImagePtr in = ctx.inputImage(0);
+        const Value c = ctx.param("color");
+        const float o = float(ctx.getFloat("opacity"));
+        const float f[4] = {float(c.v[0]) * o, float(c.v[1]) * o, float(c.v[2]) * o, o};
+        Image out(in->frame(), o == 0 ? Box2i{} : in->dataWindow());
+        const Box2i win = out.dataWindow();
+        tbb::parallel_for(win.y0, win.y1, [&](int y) {
+            const float* s = in->row(y);
+            float* d = out.row(y);
+            for (size_t i = 0; i < out.rowFloats(); ++i) d[i] = s[i] * f[i % 4];
+        });
+        return Result::image(std::move(out));
+    }
+};
+
+} // namespace
+
+void registerTint(Registry& r) { r.add(std::make_unique<Tint>()); }
+
+} // namespace kage

@@ -1,0 +1,83 @@
+// Write: the frame to a file through OpenImageIO, PNG, TIFF, EXR or any format it knows, converted
+// back to the file's colour space, written atomically. Several inputs with layer names make one
+// multi-part OpenEXR (the paper's character, shadow and preview in one file).
+#include "core/error.h"
+#include "core/image_io.h"
+#include "graph/evaluator.h"
+#include "graph/frames.h"
+#include "graph/registry.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace kage {
+namespace {
+
+std::vector<std::string> splitNames(const std::string& s)
+{
+    std::vector<std::string> out;
+    std::stringstream ss(s);
+    std::string item;
+    while (std::getline(ss, item, ','))
+        if (!item.empty()) out.push_back(item);
+    return out;
+}
+
+class Write final : public NodeType {
+public:
+    static constexpr int maxLayers = 4;
+
+    Write() : NodeType("Write", 1, "Writes each rendered frame to a file, atomically; several named layers make one multi-part EXR.")
+    {
+        addInput({"in", imagePort, false, "the image (the first layer)"});
+        addInput({"in2", imagePort, true, "the second layer"});
+        addInput({"in3", imagePort, true, "the third layer"});
+        addInput({"in4", imagePort, true, "the fourth layer"});
+        addParam(stringParam("file", "", "output file, with the frame as ####, @@@@ or %04d; relative to --output-dir", ParamType::Path));
+        addParam(stringParam("layers", "", "layer names for in, in2, ... joined by commas (\"character,shadow,preview\"); empty: plain RGBA of in"));
+        addParam(stringParam("colorspace", "auto", "OpenColorIO colour space of the file; auto: sRGB for integer data, scene-linear for float"));
+        addParam(enumParam("data_type", {"auto", "uint8", "uint16", "half", "float"}, "auto", "pixel type; auto: half for EXR, uint16 for TIFF, uint8 otherwise"));
+        addParam(stringParam("compression", "auto", "the format's compression; auto: zip for EXR"));
+        addParam(intParam("png_level", 3, 0, 9, "zlib level for PNG: 1 is fastest, 9 smallest"));
+    }
+
+    bool isOutput() const override { return true; }
+    Result compute(const Context& ctx, int) const override { ctx.fail("a Write node has no output to compute"); }
+
+    void execute(const Context& ctx) const override
+    {
+        const std::string file = ctx.getString("file");
+        if (file.empty()) ctx.fail("parameter 'file' is empty");
+        const std::string path = ctx.outputPath(expandFramePattern(file, int(std::lround(ctx.frame()))));
+        const std::vector<std::string> names = splitNames(ctx.getString("layers"));
+        int connected = 0;
+        for (int i = 0; i < maxLayers; ++i) connected += ctx.connected(i) ? 1 : 0;
+        if (names.empty() && connected > 1)
+            ctx.fail("parameter 'layers' must name the " + std::to_string(connected) + " connected inputs (\"character,shadow,preview\")");
+        if (!names.empty() && int(names.size()) != connected)
+            ctx.fail("parameter 'layers' names " + std::to_string(names.size()) + " layers but " + std::to_string(connected) + " inputs are connected");
+        std::vector<ImagePtr> images;
+        std::vector<Layer> layers;
+        for (int i = 0; i < maxLayers; ++i) {
+            if (!ctx.connected(i)) continue;
+            images.push_back(ctx.inputImage(i, ctx.frame(), 0));
+            layers.push_back({names.empty() ? "" : names[layers.size()], images.back().get()});
+        }
+        WriteOptions options;
+        options.colourSpace = ctx.getString("colorspace");
+        options.dataType = ctx.getString("data_type");
+        options.compression = ctx.getString("compression");
+        options.pngLevel = ctx.getInt("png_level");
+        try {
+            writeImage(path, layers, options);
+        } catch (const Error& e) {
+            ctx.fail(e.what());
+        }
+    }
+};
+
+} // namespace
+
+void registerWrite(Registry& r) { r.add(std::make_unique<Write>()); }
+
+} // namespace kage
