@@ -11,6 +11,11 @@ namespace kage {
 
 class Registry {
 public:
+    Registry() = default;
+    // A registry that also finds every type of `parent` (the built-ins, say), for adding a few
+    // types locally without owning the rest.
+    explicit Registry(const Registry* parent) : parent_(parent) {}
+
     // Throws kage::Error when a type of that name is already registered.
     void add(std::unique_ptr<NodeType> type);
     const NodeType* find(const std::string& name) const;
@@ -22,6 +27,7 @@ public:
     static Registry& global();
 
 private:
+    const Registry* parent_ = nullptr;
     std::map<std::string, std::unique_ptr<NodeType>> types_;
 };
 

@@ -10,6 +10,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <regex>
@@ -56,6 +57,34 @@ std::set<int> scanSequence(const std::string& pattern)
     return frames;
 }
 
+// A fingerprint of a file's bytes, remembered by path, size and modification time so that each
+// version of a file is read for hashing once.
+Hash fileFingerprint(const std::string& path)
+{
+    struct Entry {
+        uintmax_t size;
+        fs::file_time_type stamp;
+        Hash hash;
+    };
+    static std::mutex mutex;
+    static std::map<std::string, Entry> known;
+    std::error_code ec;
+    const uintmax_t size = fs::file_size(path, ec);
+    if (ec) return Hasher().append("missing").append(path).finish();
+    const auto stamp = fs::last_write_time(path, ec);
+    {
+        std::lock_guard lock(mutex);
+        if (auto it = known.find(path); it != known.end() && it->second.size == size && it->second.stamp == stamp) return it->second.hash;
+    }
+    std::ifstream in(path, std::ios::binary);
+    std::string bytes(size, '\0');
+    in.read(bytes.data(), std::streamsize(size));
+    const Hash h = in ? Hasher().append(std::string_view(bytes)).finish() : Hasher().append("unreadable").append(path).finish();
+    std::lock_guard lock(mutex);
+    known[path] = {size, stamp, h};
+    return h;
+}
+
 struct Resolved {
     std::string path;   // the file to read
     bool black = false; // a missing frame under the "black" policy: `path` gives the size
@@ -72,18 +101,15 @@ public:
         addParam(enumParam("missing", {"error", "hold", "black"}, "error", "a frame missing from the sequence: an error, the nearest earlier frame held, or black"));
     }
 
+    // The file's content, not its name: a drawing held over several frames (animation on twos)
+    // is read, simplified and shadowed once, and a re-rendered plate is read again.
     void hash(const Context& ctx, int output, Hasher& h) const override
     {
         hashParamsAndInputs(ctx, h);
         h.append(output);
         const Resolved r = resolve(ctx);
-        h.append(r.path).append(r.black);
-        // The file's identity on disk, so a re-rendered plate is read again.
-        std::error_code ec;
-        const auto size = fs::file_size(r.path, ec);
-        h.append(uint64_t(ec ? 0 : size));
-        const auto stamp = fs::last_write_time(r.path, ec);
-        h.append(int64_t(ec ? 0 : stamp.time_since_epoch().count()));
+        h.append(r.black);
+        h.append(fileFingerprint(r.path));
     }
 
     Result compute(const Context& ctx, int) const override

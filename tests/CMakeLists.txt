@@ -1,1 +1,21 @@
+# One executable per test file, so a test file builds (and fails) on its own. Files are found by
+# pattern: adding tests/<area>/<name>_test.cpp adds a test.
+include(GoogleTest)
 
+file(GLOB_RECURSE KAGE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(source ${KAGE_TEST_SOURCES})
+  get_filename_component(name ${source} NAME_WE)
+  get_filename_component(dir ${source} DIRECTORY)
+  get_filename_component(area ${dir} NAME)
+  set(target ${area}_${name})
+  add_executable(${target} ${source})
+  target_link_libraries(${target} PRIVATE kage_testing kage_render GTest::gtest_main GTest::gmock PkgConfig::OpenImageIO glm::glm)
+  target_compile_definitions(${target} PRIVATE
+    KAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    KAGE_BINARY="$<TARGET_FILE:kage>"
+    KAGE_MAKE_CHARACTER="$<TARGET_FILE:make_character>")
+  target_compile_options(${target} PRIVATE -Wall -Wextra)
+  add_dependencies(${target} kage make_character)
+  gtest_discover_tests(${target} TEST_PREFIX "${area}." DISCOVERY_TIMEOUT 30
+    PROPERTIES ENVIRONMENT "KAGE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+endforeach()

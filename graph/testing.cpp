@@ -1,0 +1,207 @@
+#include "graph/testing.h"
+
+#include "core/error.h"
+#include "graph/evaluator.h"
+#include "graph/format.h"
+#include "graph/registry.h"
+
+#include <OpenImageIO/hash.h>
+
+#include <cmath>
+
+namespace kage::testing {
+
+namespace {
+
+struct Feed {
+    ImageSequence sequence;
+    std::optional<FrameRange> range;
+};
+
+// The node that feeds a harness input: its hash is the content of the image it gives, so equal
+// images give equal hashes, as they would from a Read of equal files.
+class HarnessInput final : public NodeType {
+public:
+    explicit HarnessInput(const std::map<std::string, Feed>& feeds)
+        : NodeType("kage_testing_HarnessInput", 1, "an image given by a test"), feeds_(feeds)
+    {
+        addOutput({"out", imagePort, false, "the image"});
+        addParam(stringParam("port", "", "which feed"));
+    }
+    void hash(const Context& ctx, int, Hasher& h) const override { h.append(imageHash(image(ctx))); }
+    Result compute(const Context& ctx, int) const override { return Result::image(image(ctx)); }
+    std::optional<FrameRange> frameRange(const Context& ctx) const override { return feeds_.at(ctx.getString("port")).range; }
+
+private:
+    Image image(const Context& ctx) const { return feeds_.at(ctx.getString("port")).sequence(ctx.frame()); }
+    const std::map<std::string, Feed>& feeds_;
+};
+
+} // namespace
+
+struct NodeHarness::Impl {
+    std::map<std::string, Feed> feeds;
+    Registry registry;
+    Graph graph;
+    std::unique_ptr<ExecGraph> exec;
+    std::unique_ptr<Evaluator> eval;
+    int countBefore = 0;  // computations by evaluators already replaced
+    explicit Impl(const Registry* parent) : registry(parent) {}
+};
+
+NodeHarness::NodeHarness(const std::string& type) : NodeHarness(type, Registry::global()) {}
+
+NodeHarness::NodeHarness(const std::string& type, const Registry& registry) : impl_(std::make_unique<Impl>(&registry))
+{
+    if (!registry.find(type)) throw Error("NodeHarness: unknown node type '" + type + "'");
+    impl_->registry.add(std::make_unique<HarnessInput>(impl_->feeds));
+    NodeDesc n;
+    n.name = "subject";
+    n.type = type;
+    impl_->graph.nodes["subject"] = n;
+}
+
+NodeHarness::~NodeHarness() = default;
+
+NodeHarness& NodeHarness::set(const std::string& param, const std::string& value)
+{
+    const NodeType* t = impl_->registry.find(impl_->graph.nodes["subject"].type);
+    const ParamSpec* spec = t->param(param);
+    if (!spec) throw Error("NodeHarness: node type '" + t->name() + "' has no parameter '" + param + "'");
+    impl_->graph.nodes["subject"].params[param] = parseParamValue(value, *spec, "parameter '" + param + "'");
+    impl_->eval.reset();
+    return *this;
+}
+
+NodeHarness& NodeHarness::set(const std::string& param, double value)
+{
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g", value);
+    return set(param, std::string(buf));
+}
+
+NodeHarness& NodeHarness::input(const std::string& port, Image image)
+{
+    auto shared = std::make_shared<const Image>(std::move(image));
+    return input(port, [shared](double) { return *shared; });
+}
+
+NodeHarness& NodeHarness::input(const std::string& port, ImageSequence sequence, std::optional<FrameRange> range)
+{
+    const NodeType* t = impl_->registry.find(impl_->graph.nodes["subject"].type);
+    if (t->inputIndex(port) < 0) throw Error("NodeHarness: node type '" + t->name() + "' has no input '" + port + "'");
+    impl_->feeds[port] = {std::move(sequence), range};
+    NodeDesc n;
+    n.name = "input_" + port;
+    n.type = "kage_testing_HarnessInput";
+    Value v;
+    v.s = port;
+    n.params["port"] = ParamValue(v);
+    impl_->graph.nodes[n.name] = n;
+    impl_->graph.nodes["subject"].inputs[port] = Link{n.name, ""};
+    impl_->eval.reset();
+    return *this;
+}
+
+NodeHarness& NodeHarness::disconnect(const std::string& port)
+{
+    impl_->graph.nodes["subject"].inputs.erase(port);
+    impl_->graph.nodes.erase("input_" + port);
+    impl_->eval.reset();
+    return *this;
+}
+
+void NodeHarness::rebuild()
+{
+    if (impl_->eval) return;
+    impl_->countBefore = computeCount();
+    impl_->eval.reset();
+    impl_->exec = std::make_unique<ExecGraph>(compile(impl_->graph, impl_->registry));
+    impl_->eval = std::make_unique<Evaluator>(*impl_->exec, cache_);
+}
+
+ImagePtr NodeHarness::evaluate(double frame, int overscan)
+{
+    rebuild();
+    impl_->eval->invalidate();
+    return impl_->eval->pullImage(*impl_->exec->resolve("subject"), frame, overscan);
+}
+
+Hash NodeHarness::hash(double frame, int overscan)
+{
+    rebuild();
+    impl_->eval->invalidate();
+    return impl_->eval->hash(*impl_->exec->resolve("subject"), frame, overscan);
+}
+
+Hash NodeHarness::inputHash(const std::string& port, double frame)
+{
+    rebuild();
+    impl_->eval->invalidate();
+    const auto src = impl_->exec->resolve("input_" + port);
+    if (!src) throw Error("NodeHarness: input '" + port + "' is not fed");
+    return impl_->eval->hash(*src, frame, 0);
+}
+
+int NodeHarness::computeCount() const
+{
+    if (!impl_->eval) return impl_->countBefore;
+    return impl_->countBefore + impl_->eval->computeCounts().at("subject");
+}
+
+Hash imageHash(const Image& image)
+{
+    Hasher h;
+    const Box2i f = image.frame(), w = image.dataWindow();
+    for (int v : {f.x0, f.y0, f.x1, f.y1, w.x0, w.y0, w.x1, w.y1}) h.append(v);
+    const auto fp = OIIO::farmhash::Fingerprint128(reinterpret_cast<const char*>(image.data()), image.rowFloats() * size_t(w.height()) * sizeof(float));
+    h.append(uint64_t(OIIO::farmhash::Uint128Low64(fp))).append(uint64_t(OIIO::farmhash::Uint128High64(fp)));
+    return h.finish();
+}
+
+Difference compare(const Image& a, const Image& b)
+{
+    Difference d;
+    d.framesDiffer = a.frame() != b.frame();
+    const Box2i u = unite(a.dataWindow(), b.dataWindow());
+    double sum = 0;
+    for (int y = u.y0; y < u.y1; ++y)
+        for (int x = u.x0; x < u.x1; ++x)
+            for (int c = 0; c < 4; ++c) {
+                const double e = std::abs(double(a.at(x, y, c)) - double(b.at(x, y, c)));
+                d.maxAbs = std::max(d.maxAbs, e);
+                sum += e;
+            }
+    d.meanAbs = u.empty() ? 0 : sum / (double(u.area()) * 4);
+    return d;
+}
+
+double maskIoU(const Image& a, const Image& b, int channel, double level)
+{
+    const Box2i u = unite(a.dataWindow(), b.dataWindow());
+    long inter = 0, uni = 0;
+    for (int y = u.y0; y < u.y1; ++y)
+        for (int x = u.x0; x < u.x1; ++x) {
+            const bool ma = a.at(x, y, channel) >= level, mb = b.at(x, y, channel) >= level;
+            inter += ma && mb;
+            uni += ma || mb;
+        }
+    return uni == 0 ? 1.0 : double(inter) / double(uni);
+}
+
+Image filled(int width, int height, Box2i window, float r, float g, float b, float a)
+{
+    Image img(Box2i{0, 0, width, height}, window);
+    const Box2i w = img.dataWindow();
+    for (int y = w.y0; y < w.y1; ++y)
+        for (int x = w.x0; x < w.x1; ++x) {
+            float* p = img.pixel(x, y);
+            p[0] = r;
+            p[1] = g;
+            p[2] = b;
+            p[3] = a;
+        }
+    return img;
+}
+
+} // namespace kage::testing

@@ -1,0 +1,72 @@
+#include "core/cache.h"
+
+#include <gtest/gtest.h>
+
+using namespace kage;
+
+namespace {
+Hash key(int i) { return Hasher().append(i).finish(); }
+std::shared_ptr<const void> value(int i) { return std::make_shared<const int>(i); }
+} // namespace
+
+TEST(Cache, FindsWhatWasInserted)
+{
+    Cache c(1000);
+    c.insert(key(1), value(1), 100);
+    auto v = c.find(key(1));
+    ASSERT_TRUE(v);
+    EXPECT_EQ(*std::static_pointer_cast<const int>(v), 1);
+    EXPECT_FALSE(c.find(key(2)));
+    EXPECT_EQ(c.stats().hits, 1u);
+    EXPECT_EQ(c.stats().misses, 1u);
+}
+
+TEST(Cache, NeverHoldsMoreThanItsBudget)
+{
+    Cache c(1000);
+    for (int i = 0; i < 100; ++i) {
+        c.insert(key(i), value(i), 300);
+        EXPECT_LE(c.bytes(), 1000u);
+    }
+    EXPECT_EQ(c.entries(), 3u);
+    EXPECT_LE(c.stats().peakBytes, 1000u);
+}
+
+TEST(Cache, EvictsTheLeastRecentlyUsed)
+{
+    Cache c(1000);
+    c.insert(key(1), value(1), 400);
+    c.insert(key(2), value(2), 400);
+    ASSERT_TRUE(c.find(key(1)));  // 1 is now more recent than 2
+    c.insert(key(3), value(3), 400);
+    EXPECT_TRUE(c.find(key(1)));
+    EXPECT_FALSE(c.find(key(2)));
+    EXPECT_TRUE(c.find(key(3)));
+}
+
+TEST(Cache, KeepsNothingLargerThanTheBudget)
+{
+    Cache c(100);
+    c.insert(key(1), value(1), 101);
+    EXPECT_FALSE(c.find(key(1)));
+    EXPECT_EQ(c.bytes(), 0u);
+}
+
+TEST(Cache, ShrinkingTheBudgetEvicts)
+{
+    Cache c(1000);
+    for (int i = 0; i < 3; ++i) c.insert(key(i), value(i), 300);
+    c.setBudget(400);
+    EXPECT_LE(c.bytes(), 400u);
+    EXPECT_EQ(c.entries(), 1u);
+    EXPECT_TRUE(c.find(key(2)));
+}
+
+TEST(Cache, ReinsertingAKeyReplacesIt)
+{
+    Cache c(1000);
+    c.insert(key(1), value(1), 300);
+    c.insert(key(1), value(7), 500);
+    EXPECT_EQ(c.bytes(), 500u);
+    EXPECT_EQ(*std::static_pointer_cast<const int>(c.find(key(1))), 7);
+}

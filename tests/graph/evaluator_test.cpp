@@ -1,0 +1,187 @@
+// Laziness, content-hashed cache keys and invalidation, proven by counting computations.
+#include "core/error.h"
+#include "core/image_io.h"
+#include "graph/evaluator.h"
+#include "graph/format.h"
+#include "graph/registry.h"
+#include "graph/testing.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+using namespace kage;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A folder with a short character sequence (frames 1-3, the same drawing on 1 and 2) and a plate.
+class EvaluatorTest : public ::testing::Test {
+protected:
+    void SetUp() override
+    {
+        dir = fs::temp_directory_path() / ("kage_eval_" + std::to_string(::getpid()) + "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        fs::create_directories(dir);
+        for (int f = 1; f <= 3; ++f) {
+            const int x = f == 3 ? 40 : 30;
+            Image img = kage::testing::filled(96, 64, Box2i{x, 20, x + 12, 50}, 0.8f, 0.2f, 0.1f, 1.0f);
+            writeImage((dir / ("walk." + std::to_string(1000 + f).substr(1) + ".exr")).string(), {{"", &img}});
+        }
+        const std::string text = R"({
+  "kage": 1,
+  "nodes": {
+    "character": {"type": "Read", "params": {"file": "walk.###.exr"}},
+    "background": {"type": "Constant", "params": {"width": 96, "height": 64}},
+    "shadow": {"type": "Group", "file": "shadow.kage", "inputs": {"source": "character"},
+               "params": {"simplify_sigma": 1.0, "blur_sigma": 1.0, "map_resolution": 256}},
+    "under": {"type": "Composite", "inputs": {"A": "shadow", "B": "background"}},
+    "preview": {"type": "Composite", "inputs": {"A": "character", "B": "under"}}
+  }
+})";
+        graph = parseGraph(text, (dir / "shot.kage").string(), Registry::global());
+        rebuild();
+    }
+    void TearDown() override { fs::remove_all(dir); }
+
+    void rebuild()
+    {
+        exec = std::make_unique<ExecGraph>(compile(graph, Registry::global()));
+        eval = std::make_unique<Evaluator>(*exec, cache);
+    }
+
+    ImagePtr pull(const std::string& node, double frame)
+    {
+        eval->invalidate();
+        return eval->pullImage(*exec->resolve(node), frame, 0);
+    }
+
+    // Computations since the last call, by node path, for the nodes that computed.
+    std::map<std::string, int> computed()
+    {
+        std::map<std::string, int> out;
+        for (const auto& [path, n] : eval->computeCounts())
+            if (n) out[path] = n;
+        eval->resetCounts();
+        return out;
+    }
+
+    void set(const std::string& assignment)
+    {
+        applySet(graph, Registry::global(), assignment);
+        rebuild();  // the cache survives: its keys are content, not node identity
+    }
+
+    fs::path dir;
+    Graph graph;
+    Cache cache;
+    std::unique_ptr<ExecGraph> exec;
+    std::unique_ptr<Evaluator> eval;
+};
+
+using Counts = std::map<std::string, int>;
+
+} // namespace
+
+TEST_F(EvaluatorTest, PullingOneOutputComputesExactlyWhatItDependsOn)
+{
+    pull("character", 1);
+    EXPECT_EQ(computed(), (Counts{{"character", 1}}));
+    pull("shadow", 1);
+    EXPECT_EQ(computed(), (Counts{{"shadow/simplify", 1}, {"shadow/project", 1}, {"shadow/blur", 1}, {"shadow/color", 1}}));
+}
+
+TEST_F(EvaluatorTest, EditingALightParameterRecomputesOnlyTheShadowAndDownstream)
+{
+    pull("preview", 1);
+    computed();
+    set("shadow.light_azimuth=70");
+    pull("preview", 1);
+    EXPECT_EQ(computed(), (Counts{{"shadow/project", 1}, {"shadow/blur", 1}, {"shadow/color", 1}, {"under", 1}, {"preview", 1}}))
+        << "Read, AlphaSimplify and the background must come from the cache";
+}
+
+TEST_F(EvaluatorTest, EditingDownstreamKeepsEverythingUpstream)
+{
+    pull("preview", 1);
+    computed();
+    set("shadow.opacity=0.3");
+    pull("preview", 1);
+    EXPECT_EQ(computed(), (Counts{{"shadow/color", 1}, {"under", 1}, {"preview", 1}}));
+}
+
+TEST_F(EvaluatorTest, EqualFramesShareOneCacheEntry)
+{
+    // Frames 1 and 2 hold the same drawing (animation on twos) in two files: Read hashes the
+    // content, so every key is the same and nothing is computed again.
+    pull("preview", 1);
+    computed();
+    pull("preview", 2);
+    EXPECT_TRUE(computed().empty());
+    // Frame 3 moved: everything downstream of the character is new.
+    pull("preview", 3);
+    const Counts c = computed();
+    EXPECT_EQ(c.count("background"), 0u);
+    EXPECT_EQ(c.at("shadow/project"), 1);
+}
+
+TEST_F(EvaluatorTest, HashesDependOnContentNotNodeIdentity)
+{
+    // A second, identically configured shadow group shares every result with the first.
+    graph.nodes["shadow2"] = graph.nodes["shadow"];
+    graph.nodes["shadow2"].name = "shadow2";
+    rebuild();
+    EXPECT_EQ(eval->hash(*exec->resolve("shadow"), 1, 0), eval->hash(*exec->resolve("shadow2"), 1, 0));
+    pull("shadow", 1);
+    computed();
+    pull("shadow2", 1);
+    EXPECT_TRUE(computed().empty());
+}
+
+TEST_F(EvaluatorTest, TheFrameNumberAloneIsNotInTheKey)
+{
+    EXPECT_EQ(eval->hash(*exec->resolve("shadow"), 1, 0), eval->hash(*exec->resolve("shadow"), 2, 0));
+    EXPECT_NE(eval->hash(*exec->resolve("shadow"), 1, 0), eval->hash(*exec->resolve("shadow"), 3, 0));
+}
+
+TEST_F(EvaluatorTest, KeyedParametersChangeTheKeyOnlyWhereTheyChangeValue)
+{
+    set("shadow.light_azimuth={\"keys\": [[1, 30, \"constant\"], [2, 30, \"linear\"], [3, 60]]}");
+    const Hash h1 = eval->hash(*exec->resolve("shadow"), 1, 0);
+    const Hash h2 = eval->hash(*exec->resolve("shadow"), 2, 0);
+    EXPECT_EQ(h1, h2);  // same drawing, same azimuth
+    eval->invalidate();
+    set("shadow.light_azimuth={\"keys\": [[1, 30], [2, 45]]}");
+    EXPECT_NE(eval->hash(*exec->resolve("shadow"), 1, 0), eval->hash(*exec->resolve("shadow"), 2, 0));
+}
+
+TEST_F(EvaluatorTest, PassThroughNodesShareTheirInputsHash)
+{
+    set("shadow.blur_sigma=0");
+    // With no blur the group's blur step hands on the projection: same key, nothing computed for it.
+    const int project = exec->find("shadow/project");
+    const int blur = exec->find("shadow/blur");
+    EXPECT_EQ(eval->hash(Source{blur, 0}, 1, 0), eval->hash(Source{project, 0}, 1, 0));
+    pull("shadow", 1);
+    EXPECT_EQ(computed().count("shadow/blur"), 0u);
+}
+
+TEST_F(EvaluatorTest, ATinyCacheStillGivesTheSameImages)
+{
+    const ImagePtr big = pull("preview", 3);
+    Cache tiny(1);  // holds nothing
+    Evaluator e(*exec, tiny);
+    const ImagePtr small = e.pullImage(*exec->resolve("preview"), 3, 0);
+    EXPECT_EQ(kage::testing::compare(*big, *small).maxAbs, 0.0);
+    EXPECT_EQ(tiny.bytes(), 0u);
+}
+
+TEST_F(EvaluatorTest, AnErrorNamesTheNodeAndFrame)
+{
+    try {
+        pull("preview", 9);
+        FAIL() << "frame 9 is missing";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("node 'character' at frame 9"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("walk.009.exr"), std::string::npos) << e.what();
+    }
+}
