@@ -123,8 +123,18 @@ void NodeHarness::rebuild()
 ImagePtr NodeHarness::evaluate(double frame, int overscan)
 {
     rebuild();
+    const auto src = impl_->exec->resolve("subject");
+    if (!src) throw Error("NodeHarness: node type '" + impl_->graph.nodes["subject"].type + "' has no output to evaluate (use execute())");
     impl_->eval->invalidate();
-    return impl_->eval->pullImage(*impl_->exec->resolve("subject"), frame, overscan);
+    return impl_->eval->pullImage(*src, frame, overscan);
+}
+
+void NodeHarness::execute(double frame, const std::string& outputDir)
+{
+    rebuild();
+    impl_->eval->invalidate();
+    impl_->eval->setOutputDirectory(outputDir);
+    impl_->eval->execute(impl_->exec->find("subject"), frame);
 }
 
 Hash NodeHarness::hash(double frame, int overscan)

@@ -9,6 +9,7 @@
 //   kage::ImagePtr out = blur.evaluate();
 //   EXPECT_LT(kage::testing::compare(*out, expected).maxAbs, 1e-3);
 #include "core/cache.h"
+#include "core/error.h"
 #include "core/image.h"
 #include "graph/node_type.h"
 
@@ -48,6 +49,8 @@ public:
     NodeHarness& disconnect(const std::string& port);
 
     ImagePtr evaluate(double frame = 1, int overscan = 0);
+    // Runs an output node (Write) at a frame; relative files go to `outputDir`.
+    void execute(double frame = 1, const std::string& outputDir = "");
     Hash hash(double frame = 1, int overscan = 0);
     // The hash of what feeds `port`, as the engine sees it.
     Hash inputHash(const std::string& port, double frame = 1);

@@ -23,6 +23,13 @@ public:
         return std::nullopt;
     }
 
+    // The output is clipped to the frame plus the overscan asked for, so that is part of the key.
+    void hash(const Context& ctx, int output, Hasher& h) const override
+    {
+        NodeType::hash(ctx, output, h);
+        h.append(ctx.overscan());
+    }
+
     int inputOverscan(const Context& ctx, int) const override
     {
         return ctx.overscan() + gaussianRadius(ctx.getFloat("sigma"));

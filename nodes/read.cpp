@@ -105,8 +105,8 @@ public:
     // is read, simplified and shadowed once, and a re-rendered plate is read again.
     void hash(const Context& ctx, int output, Hasher& h) const override
     {
-        hashParamsAndInputs(ctx, h);
-        h.append(output);
+        // Not the file name, frame offset or missing policy: they only choose which file it is.
+        h.append(name()).append(version()).append(output).append(ctx.getString("colorspace"));
         const Resolved r = resolve(ctx);
         h.append(r.black);
         h.append(fileFingerprint(r.path));

@@ -1,0 +1,143 @@
+#include "graph/testing.h"
+
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+using namespace kage;
+using namespace kage::testing;
+namespace fs = std::filesystem;
+
+namespace {
+
+class ReadTest : public ::testing::Test {
+protected:
+    void SetUp() override
+    {
+        dir = fs::temp_directory_path() / ("kage_read_" + std::to_string(::getpid()) + "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        fs::create_directories(dir);
+    }
+    void TearDown() override { fs::remove_all(dir); }
+
+    // An 8-bit RGBA PNG, written with OpenImageIO directly (not through kage), colour unassociated.
+    void png(const std::string& name, int w, int h, std::array<unsigned char, 4> px, Box2i where)
+    {
+        std::vector<unsigned char> buf(size_t(w) * h * 4, 0);
+        for (int y = where.y0; y < where.y1; ++y)
+            for (int x = where.x0; x < where.x1; ++x)
+                for (int c = 0; c < 4; ++c) buf[(size_t(y) * w + x) * 4 + c] = px[size_t(c)];
+        const std::string path = (dir / name).string();
+        auto out = OIIO::ImageOutput::create(path);
+        OIIO::ImageSpec spec(w, h, 4, OIIO::TypeDesc::UINT8);
+        spec.attribute("oiio:UnassociatedAlpha", 1);
+        ASSERT_TRUE(out && out->open(path, spec) && out->write_image(OIIO::TypeDesc::UINT8, buf.data()) && out->close());
+    }
+    std::string file(const std::string& name) const { return (dir / name).string(); }
+
+    fs::path dir;
+};
+
+double srgbToLinear(double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); }
+
+} // namespace
+
+TEST_F(ReadTest, DecodesSRGBToSceneLinearAndPremultiplies)
+{
+    png("a.png", 16, 8, {128, 255, 0, 128}, Box2i{0, 0, 16, 8});
+    NodeHarness n("Read");
+    n.set("file", file("a.png"));
+    const ImagePtr img = n.evaluate();
+    const double a = 128 / 255.0;
+    EXPECT_NEAR(img->at(3, 3, 3), a, 1e-6);
+    EXPECT_NEAR(img->at(3, 3, 0), srgbToLinear(128 / 255.0) * a, 1e-4);
+    EXPECT_NEAR(img->at(3, 3, 1), 1.0 * a, 1e-4);
+    EXPECT_NEAR(img->at(3, 3, 2), 0.0, 1e-6);
+}
+
+TEST_F(ReadTest, AColourSpaceParameterOverridesTheDefault)
+{
+    png("a.png", 4, 4, {128, 128, 128, 255}, Box2i{0, 0, 4, 4});
+    NodeHarness n("Read");
+    n.set("file", file("a.png")).set("colorspace", "linear");
+    EXPECT_NEAR(n.evaluate()->at(0, 0, 0), 128 / 255.0, 1e-6);
+    n.set("colorspace", "no_such_space");
+    EXPECT_THROW(n.evaluate(), Error);
+}
+
+TEST_F(ReadTest, TheDataWindowIsCroppedToTheDrawing)
+{
+    png("a.png", 100, 50, {255, 255, 255, 255}, Box2i{10, 20, 30, 25});
+    NodeHarness n("Read");
+    n.set("file", file("a.png"));
+    const ImagePtr img = n.evaluate();
+    EXPECT_EQ(img->frame(), (Box2i{0, 0, 100, 50}));
+    EXPECT_EQ(img->dataWindow(), (Box2i{10, 20, 30, 25}));
+}
+
+TEST_F(ReadTest, SequencesByEveryPatternSyntaxAndFrameOffset)
+{
+    for (int f = 1; f <= 3; ++f) png("walk." + std::string(f == 1 ? "0001" : f == 2 ? "0002" : "0003") + ".png", 8, 8, {255, 255, 255, 255}, Box2i{f, 0, f + 1, 1});
+    for (const std::string pattern : {"walk.####.png", "walk.%04d.png", "walk.@@@@.png"}) {
+        NodeHarness n("Read");
+        n.set("file", file(pattern));
+        EXPECT_EQ(n.evaluate(2)->dataWindow(), (Box2i{2, 0, 3, 1})) << pattern;
+        n.set("frame_offset", 1.0);  // shot frame 2 shows file frame 3
+        EXPECT_EQ(n.evaluate(2)->dataWindow(), (Box2i{3, 0, 4, 1})) << pattern;
+    }
+}
+
+TEST_F(ReadTest, MissingFramePolicies)
+{
+    png("s.0001.png", 8, 8, {255, 0, 0, 255}, Box2i{1, 1, 2, 2});
+    png("s.0003.png", 8, 8, {255, 0, 0, 255}, Box2i{3, 3, 4, 4});
+    NodeHarness n("Read");
+    n.set("file", file("s.####.png"));
+    try {
+        n.evaluate(2);
+        FAIL() << "frame 2 is missing";
+    } catch (const Error& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("missing frame 2"), std::string::npos) << m;
+        EXPECT_NE(m.find("s.0002.png"), std::string::npos) << m;
+    }
+    n.set("missing", "hold");
+    EXPECT_EQ(n.evaluate(2)->dataWindow(), (Box2i{1, 1, 2, 2}));
+    EXPECT_EQ(n.evaluate(9)->dataWindow(), (Box2i{3, 3, 4, 4}));
+    EXPECT_EQ(n.evaluate(0)->dataWindow(), (Box2i{1, 1, 2, 2}));  // before the sequence: its first frame
+    n.set("missing", "black");
+    const ImagePtr black = n.evaluate(2);
+    EXPECT_TRUE(black->dataWindow().empty());
+    EXPECT_EQ(black->frame(), (Box2i{0, 0, 8, 8}));
+}
+
+TEST_F(ReadTest, EqualFilesHashEquallyAndAnEditedFileHashesAnew)
+{
+    png("a.png", 8, 8, {10, 20, 30, 255}, Box2i{0, 0, 8, 8});
+    png("b.png", 8, 8, {10, 20, 30, 255}, Box2i{0, 0, 8, 8});
+    NodeHarness a("Read"), b("Read");
+    a.set("file", file("a.png"));
+    b.set("file", file("b.png"));
+    EXPECT_EQ(a.hash(), b.hash());
+    const Hash before = a.hash();
+    png("a.png", 8, 8, {10, 20, 31, 255}, Box2i{0, 0, 8, 8});
+    fs::last_write_time(file("a.png"), fs::last_write_time(file("a.png")) + std::chrono::seconds(2));
+    EXPECT_NE(a.hash(), before);
+}
+
+TEST_F(ReadTest, AnUnreadableFileIsAnErrorNamingIt)
+{
+    std::ofstream(file("junk.png")) << "this is not a png";
+    NodeHarness n("Read");
+    n.set("file", file("junk.png"));
+    try {
+        n.evaluate();
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("junk.png"), std::string::npos) << e.what();
+    }
+    n.set("file", file("none.png"));
+    EXPECT_THROW(n.evaluate(), Error);
+}

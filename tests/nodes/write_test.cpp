@@ -1,0 +1,127 @@
+#include "graph/testing.h"
+
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+using namespace kage;
+using namespace kage::testing;
+namespace fs = std::filesystem;
+
+namespace {
+
+class WriteTest : public ::testing::Test {
+protected:
+    void SetUp() override
+    {
+        dir = fs::temp_directory_path() / ("kage_write_" + std::to_string(::getpid()) + "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        fs::create_directories(dir);
+    }
+    void TearDown() override { fs::remove_all(dir); }
+    size_t fileCount() const
+    {
+        size_t n = 0;
+        for (const auto& e : fs::directory_iterator(dir)) n += e.is_regular_file();
+        return n;
+    }
+    fs::path dir;
+};
+
+double linearToSrgb(double v) { return v <= 0.0031308 ? v * 12.92 : 1.055 * std::pow(v, 1 / 2.4) - 0.055; }
+
+} // namespace
+
+TEST_F(WriteTest, PngIsSRGBUnassociatedAndRoundTripsThroughRead)
+{
+    const Image img = filled(16, 8, Box2i{2, 2, 6, 6}, 0.1f, 0.2f, 0.3f, 0.5f);  // premultiplied
+    NodeHarness w("Write");
+    w.input("in", img).set("file", "out.####.png");
+    w.execute(7, dir.string());
+    const std::string path = (dir / "out.0007.png").string();
+    ASSERT_TRUE(fs::exists(path));
+    // The file holds unassociated sRGB: colour 0.2 / 0.5 = 0.4 linear.
+    OIIO::ImageSpec raw;
+    raw.attribute("oiio:UnassociatedAlpha", 1);  // the bytes as stored, not premultiplied on read
+    auto in = OIIO::ImageInput::open(path, &raw);
+    ASSERT_TRUE(in);
+    std::vector<unsigned char> px(16 * 8 * 4);
+    ASSERT_TRUE(in->read_image(0, 0, 0, 4, OIIO::TypeDesc::UINT8, px.data()));
+    const unsigned char* p = &px[(2 * 16 + 3) * 4];
+    EXPECT_NEAR(p[1], std::lround(255 * linearToSrgb(0.4)), 1);
+    EXPECT_NEAR(p[3], 128, 1);
+    EXPECT_EQ(px[3], 0);  // outside the data window: transparent
+    // And Read brings it back within 8-bit precision.
+    NodeHarness r("Read");
+    r.set("file", path);
+    const ImagePtr back = r.evaluate();
+    EXPECT_NEAR(back->at(3, 2, 1), 0.2, 0.01);
+    EXPECT_NEAR(back->at(3, 2, 3), 0.5, 0.01);
+}
+
+TEST_F(WriteTest, SeveralLayersMakeOneMultiPartExrWithNukeChannelNames)
+{
+    const Image a = filled(8, 4, Box2i{0, 0, 8, 4}, 0.25f, 0.5f, 1.0f, 1.0f);
+    const Image b = filled(8, 4, Box2i{1, 1, 2, 2}, 0.0f, 0.0f, 0.0f, 0.5f);
+    NodeHarness w("Write");
+    w.input("in", a).input("in2", b).set("file", "layers.exr").set("layers", "character,shadow");
+    w.execute(1, dir.string());
+    auto in = OIIO::ImageInput::open((dir / "layers.exr").string());
+    ASSERT_TRUE(in);
+    EXPECT_EQ(in->spec().channelnames, (std::vector<std::string>{"character.R", "character.G", "character.B", "character.A"}));
+    EXPECT_EQ(in->spec().get_string_attribute("name"), "character");
+    ASSERT_TRUE(in->seek_subimage(1, 0));
+    EXPECT_EQ(in->spec().get_string_attribute("name"), "shadow");
+    std::vector<float> px(8 * 4 * 4);
+    ASSERT_TRUE(in->read_image(1, 0, 0, 4, OIIO::TypeDesc::FLOAT, px.data()));
+    EXPECT_FLOAT_EQ(px[(1 * 8 + 1) * 4 + 3], 0.5f);  // linear, premultiplied, unchanged
+    EXPECT_FALSE(in->seek_subimage(2, 0));
+}
+
+TEST_F(WriteTest, LayerNamesMustMatchTheConnectedInputs)
+{
+    const Image a = filled(8, 4, Box2i{0, 0, 8, 4}, 1, 1, 1, 1);
+    NodeHarness w("Write");
+    w.input("in", a).input("in2", a).set("file", "x.exr");
+    EXPECT_THROW(w.execute(1, dir.string()), Error);
+    w.set("layers", "one,two,three");
+    EXPECT_THROW(w.execute(1, dir.string()), Error);
+    EXPECT_EQ(fileCount(), 0u);
+}
+
+TEST_F(WriteTest, AMissingFolderIsAnErrorAndLeavesNoFile)
+{
+    NodeHarness w("Write");
+    w.input("in", filled(8, 4, Box2i{0, 0, 8, 4}, 1, 1, 1, 1)).set("file", "no/such/folder/x.png");
+    try {
+        w.execute(1, dir.string());
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("does not exist"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(fileCount(), 0u);
+}
+
+TEST_F(WriteTest, AFailedWriteLeavesNeitherAPartialNorATemporaryFile)
+{
+    // Several layers cannot go to a PNG: the write fails before any byte, and nothing is left.
+    const Image a = filled(8, 4, Box2i{0, 0, 8, 4}, 1, 1, 1, 1);
+    NodeHarness w("Write");
+    w.input("in", a).input("in2", a).set("file", "x.png").set("layers", "a,b");
+    EXPECT_THROW(w.execute(1, dir.string()), Error);
+    EXPECT_EQ(fileCount(), 0u);
+}
+
+TEST_F(WriteTest, ReplacesAnExistingFrameWhole)
+{
+    NodeHarness w("Write");
+    w.input("in", filled(8, 4, Box2i{0, 0, 8, 4}, 1, 1, 1, 1)).set("file", "x.exr");
+    w.execute(1, dir.string());
+    w.input("in", filled(8, 4, Box2i{0, 0, 8, 4}, 0.5f, 0.5f, 0.5f, 0.5f));
+    w.execute(1, dir.string());
+    EXPECT_EQ(fileCount(), 1u);
+    NodeHarness r("Read");
+    r.set("file", (dir / "x.exr").string());
+    EXPECT_FLOAT_EQ(r.evaluate()->at(0, 0, 3), 0.5f);
+}
