@@ -257,6 +257,11 @@ int main(int argc, char** argv)
     nodes->add_option("type", type, "one node type");
     nodes->add_flag("--markdown", markdown, "as Markdown (docs/nodes.md)");
 
+    const std::string first = argc > 1 ? argv[1] : "";
+    if (!first.empty() && first[0] != '-' && first != "render" && first != "validate" && first != "info" && first != "nodes") {
+        std::cerr << "kage: unknown command '" << first << "' (render, validate, info, nodes; kage --help)\n";
+        return 2;
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

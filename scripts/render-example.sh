@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds kage, draws the example character sequence and renders the
+# example shot (examples/shot.kage): for every frame the character, shadow and preview layers as
+# PNG, and all three as one multi-part EXR, into render/example/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+scripts/setup.sh
+cmake --preset release -DKAGE_BUILD_TESTS=OFF > /dev/null
+cmake --build --preset release
+
+[ -f examples/frames/walk.0024.png ] || build/release/examples/make_character examples/frames
+out=render/example
+build/release/apps/kage/kage render examples/shot.kage --output-dir "$out" "$@"
+echo "The example shot is in $out/: character.####.png, shadow.####.png, preview.####.png, layers.####.exr"

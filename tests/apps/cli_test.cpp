@@ -1,0 +1,160 @@
+// The kage command line end to end: the example shot renders, bad input gets one clear error and
+// the documented exit code (0 done, 1 a frame failed, 2 usage or graph error).
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sys/wait.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Outcome {
+    int code = -1;
+    std::string out;  // stdout and stderr together
+};
+
+Outcome run(const std::string& args)
+{
+    const std::string cmd = std::string(KAGE_BINARY) + " " + args + " 2>&1";
+    Outcome r;
+    FILE* p = popen(cmd.c_str(), "r");
+    std::array<char, 4096> buf;
+    size_t n;
+    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+    const int status = pclose(p);
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+// A copy of the example shot with a short generated sequence beside it, in a folder of its own.
+class Cli : public ::testing::Test {
+protected:
+    static void SetUpTestSuite()
+    {
+        shot = fs::temp_directory_path() / ("kage_cli_" + std::to_string(::getpid()));
+        fs::create_directories(shot);
+        fs::copy_file(fs::path(KAGE_SOURCE_DIR) / "examples" / "shot.kage", shot / "shot.kage");
+        const std::string gen = std::string(KAGE_MAKE_CHARACTER) + " " + (shot / "frames").string() + " --frames 4 > /dev/null";
+        ASSERT_EQ(std::system(gen.c_str()), 0);
+    }
+    static void TearDownTestSuite() { fs::remove_all(shot); }
+    std::string graph() const { return (shot / "shot.kage").string(); }
+    std::string out(const std::string& name) const { return (shot / name).string(); }
+    static fs::path shot;
+};
+fs::path Cli::shot;
+
+} // namespace
+
+TEST_F(Cli, RendersTheExampleShotsThreeLayersForEveryFrame)
+{
+    const Outcome r = run("render " + graph() + " --output-dir " + out("render"));
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_TRUE(contains(r.out, "rendered 4 frames")) << r.out;
+    for (int f = 1; f <= 4; ++f)
+        for (const std::string layer : {"character", "shadow", "preview"}) {
+            char name[64];
+            std::snprintf(name, sizeof name, "%s.%04d.png", layer.c_str(), f);
+            EXPECT_TRUE(fs::exists(shot / "render" / name)) << name;
+        }
+    auto in = OIIO::ImageInput::open(out("render/layers.0004.exr"));
+    ASSERT_TRUE(in);
+    int parts = 0;
+    while (in->seek_subimage(parts, 0)) ++parts;
+    EXPECT_EQ(parts, 3);
+    // No temporary file is left behind.
+    for (const auto& e : fs::directory_iterator(shot / "render")) EXPECT_FALSE(contains(e.path().string(), "kage-tmp")) << e.path();
+}
+
+TEST_F(Cli, SetReachesAPromotedShadowParameter)
+{
+    ASSERT_EQ(run("render " + graph() + " --frames 1 --output-dir " + out("a")).code, 0);
+    const Outcome r = run("render " + graph() + " --frames 1 --set shadow.light_azimuth=60 --set shadow.opacity=1 --output-dir " + out("b"));
+    ASSERT_EQ(r.code, 0) << r.out;
+    std::ifstream a(out("a/shadow.0001.png"), std::ios::binary), b(out("b/shadow.0001.png"), std::ios::binary);
+    const std::string sa((std::istreambuf_iterator<char>(a)), {}), sb((std::istreambuf_iterator<char>(b)), {});
+    EXPECT_FALSE(sa.empty());
+    EXPECT_NE(sa, sb);
+}
+
+TEST_F(Cli, AFailedFrameExitsOneAndSkipBadFramesRendersTheRest)
+{
+    Outcome r = run("render " + graph() + " --frames 1,9,2 --output-dir " + out("fail"));
+    EXPECT_EQ(r.code, 1) << r.out;
+    EXPECT_TRUE(contains(r.out, "frame 9")) << r.out;
+    EXPECT_TRUE(fs::exists(out("fail/preview.0001.png")));
+    EXPECT_FALSE(fs::exists(out("fail/preview.0002.png")));  // stopped at the failure
+    r = run("render " + graph() + " --frames 1,9,2 --skip-bad-frames --output-dir " + out("skip"));
+    EXPECT_EQ(r.code, 1) << r.out;
+    EXPECT_TRUE(fs::exists(out("skip/preview.0002.png")));
+    EXPECT_FALSE(fs::exists(out("skip/preview.0009.png")));
+    EXPECT_TRUE(contains(r.out, "1 failed")) << r.out;
+}
+
+TEST_F(Cli, JsonProgressIsOneObjectALine)
+{
+    const Outcome r = run("render " + graph() + " --frames 1-2 --json --output-dir " + out("json"));
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_TRUE(contains(r.out, "{\"done\":1,\"event\":\"frame\"")) << r.out;
+    EXPECT_TRUE(contains(r.out, "\"event\":\"summary\"")) << r.out;
+    EXPECT_TRUE(contains(r.out, "\"failed\":0")) << r.out;
+}
+
+TEST_F(Cli, UsageErrorsExitTwoAndNameWhatIsWrong)
+{
+    struct Case {
+        std::string args, mentions;
+    };
+    const std::vector<Case> cases{
+        {"render " + graph() + " --frames 10-1x0", "10-1x0"},
+        {"render " + graph() + " --set nosuch.param=1", "nosuch"},
+        {"render " + graph() + " --set shadow.ligth_azimuth=1", "did you mean 'light_azimuth'"},
+        {"render " + graph() + " --set shadow.blur_sigma=-1", "blur_sigma"},
+        {"render " + graph() + " --threads -3", "--threads"},
+        {"render /no/such/graph.kage", "/no/such/graph.kage"},
+        {"frobnicate", "frobnicate"},
+        {"render", "graph"},
+        {"nodes NoSuchNode", "NoSuchNode"},
+    };
+    for (const Case& c : cases) {
+        const Outcome r = run(c.args);
+        EXPECT_EQ(r.code, 2) << c.args << "\n" << r.out;
+        EXPECT_TRUE(contains(r.out, c.mentions)) << c.args << "\n" << r.out;
+    }
+}
+
+TEST_F(Cli, ValidateReportsFileLineAndColumn)
+{
+    EXPECT_EQ(run("validate " + graph()).code, 0);
+    const fs::path bad = shot / "bad.kage";
+    std::ofstream(bad) << "{\n  \"kage\": 1,\n  \"nodes\": {\n    \"a\": {\"type\": \"Blurr\"}\n  }\n}\n";
+    const Outcome r = run("validate " + bad.string());
+    EXPECT_EQ(r.code, 2);
+    EXPECT_TRUE(contains(r.out, bad.string() + ":4:")) << r.out;
+    EXPECT_TRUE(contains(r.out, "unknown node type 'Blurr'")) << r.out;
+    EXPECT_TRUE(contains(r.out, "did you mean 'Blur'")) << r.out;
+}
+
+TEST_F(Cli, InfoAndNodesDescribeTheGraphAndTheRegistry)
+{
+    Outcome r = run("info " + graph());
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_TRUE(contains(r.out, "shadow.light_azimuth = keyed")) << r.out;
+    EXPECT_TRUE(contains(r.out, "shadow.ground_row = auto")) << r.out;
+    EXPECT_TRUE(contains(r.out, "character -> shadow.source")) << r.out;
+    r = run("nodes");
+    ASSERT_EQ(r.code, 0);
+    for (const std::string t : {"Read", "AlphaSimplify", "ShadowMapProject", "Blur", "Composite", "Write", "Shadow (version"})
+        EXPECT_TRUE(contains(r.out, t)) << t;
+    r = run("nodes Blur");
+    EXPECT_TRUE(contains(r.out, "sigma (float, default 0")) << r.out;
+    EXPECT_EQ(run("--help").code, 0);
+    EXPECT_EQ(run("render --help").code, 0);
+}
