@@ -35,6 +35,11 @@ find_package(CLI11 CONFIG REQUIRED)
 # Where the shipped group library (nodes/*.kage) is found at run time from the build tree.
 set(KAGE_LIBRARY_DIR "${CMAKE_CURRENT_SOURCE_DIR}/nodes")
 
+if(KAGE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest CONFIG REQUIRED)
+endif()
+
 add_subdirectory(core)
 add_subdirectory(graph)
 add_subdirectory(nodes)
@@ -42,7 +47,5 @@ add_subdirectory(apps)
 add_subdirectory(examples)
 
 if(KAGE_BUILD_TESTS)
-  enable_testing()
-  find_package(GTest CONFIG REQUIRED)
   add_subdirectory(tests)
 endif()

@@ -6,8 +6,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 scripts/setup.sh
-cmake --preset release -DKAGE_BUILD_TESTS=OFF > /dev/null
-cmake --build --preset release
+cmake --preset release > /dev/null
+cmake --build --preset release --target kage make_character
 
 [ -f examples/frames/walk.0024.png ] || build/release/examples/make_character examples/frames
 out=render/example

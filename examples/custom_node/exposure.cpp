@@ -1,0 +1,45 @@
+#include "examples/custom_node/exposure.h"
+
+#include "graph/evaluator.h"
+#include "graph/registry.h"
+
+#include <cmath>
+
+namespace {
+
+using namespace kage;
+
+class Exposure final : public NodeType {
+public:
+    Exposure() : NodeType("Exposure", 1, "Scales scene-linear RGB by 2^stops; alpha is kept.")
+    {
+        addInput({"in", imagePort, false, "a premultiplied image"});
+        addOutput({"out", imagePort, false, "the image, brighter or darker"});
+        addParam(floatParam("stops", 0, -20, 20, "exposure change in stops"));
+    }
+
+    // At 0 stops the node is its input: same hash, nothing computed or cached twice.
+    std::optional<int> passThrough(const Context& ctx) const override
+    {
+        if (ctx.getFloat("stops") == 0) return 0;
+        return std::nullopt;
+    }
+
+    Result compute(const Context& ctx, int) const override
+    {
+        const ImagePtr in = ctx.inputImage(0);
+        const float gain = float(std::exp2(ctx.getFloat("stops")));
+        Image out = in->windowed(in->dataWindow());
+        const Box2i w = out.dataWindow();
+        for (int y = w.y0; y < w.y1; ++y) {
+            float* p = out.row(y);
+            for (int x = w.x0; x < w.x1; ++x, p += 4)
+                for (int c = 0; c < 3; ++c) p[c] *= gain;
+        }
+        return Result::image(std::move(out));
+    }
+};
+
+} // namespace
+
+std::unique_ptr<kage::NodeType> makeExposureNode() { return std::make_unique<Exposure>(); }

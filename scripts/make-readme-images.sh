@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Renders the README's pictures into docs/images/: the example shot, Fig. 6 (light, ground and
+# declination edits) and Fig. 11 (detailed against simplified and blurred), as contact sheets.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/render-example.sh --frames 1,8,16,22 > /dev/null
+kage=build/release/apps/kage/kage
+out=render/figures
+"$kage" render examples/fig6.kage --output-dir "$out" > /dev/null
+"$kage" render examples/fig11.kage --output-dir "$out" > /dev/null
+mkdir -p docs/images
+oiiotool render/example/preview.0001.png render/example/preview.0008.png render/example/preview.0016.png render/example/preview.0022.png \
+  --mosaic:pad=4 2x2 --resize 960x0 -o docs/images/shot.png
+oiiotool render/example/character.0016.png --ch A,A,A,A=1 render/example/shadow.0016.png --ch A,A,A,A=1 render/example/preview.0016.png \
+  --mosaic:pad=4 3x1 --resize 960x0 -o docs/images/layers.png
+oiiotool "$out"/fig6_default.png "$out"/fig6_light.png "$out"/fig6_ground.png "$out"/fig6_declination.png \
+  --mosaic:pad=4 2x2 --resize 960x0 -o docs/images/fig6.png
+oiiotool "$out"/fig11_detailed.png "$out"/fig11_simplified.png --mosaic:pad=4 2x1 --resize 960x0 -o docs/images/fig11.png
+ls -l docs/images
