@@ -177,7 +177,7 @@ private:
         const Hash key = Hasher().append("AlphaStats").append(ctx.inputHash(input, f, 0)).finish();
         auto stats = ctx.memo<AlphaStats>(key, [&] { return measure(*ctx.inputImage(input, f, 0)); });
         if (stats->count == 0)
-            ctx.fail("reference frame " + std::to_string(int(f)) + " has no pixel with alpha >= 0.5: nothing fixes the ground and the pivot (set ground_row, or reference_frame to a frame with the character)");
+            ctx.fail("reference frame " + std::to_string(int(f)) + " has no pixel with alpha >= 0.5: nothing fixes the ground and the pivot (set reference_frame to a frame that shows the character)");
         return stats;
     }
 

@@ -158,3 +158,12 @@ TEST_F(Cli, InfoAndNodesDescribeTheGraphAndTheRegistry)
     EXPECT_EQ(run("--help").code, 0);
     EXPECT_EQ(run("render --help").code, 0);
 }
+
+TEST(Docs, NodesMarkdownIsCurrent)
+{
+    const Outcome r = run("nodes --markdown");
+    ASSERT_EQ(r.code, 0);
+    std::ifstream in(fs::path(KAGE_SOURCE_DIR) / "docs" / "nodes.md");
+    const std::string doc((std::istreambuf_iterator<char>(in)), {});
+    EXPECT_EQ(r.out, doc) << "regenerate docs/nodes.md with: kage nodes --markdown > docs/nodes.md";
+}
