@@ -1,11 +1,14 @@
 #include "graph/format.h"
 
 #include "core/error.h"
+#include "graph/frames.h"
 #include "graph/registry.h"
 
 #include <nlohmann/json.hpp>
 
+#include <cctype>
 #include <cmath>
+#include <cstring>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -117,6 +120,33 @@ private:
     }
     const std::string& t_;
 };
+
+// Calls f(start, length) on each JSON token of `t` in turn (a string, a punctuation character, or
+// a run of anything else: a number, a literal, junk) until f returns true.
+template <class F>
+void scanTokens(const std::string& t, F f)
+{
+    size_t i = 0;
+    while (i < t.size()) {
+        const char c = t[i];
+        if (c == ' ' || c == '\n' || c == '\r' || c == '\t') {
+            ++i;
+            continue;
+        }
+        const size_t start = i;
+        if (c == '"') {
+            for (++i; i < t.size() && t[i] != '"'; ++i)
+                if (t[i] == '\\') ++i;
+            i = std::min(i + 1, t.size());
+        } else if (c == '{' || c == '}' || c == '[' || c == ']' || c == ':' || c == ',') {
+            ++i;
+        } else {
+            while (i < t.size() && !std::strchr(" \n\r\t{}[]:,\"", t[i])) ++i;
+            if (i == start) ++i;  // a NUL byte
+        }
+        if (f(start, i - start)) return;
+    }
+}
 
 std::string describe(const json& j)
 {
@@ -328,12 +358,37 @@ public:
         json doc;
         try {
             doc = json::parse(text);
-        } catch (const json::parse_error& e) {
-            // e.byte is one past the offending character.
+        } catch (const json::exception& e) {
+            // A parse_error's byte is one past the last character read: the bad character itself
+            // when the lexer fails ("last read: ..."), else the end of a well-formed token that may
+            // not stand there, which is pointed at by its start. A number too large for a double
+            // is an out_of_range error with no position at all: find the first such number.
             const std::string what = e.what();
-            const size_t colon = what.find("error: ");
-            throw Error(file + ":" + loc.lineCol(e.byte > 0 ? e.byte - 1 : 0) + ": malformed JSON: " +
-                        (colon == std::string::npos ? what : what.substr(colon + 7)));
+            size_t at = 0;
+            if (const auto* pe = dynamic_cast<const json::parse_error*>(&e)) {
+                at = pe->byte > 0 ? pe->byte - 1 : 0;
+                if (what.find("last read:") == std::string::npos)
+                    scanTokens(text, [&](size_t start, size_t length) {
+                        if (start + length <= at) return false;
+                        at = start;
+                        return true;
+                    });
+            } else {
+                scanTokens(text, [&](size_t start, size_t length) {
+                    const std::string token = text.substr(start, length);
+                    if (token[0] != '-' && !std::isdigit((unsigned char)token[0])) return false;
+                    if (std::isfinite(std::strtod(token.c_str(), nullptr))) return false;
+                    at = start;
+                    return true;
+                });
+            }
+            // Drop nlohmann's own prefix and position ("[json.exception.parse_error.101] parse
+            // error at line 2, column 9: "), which counts differently.
+            size_t cut = what.find("] ");
+            cut = cut == std::string::npos ? 0 : cut + 2;
+            if (const size_t column = what.find("column ", cut); column != std::string::npos)
+                if (const size_t colon = what.find(": ", column); colon != std::string::npos) cut = colon + 2;
+            throw Error(file + ":" + loc.lineCol(at) + ": malformed JSON: " + what.substr(cut));
         }
         if (!doc.is_object()) fail({}, "a graph file is a JSON object");
 
@@ -357,7 +412,14 @@ public:
             if (!s.is_object()) fail({"settings"}, "\"settings\" is an object");
             for (const auto& [key, value] : s.items()) {
                 if (!value.is_string()) fail({"settings", key}, "setting '" + key + "' is a string");
-                if (key == "frames") g.settings.frames = value.get<std::string>();
+                if (key == "frames") {
+                    g.settings.frames = value.get<std::string>();
+                    try {
+                        parseFrames(g.settings.frames);
+                    } catch (const Error& e) {
+                        fail({"settings", key}, std::string("setting 'frames': ") + e.what());
+                    }
+                }
                 else if (key == "ocio_config") g.settings.ocioConfig = value.get<std::string>();
                 else fail({"settings", key}, "unknown setting '" + key + "'" + suggest(key, {"frames", "ocio_config"}));
             }
@@ -513,7 +575,21 @@ private:
                     Link link;
                     if (!pj.contains("from") || !pj["from"].is_string() || !parseLink(pj["from"].get<std::string>(), link))
                         fail({"group", key}, "group output '" + p.name + "' needs \"from\": the inner \"node\" or \"node.output\"");
-                    if (!g.find(link.node)) fail({"group", key}, "group output '" + p.name + "' comes from missing node '" + link.node + "'");
+                    // Like an input link: from an inner node's output or straight from a group
+                    // input, and of the type the output declares.
+                    std::string got;
+                    if (link.isGroupInput()) {
+                        for (const PortSpec& in : def.inputs)
+                            if (in.name == link.groupPort() && link.output.empty()) got = in.type;
+                        if (got.empty()) fail({"group", key}, "group output '" + p.name + "' comes from '" + link.text() + "', which is not an input of this group");
+                    } else {
+                        const NodeDesc* src = g.find(link.node);
+                        if (!src) fail({"group", key}, "group output '" + p.name + "' comes from missing node '" + link.node + "'");
+                        got = outputType(*src, link.output);
+                        if (got.empty()) fail({"group", key}, "group output '" + p.name + "' comes from missing output '" + link.text() + "'");
+                    }
+                    if (got != p.type)
+                        fail({"group", key}, "group output '" + p.name + "' is " + p.type + ", but '" + link.text() + "' gives " + got);
                     def.outputLinks[p.name] = link;
                 }
                 out.push_back(p);
@@ -602,6 +678,32 @@ private:
 
 // ---- Saving -----------------------------------------------------------------------------------
 
+// Whether leaving promoted parameter `p` unset gives every one of its targets the value `pv`: only
+// then is writing it redundant. (Its spec's default is only the first target's value inside the
+// group, and a keyed value inside has no constant default to compare with.)
+bool promotedIsDefault(const ParamValue& pv, const PromotedParam& p, const GroupDef& def, const Registry& registry)
+{
+    if (!isDefault(pv, p.spec) || !def.graph) return false;
+    for (const auto& [node, param] : p.targets) {
+        const NodeDesc* n = def.graph->find(node);
+        if (!n) return false;
+        if (auto it = n->params.find(param); it != n->params.end()) {
+            if (it->second.animated()) return false;
+            ParamSpec inside = p.spec;
+            inside.defaultValue = it->second.constant();
+            if (!isDefault(pv, inside)) return false;
+        } else if (n->group) {
+            const PromotedParam* q = n->group->param(param);
+            if (!q || !promotedIsDefault(pv, *q, *n->group, registry)) return false;
+        } else {
+            const NodeType* t = registry.find(n->type);
+            const ParamSpec* spec = t ? t->param(param) : nullptr;
+            if (!spec || !isDefault(pv, *spec)) return false;
+        }
+    }
+    return true;
+}
+
 json toJson(const Graph& g, const Registry& registry)
 {
     json doc;
@@ -619,7 +721,10 @@ json toJson(const Graph& g, const Registry& registry)
         json params = json::object();
         for (const auto& [pname, pv] : n.params) {
             const ParamSpec* spec = findParamSpec(n, type, pname);
-            if (spec && !isDefault(pv, *spec)) params[pname] = paramToJson(pv, *spec);
+            if (!spec) continue;
+            const bool redundant = n.group ? promotedIsDefault(pv, *n.group->param(pname), *n.group, registry)
+                                           : isDefault(pv, *spec);
+            if (!redundant) params[pname] = paramToJson(pv, *spec);
         }
         if (!params.empty()) nj["params"] = params;
         json inputs = json::object();
@@ -728,8 +833,8 @@ ParamValue parseParamValue(const std::string& text, const ParamSpec& spec, const
     json j;
     try {
         j = json::parse(text);
-    } catch (const json::parse_error&) {
-        j = text;  // a bare word: a string, an enum choice or "auto"
+    } catch (const json::exception&) {
+        j = text;  // a bare word: a string, an enum choice or "auto" (or a number too large)
     }
     // A bare number for a string parameter is still the string the user typed.
     if ((spec.type == ParamType::String || spec.type == ParamType::Path || spec.type == ParamType::Enum) && !j.is_string())

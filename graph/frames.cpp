@@ -45,12 +45,15 @@ std::vector<int> parseFrames(const std::string& text)
             const std::string a = part.substr(0, dash);
             std::string b = part.substr(dash + 1);
             int step = 1;
+            std::string stepText;
             if (const size_t x = b.find('x'); x != std::string::npos) {
-                if (!parseInt(b.substr(x + 1), step) || step <= 0) bad("needs a positive whole step after 'x'");
+                stepText = b.substr(x + 1);
                 b = b.substr(0, x);
             }
             int first, last;
             if (!parseInt(a, first) || !parseInt(b, last)) bad("is not a range like 1-10 or 1-100x2");
+            if (!stepText.empty() || b.size() + a.size() + 1 < part.size())
+                if (!parseInt(stepText, step) || step <= 0) bad("needs a positive whole step after 'x'");
             const long long count = (std::llabs((long long)last - first)) / step + 1;
             if (out.size() + size_t(count) > maxFrames) bad("has more than a million frames");
             if (first <= last)

@@ -60,8 +60,8 @@ bool ParamSpec::accepts(const Value& val, std::string& why) const
             why = os.str();
             return false;
         }
-        if (type == ParamType::Int && x != std::floor(x)) {
-            os << "must be a whole number, not " << x;
+        if (type == ParamType::Int && (x != std::floor(x) || std::abs(x) > 2147483647.0)) {
+            os << "must be a whole number within 32 bits, not " << x;
             why = os.str();
             return false;
         }

@@ -137,6 +137,13 @@ int cmdValidate(const std::string& path)
 {
     const Registry& registry = Registry::global();
     Graph g = loadGraph(path, registry);
+    if (g.interface) {
+        // A group definition is checked as it loads; its "@port" links are bound only where a
+        // Group node instantiates it.
+        std::cout << path << ": ok, group '" << g.interface->name << "' with " << g.nodes.size() << " nodes, "
+                  << g.interface->inputs.size() << " inputs, " << g.interface->params.size() << " promoted parameters\n";
+        return 0;
+    }
     const ExecGraph exec = compile(g, registry);
     std::cout << path << ": ok, " << g.nodes.size() << " nodes (" << exec.nodes.size() << " after expanding groups), "
               << exec.outputs.size() << " outputs\n";
