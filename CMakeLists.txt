@@ -46,6 +46,11 @@ add_subdirectory(nodes)
 add_subdirectory(apps)
 add_subdirectory(examples)
 
+find_package(benchmark CONFIG QUIET)
+if(benchmark_FOUND)
+  add_subdirectory(bench)
+endif()
+
 if(KAGE_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

@@ -9,6 +9,6 @@ add_library(kage_core STATIC
 )
 target_include_directories(kage_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(kage_core
-  PUBLIC TBB::tbb
+  PUBLIC TBB::tbb TBB::tbbmalloc
   PRIVATE PkgConfig::OpenImageIO PkgConfig::OpenColorIO)
 target_compile_options(kage_core PRIVATE -Wall -Wextra)

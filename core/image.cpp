@@ -11,6 +11,15 @@ Image::Image(Box2i frame, Box2i dataWindow)
 {
 }
 
+Image Image::uninitialized(Box2i frame, Box2i dataWindow)
+{
+    Image img;
+    img.frame_ = frame;
+    img.window_ = dataWindow.empty() ? Box2i{} : dataWindow;
+    img.pixels_.resize(size_t(img.window_.area()) * channels);
+    return img;
+}
+
 Image Image::windowed(Box2i window) const
 {
     Image out(frame_, window);

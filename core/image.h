@@ -10,11 +10,48 @@
 //   Pixels outside the data window are zero, and only the data window is stored, so work follows it.
 #include "core/box.h"
 
+#include <tbb/scalable_allocator.h>
+
 #include <cstddef>
 #include <memory>
+#include <new>
+#include <utility>
 #include <vector>
 
 namespace kage {
+
+// Pixel storage. oneTBB's scalable allocator keeps large blocks for reuse: glibc hands blocks over
+// 32 MiB (one 1080p float RGBA layer) back to the kernel on every free, and the next frame then
+// pays a page fault every 4 KiB. Construction without a value leaves a float uninitialised, so a
+// kernel that writes every pixel does not pay for zeroing first (Image::uninitialized).
+template <class T>
+struct PixelAllocator : tbb::scalable_allocator<T> {
+    using value_type = T;
+    template <class U>
+    struct rebind {
+        using other = PixelAllocator<U>;
+    };
+    PixelAllocator() = default;
+    template <class U>
+    PixelAllocator(const PixelAllocator<U>&) noexcept
+    {
+    }
+    template <class U>
+    void construct(U* p) noexcept
+    {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... A>
+    void construct(U* p, A&&... a)
+    {
+        ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
+    }
+    template <class U>
+    bool operator==(const PixelAllocator<U>&) const noexcept
+    {
+        return true;
+    }
+};
 
 class Image {
 public:
@@ -23,6 +60,8 @@ public:
     Image() = default;
     // Zero-filled image with the given frame and data window.
     Image(Box2i frame, Box2i dataWindow);
+    // The same with its pixels left unset, for a kernel that writes every one of them.
+    static Image uninitialized(Box2i frame, Box2i dataWindow);
 
     const Box2i& frame() const { return frame_; }
     const Box2i& dataWindow() const { return window_; }
@@ -51,7 +90,7 @@ public:
 private:
     Box2i frame_;
     Box2i window_;
-    std::vector<float> pixels_;
+    std::vector<float, PixelAllocator<float>> pixels_;
 };
 
 using ImagePtr = std::shared_ptr<const Image>;

@@ -90,7 +90,7 @@ int main(int argc, char** argv)
             return 2;
         }
     }
-    if (jumpFrom < 0) jumpFrom = frames * 2 / 3;
+    if (jumpFrom < 0) jumpFrom = std::max(1, frames * 2 / 3);
     std::filesystem::create_directories(dir);
     constexpr int ss = 4;  // 4 x 4 samples a pixel for the anti-aliased edge
     std::vector<unsigned char> px(size_t(W) * H * 4);

@@ -65,6 +65,11 @@ bool ParamSpec::accepts(const Value& val, std::string& why) const
             why = os.str();
             return false;
         }
+        if (type == ParamType::Int && even && std::fmod(x, 2.0) != 0) {
+            os << "must be even, not " << x;
+            why = os.str();
+            return false;
+        }
         if ((min && x < *min) || (max && x > *max)) {
             os << x << " is out of range";
             if (min && max) os << " [" << *min << ", " << *max << "]";

@@ -39,6 +39,7 @@ struct ParamSpec {
     std::vector<std::string> choices;  // Enum
     bool allowAuto = false;
     bool allowInfinity = false;
+    bool even = false;  // Int: only even values (overhead_lights)
     std::string doc;
 
     // Whether `v` is a legal constant for this parameter; when not, `why` says what is wrong.

@@ -47,7 +47,7 @@ public:
         const auto B = [&](int x, int y) {
             return win.contains(x, y) ? b[size_t(y - win.y0) * size_t(win.width()) + size_t(x - win.x0)] : 0.0f;
         };
-        Image out(frame, win);
+        Image out = Image::uninitialized(frame, win);
         tbb::parallel_for(win.y0, win.y1, [&](int y) {
             float* o = out.row(y);
             for (int x = win.x0; x < win.x1; ++x, o += 4) {

@@ -24,7 +24,7 @@ public:
         const Box2i frame{0, 0, ctx.getInt("width"), ctx.getInt("height")};
         const Value c1 = ctx.param("color1"), c2 = ctx.param("color2");
         const int size = ctx.getInt("size");
-        Image out(frame, frame);
+        Image out = Image::uninitialized(frame, frame);
         tbb::parallel_for(0, frame.y1, [&](int y) {
             float* o = out.row(y);
             for (int x = 0; x < frame.x1; ++x, o += 4) {

@@ -5,6 +5,7 @@
 #include "graph/evaluator.h"
 #include "graph/registry.h"
 
+#include <string>
 #include <tbb/parallel_for.h>
 
 namespace kage {
@@ -41,17 +42,25 @@ public:
     {
         const ImagePtr a = ctx.inputImage(0);
         const ImagePtr b = ctx.inputImage(1);
+        // Layers of different frame sizes do not line up: compositing them would silently place
+        // A by its top-left corner in B's frame.
+        if (a->frame() != b->frame()) {
+            const auto size = [](const Image& i) { return std::to_string(i.frameWidth()) + " x " + std::to_string(i.frameHeight()); };
+            ctx.fail("input A is " + size(*a) + " but input B is " + size(*b) + ": both inputs must have the same frame size");
+        }
         const Op op = toOp(ctx.getString("operation"));
         const Box2i win = unite(a->dataWindow(), b->dataWindow());
-        Image out(b->frame(), win);
+        Image out = Image::uninitialized(b->frame(), win);
+        const Box2i wa = a->dataWindow(), wb = b->dataWindow();
+        static constexpr float none[4] = {0, 0, 0, 0};
         tbb::parallel_for(win.y0, win.y1, [&](int y) {
             float* o = out.row(y);
+            const bool rowA = y >= wa.y0 && y < wa.y1, rowB = y >= wb.y0 && y < wb.y1;
+            const float* ra = rowA ? a->row(y) : nullptr;
+            const float* rb = rowB ? b->row(y) : nullptr;
             for (int x = win.x0; x < win.x1; ++x, o += 4) {
-                float A[4], B[4];
-                for (int c = 0; c < 4; ++c) {
-                    A[c] = a->at(x, y, c);
-                    B[c] = b->at(x, y, c);
-                }
+                const float* A = rowA && x >= wa.x0 && x < wa.x1 ? ra + size_t(x - wa.x0) * 4 : none;
+                const float* B = rowB && x >= wb.x0 && x < wb.x1 ? rb + size_t(x - wb.x0) * 4 : none;
                 const float aa = A[3], ba = B[3];
                 for (int c = 0; c < 4; ++c) {
                     switch (op) {

@@ -25,7 +25,7 @@ public:
         const Value c = ctx.param("color");
         const float a = float(ctx.getFloat("alpha"));
         const float px[4] = {float(c.v[0]) * a, float(c.v[1]) * a, float(c.v[2]) * a, a};
-        Image out(frame, a == 0 ? Box2i{} : frame);
+        Image out = Image::uninitialized(frame, a == 0 ? Box2i{} : frame);
         tbb::parallel_for(out.dataWindow().y0, out.dataWindow().y1, [&](int y) {
             float* o = out.row(y);
             for (int x = 0; x < frame.x1; ++x, o += 4)

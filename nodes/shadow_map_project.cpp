@@ -13,6 +13,7 @@
 #include "nodes/shadow_geometry.h"
 
 #include <glm/geometric.hpp>
+#include <glm/trigonometric.hpp>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -96,6 +97,14 @@ public:
         addParam(intParam("map_resolution", 2048, 16, 16384, "shadow map texels across the layer's longer side"));
         addParam(floatParam("bias", 0.1, 0, 1000, "depth bias of the shadow map test, pixels"));
         addParam(intParam("pcf_radius", 1, 0, 16, "percentage-closer filter radius, texels"));
+        addParam(enumParam("overhead", {"auto", "on", "off"}, "auto", "virtual lights for a light in or near the layer plane: auto when within overhead_threshold of it"));
+        addParam(floatParam("overhead_threshold", 10, 0.01, 89, "degrees from the layer plane within which overhead auto switches to virtual lights"));
+        ParamSpec lights = intParam("overhead_lights", 4, 2, 64, "number of virtual lights, even, placed axisymmetrically about the layer plane");
+        lights.even = true;
+        addParam(lights);
+        addParam(autoDefault(floatParam("overhead_spread", 0, 0, std::nullopt, "distance of the virtual lights from the light, pixels; auto: light_distance tan(overhead_threshold)")));
+        addParam(enumParam("overhead_combine", {"mean", "union"}, "mean", "how the virtual lights' shadows combine: their mean, or their maximum"));
+        addParam(enumParam("track", {"auto", "on", "off"}, "auto", "move the light with the character's median column; auto: when the overhead case is active"));
     }
 
     void hash(const Context& ctx, int output, Hasher& h) const override
@@ -123,36 +132,103 @@ public:
         const Value shift = ctx.param("shift");
         const Ground ground = Ground::make(H, groundRow, declination, {shift.v[0], shift.v[1]});
 
+        const glm::dvec3 pivot(ref.medianU - W / 2, ground.yg, 0);
         Light light;
         light.directional = ctx.getString("light_type") == "directional";
         light.omega = Light::direction(ctx.getFloat("light_azimuth"), ctx.getFloat("light_elevation"));
-        const glm::dvec3 pivot(ref.medianU - W / 2, ground.yg, 0);
-        if (!ctx.isAuto("light_position")) {
+        const double r = ctx.isAuto("light_distance") ? 2 * H : ctx.getFloat("light_distance");
+        double distance = r;
+        if (!light.directional && !ctx.isAuto("light_position")) {
             const Value p = ctx.param("light_position");
             light.position = {p.v[0], p.v[1], p.v[2]};
+            distance = glm::length(light.position - pivot);
         } else {
-            const double r = ctx.isAuto("light_distance") ? 2 * H : ctx.getFloat("light_distance");
             light.position = pivot + r * light.omega;
+        }
+
+        // The overhead case, decided per frame from this frame's values: the direction from the
+        // pivot to the light lies within the threshold of the layer plane. That direction is omega
+        // itself unless light_position places the light (then L - P0, before any tracking), so a
+        // light_distance of 0 does not make the light edge-on.
+        const double threshold = glm::radians(ctx.getFloat("overhead_threshold"));
+        const bool placed = !light.directional && !ctx.isAuto("light_position");
+        const glm::dvec3 toLight = placed ? light.position - pivot : light.omega;
+        const double len = glm::length(toLight);
+        const std::string overheadMode = ctx.getString("overhead");
+        const bool overhead = overheadMode == "on" || (overheadMode == "auto" && (len == 0 || std::abs(toLight.z / len) < std::sin(threshold)));
+        const std::string trackMode = ctx.getString("track");
+        if (!light.directional && (trackMode == "on" || (trackMode == "auto" && overhead))) {
+            // Follow the character: the light's x moves with the median column since the reference
+            // frame. An empty current frame keeps offset 0.
+            const AlphaStats& now = *currentStats(ctx);
+            if (now.count > 0) light.position.x += now.medianU - ref.medianU;
+        }
+
+        std::vector<Light> lights;
+        if (!overhead) {
+            lights.push_back(light);
+        } else {
+            const int n = ctx.getInt("overhead_lights");
+            if (n % 2 != 0) ctx.fail("parameter 'overhead_lights' must be even, not " + std::to_string(n));
+            const double spread = ctx.isAuto("overhead_spread") ? distance * std::tan(threshold) : ctx.getFloat("overhead_spread");
+            for (int k = 0; k < n; ++k) {
+                const double a = glm::radians((2 * k + 1) * 180.0 / n);
+                const glm::dvec3 offset(std::cos(a), 0, std::sin(a));
+                Light v = light;
+                if (light.directional) v.omega = glm::normalize(light.omega + std::tan(threshold) * offset);
+                else v.position = light.position + spread * offset;
+                lights.push_back(v);
+            }
         }
 
         const Box2i frame = occ->frame();
         const Box2i request = frame.grown(ctx.overscan());
         const Box2i occWin = intersect(occ->dataWindow(), frame);
-        // No shadow at all: nothing to occlude, the camera sees the ground's underside, or the
-        // light is below it.
-        if (occWin.empty() || ground.side(cam.position()) <= 0 || !light.lights(ground))
+        // The lights that reach the ground's lit side; a single light must, virtual lights each count
+        // only where they do.
+        std::vector<Light> lit;
+        for (const Light& l : lights)
+            if (l.lights(ground)) lit.push_back(l);
+        // No shadow at all: nothing to occlude, the camera sees the ground's underside, or no light
+        // is above it.
+        if (occWin.empty() || ground.side(cam.position()) <= 0 || lit.empty())
             return Result::image(Image(frame, Box2i{}));
 
-        const ShadowMap map = render(ctx, *occ, occWin, cam, light);
-        const Box2i region = intersect(request, shadowBounds(map, cam, ground, light, request, ctx.getInt("pcf_radius")));
-        Image out(frame, region);
         const int pcf = ctx.getInt("pcf_radius");
         const double bias = ctx.getFloat("bias");
+        std::vector<ShadowMap> maps;
+        Box2i reach;
+        for (const Light& l : lit) {
+            maps.push_back(render(ctx, *occ, occWin, cam, l));
+            reach = unite(reach, shadowBounds(maps.back(), cam, ground, l, request, pcf));
+        }
+        const Box2i region = intersect(request, reach);
+        const bool unionCombine = ctx.getString("overhead_combine") == "union";
+        Image out(frame, region);
         tbb::parallel_for(region.y0, region.y1, [&](int j) {
             float* o = out.row(j);
             for (int i = region.x0; i < region.x1; ++i, o += 4) {
                 const auto g = ground.receiver(cam, i + 0.5, j + 0.5);
-                const float s = g ? float(lookup(map, light, ground.unshift(*g), pcf, bias)) : 0.0f;
+                float s = 0;
+                if (g) {
+                    const glm::dvec3 q = ground.unshift(*g);
+                    if (!overhead) {
+                        s = float(lookup(maps[0], lit[0], q, pcf, bias));
+                    } else {
+                        // A virtual light counts at G only from the other side of the layer plane.
+                        double sum = 0, best = 0;
+                        int counted = 0;
+                        for (size_t k = 0; k < lit.size(); ++k) {
+                            const double side = lit[k].directional ? lit[k].omega.z : lit[k].position.z;
+                            if (!(side * q.z < 0)) continue;
+                            const double v = lookup(maps[k], lit[k], q, pcf, bias);
+                            ++counted;
+                            sum += v;
+                            best = std::max(best, v);
+                        }
+                        if (counted) s = float(unionCombine ? best : sum / counted);
+                    }
+                }
                 o[0] = o[1] = o[2] = o[3] = s;
             }
         });
@@ -168,6 +244,14 @@ private:
         if (!ctx.isAuto("reference_frame")) return ctx.getInt("reference_frame");
         if (auto r = ctx.inputFrameRange(statsInput(ctx))) return r->first;
         return ctx.frame();
+    }
+
+    // The raw alpha's statistics at the current frame, for tracking: one pass a frame, cached.
+    static std::shared_ptr<const AlphaStats> currentStats(const Context& ctx)
+    {
+        const int input = statsInput(ctx);
+        const Hash key = Hasher().append("AlphaStats").append(ctx.inputHash(input, ctx.frame(), 0)).finish();
+        return ctx.memo<AlphaStats>(key, [&] { return measure(*ctx.inputImage(input, ctx.frame(), 0)); });
     }
 
     static std::shared_ptr<const AlphaStats> referenceStats(const Context& ctx)

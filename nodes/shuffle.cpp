@@ -46,7 +46,7 @@ public:
         bool fills = false;
         for (int p : pick) fills |= p == 5;
         const Box2i win = fills ? unite(in->frame(), in->dataWindow()) : in->dataWindow();
-        Image out(in->frame(), win);
+        Image out = Image::uninitialized(in->frame(), win);
         tbb::parallel_for(win.y0, win.y1, [&](int y) {
             float* o = out.row(y);
             for (int x = win.x0; x < win.x1; ++x, o += 4)

@@ -31,7 +31,7 @@ public:
         const Value c = ctx.param("color");
         const float o = float(ctx.getFloat("opacity"));
         const float f[4] = {float(c.v[0]) * o, float(c.v[1]) * o, float(c.v[2]) * o, o};
-        Image out(in->frame(), o == 0 ? Box2i{} : in->dataWindow());
+        Image out = Image::uninitialized(in->frame(), o == 0 ? Box2i{} : in->dataWindow());
         const Box2i win = out.dataWindow();
         tbb::parallel_for(win.y0, win.y1, [&](int y) {
             const float* s = in->row(y);

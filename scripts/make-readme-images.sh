@@ -8,6 +8,7 @@ kage=build/release/apps/kage/kage
 out=render/figures
 "$kage" render examples/fig6.kage --output-dir "$out" > /dev/null
 "$kage" render examples/fig11.kage --output-dir "$out" > /dev/null
+"$kage" render examples/fig9.kage --output-dir "$out" > /dev/null
 mkdir -p docs/images
 oiiotool render/example/preview.0001.png render/example/preview.0008.png render/example/preview.0016.png render/example/preview.0022.png \
   --mosaic:pad=4 2x2 --resize 960x0 -o docs/images/shot.png
@@ -16,4 +17,10 @@ oiiotool render/example/character.0016.png --ch A,A,A,A=1 render/example/shadow.
 oiiotool "$out"/fig6_default.png "$out"/fig6_light.png "$out"/fig6_ground.png "$out"/fig6_declination.png \
   --mosaic:pad=4 2x2 --resize 960x0 -o docs/images/fig6.png
 oiiotool "$out"/fig11_detailed.png "$out"/fig11_simplified.png --mosaic:pad=4 2x1 --resize 960x0 -o docs/images/fig11.png
+for kind in overhead wall; do
+  oiiotool "$out"/fig9_$kind.0001.png "$out"/fig9_$kind.0008.png "$out"/fig9_$kind.0018.png "$out"/fig9_$kind.0021.png \
+    --mosaic:pad=4 4x1 --resize 960x0 -o docs/images/fig9_$kind.png
+done
+oiiotool "$out"/fig9_overhead.0008.png --cut 240x120+240+380 "$out"/fig9_overhead.0018.png --cut 360x120+380+400 \
+  --mosaic:pad=4 2x1 -o docs/images/fig9_overhead_detail.png
 ls -l docs/images

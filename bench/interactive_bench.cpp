@@ -1,0 +1,101 @@
+// interactive: the example shot's graph, cache warm; each iteration edits one shadow parameter
+// (light azimuth, ground row or blur sigma) to a value not seen before and pulls the preview, as a
+// drag in the viewer does. Reports the time per edit and how many nodes were recomputed.
+//
+//   build/release/bench/kage_bench --benchmark_filter=interactive
+#include "core/cache.h"
+#include "graph/evaluator.h"
+#include "graph/format.h"
+#include "graph/registry.h"
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <numeric>
+
+namespace fs = std::filesystem;
+using namespace kage;
+
+namespace {
+
+// One drawn frame of the example character at the given size, made once per size.
+std::string characterFrames(int w, int h)
+{
+    const fs::path dir = fs::temp_directory_path() / ("kage_bench_" + std::to_string(w) + "x" + std::to_string(h));
+    if (!fs::exists(dir / "walk.0001.png")) {
+        const std::string cmd = std::string(KAGE_MAKE_CHARACTER) + " " + dir.string() + " --frames 1 --width " + std::to_string(w) +
+                                " --height " + std::to_string(h) + " > /dev/null";
+        if (std::system(cmd.c_str()) != 0) throw std::runtime_error("make_character failed");
+    }
+    return dir.string();
+}
+
+std::string shotText(const std::string& frames, int w, int h)
+{
+    return R"({"kage": 1, "nodes": {
+  "character": {"type": "Read", "params": {"file": ")" + frames + R"(/walk.####.png"}},
+  "background": {"type": "Constant", "params": {"width": )" + std::to_string(w) + R"(, "height": )" + std::to_string(h) + R"(}},
+  "shadow": {"type": "Group", "file": "shadow.kage", "inputs": {"source": "character"},
+             "params": {"blur_sigma": 2.0, "simplify_sigma": 1.5, "opacity": 0.6}},
+  "under": {"type": "Composite", "inputs": {"A": "shadow", "B": "background"}},
+  "preview": {"type": "Composite", "inputs": {"A": "character", "B": "under"}}
+}})";
+}
+
+void interactive(benchmark::State& state, const std::string& param)
+{
+    const int w = int(state.range(0)), h = int(state.range(1));
+    Graph graph = parseGraph(shotText(characterFrames(w, h), w, h), "bench.kage", Registry::global());
+    Cache cache;
+    double value = 0;
+    auto edit = [&]() {
+        value += 1;
+        std::string v;
+        if (param == "light_azimuth") v = std::to_string(20 + std::fmod(value, 40.0) + value * 1e-6);
+        else if (param == "ground_row") v = std::to_string(h * 0.85 + std::fmod(value, 20.0) + value * 1e-6);
+        else v = std::to_string(1 + std::fmod(value, 4.0) + value * 1e-6);
+        applySet(graph, Registry::global(), "shadow." + param + "=" + v);
+    };
+    ExecGraph exec = compile(graph, Registry::global());
+    const Source preview = *exec.resolve("preview");
+    {
+        Evaluator warm(exec, cache);
+        warm.pullImage(preview, 1, 0);  // cache warm: Read, AlphaSimplify, background
+    }
+    double recomputed = 0;
+    for (auto _ : state) {
+        state.PauseTiming();
+        edit();
+        exec = compile(graph, Registry::global());
+        state.ResumeTiming();
+        Evaluator eval(exec, cache);
+        benchmark::DoNotOptimize(eval.pullImage(preview, 1, 0));
+        state.PauseTiming();
+        for (const auto& [path, n] : eval.computeCounts()) recomputed += n;
+        state.ResumeTiming();
+    }
+    state.counters["nodes_recomputed"] = benchmark::Counter(recomputed, benchmark::Counter::kAvgIterations);
+    state.counters["pixels"] = double(w) * h;
+}
+
+void sizes(benchmark::internal::Benchmark* b)
+{
+    b->Args({1000, 600})->Args({1920, 1080})->Args({3840, 2160});
+    b->Unit(benchmark::kMillisecond)->UseRealTime()->Repetitions(3)->ReportAggregatesOnly(true)->ComputeStatistics("median", [](const std::vector<double>& v) {
+        std::vector<double> s = v;
+        std::sort(s.begin(), s.end());
+        return s[s.size() / 2];
+    });
+}
+
+} // namespace
+
+BENCHMARK_CAPTURE(interactive, light_azimuth, std::string("light_azimuth"))->Apply(sizes);
+BENCHMARK_CAPTURE(interactive, ground_row, std::string("ground_row"))->Apply(sizes);
+BENCHMARK_CAPTURE(interactive, blur_sigma, std::string("blur_sigma"))->Apply(sizes);
+
+BENCHMARK_MAIN();
