@@ -16,6 +16,7 @@ endif()
 if(KAGE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(KAGE_SANITIZE)
 endif()
 
 find_package(OpenImageIO CONFIG REQUIRED)

@@ -24,8 +24,18 @@ namespace kage {
 // 32 MiB (one 1080p float RGBA layer) back to the kernel on every free, and the next frame then
 // pays a page fault every 4 KiB. Construction without a value leaves a float uninitialised, so a
 // kernel that writes every pixel does not pay for zeroing first (Image::uninitialized).
+// Under the sanitizers pixels come from the ordinary allocator, so AddressSanitizer sees every
+// access to them.
+#ifdef KAGE_SANITIZE
 template <class T>
-struct PixelAllocator : tbb::scalable_allocator<T> {
+using PixelAllocatorBase = std::allocator<T>;
+#else
+template <class T>
+using PixelAllocatorBase = tbb::scalable_allocator<T>;
+#endif
+
+template <class T>
+struct PixelAllocator : PixelAllocatorBase<T> {
     using value_type = T;
     template <class U>
     struct rebind {
