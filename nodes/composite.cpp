@@ -22,6 +22,50 @@ Op toOp(const std::string& s)
     return Op::Over;
 }
 
+template <Op op>
+inline void mix(const float* A, const float* B, float* o)
+{
+    const float aa = A[3], ba = B[3];
+    for (int c = 0; c < 4; ++c) {
+        if constexpr (op == Op::Over) o[c] = A[c] + B[c] * (1 - aa);
+        else if constexpr (op == Op::Under) o[c] = B[c] + A[c] * (1 - ba);
+        else if constexpr (op == Op::Plus) o[c] = A[c] + B[c];
+        else if constexpr (op == Op::Screen) o[c] = A[c] + B[c] - A[c] * B[c];
+        else o[c] = c < 3 ? A[c] * B[c] + A[c] * (1 - ba) + B[c] * (1 - aa) : aa + ba - aa * ba;
+    }
+}
+
+// Each output row in three spans: where only one input can be non-zero, and where both are; the
+// operation is a template argument so the inner loops carry no branch on it.
+template <Op op>
+void run(const Image& a, const Image& b, Image& out)
+{
+    const Box2i win = out.dataWindow(), wa = a.dataWindow(), wb = b.dataWindow();
+    static constexpr float none[4] = {0, 0, 0, 0};
+    tbb::parallel_for(win.y0, win.y1, [&](int y) {
+        const bool rowA = y >= wa.y0 && y < wa.y1, rowB = y >= wb.y0 && y < wb.y1;
+        const float* ra = rowA ? a.row(y) : nullptr;
+        const float* rb = rowB ? b.row(y) : nullptr;
+        const int ax0 = rowA ? wa.x0 : win.x1, ax1 = rowA ? wa.x1 : win.x1;
+        const int bx0 = rowB ? wb.x0 : win.x1, bx1 = rowB ? wb.x1 : win.x1;
+        float* o = out.row(y);
+        for (int x = win.x0; x < win.x1; ++x, o += 4) {
+            const bool inA = x >= ax0 && x < ax1, inB = x >= bx0 && x < bx1;
+            if (inA && inB) {
+                // The common case over a background: run to the end of the shared span.
+                const int end = std::min(ax1, bx1);
+                const float* pa = ra + size_t(x - wa.x0) * 4;
+                const float* pb = rb + size_t(x - wb.x0) * 4;
+                for (; x < end; ++x, o += 4, pa += 4, pb += 4) mix<op>(pa, pb, o);
+                --x;
+                o -= 4;
+                continue;
+            }
+            mix<op>(inA ? ra + size_t(x - wa.x0) * 4 : none, inB ? rb + size_t(x - wb.x0) * 4 : none, o);
+        }
+    });
+}
+
 class Composite final : public NodeType {
 public:
     Composite() : NodeType("Composite", 1, "Combines A with B: over, under, multiply, screen or plus, on premultiplied images.")
@@ -51,30 +95,13 @@ public:
         const Op op = toOp(ctx.getString("operation"));
         const Box2i win = unite(a->dataWindow(), b->dataWindow());
         Image out = Image::uninitialized(b->frame(), win);
-        const Box2i wa = a->dataWindow(), wb = b->dataWindow();
-        static constexpr float none[4] = {0, 0, 0, 0};
-        tbb::parallel_for(win.y0, win.y1, [&](int y) {
-            float* o = out.row(y);
-            const bool rowA = y >= wa.y0 && y < wa.y1, rowB = y >= wb.y0 && y < wb.y1;
-            const float* ra = rowA ? a->row(y) : nullptr;
-            const float* rb = rowB ? b->row(y) : nullptr;
-            for (int x = win.x0; x < win.x1; ++x, o += 4) {
-                const float* A = rowA && x >= wa.x0 && x < wa.x1 ? ra + size_t(x - wa.x0) * 4 : none;
-                const float* B = rowB && x >= wb.x0 && x < wb.x1 ? rb + size_t(x - wb.x0) * 4 : none;
-                const float aa = A[3], ba = B[3];
-                for (int c = 0; c < 4; ++c) {
-                    switch (op) {
-                    case Op::Over: o[c] = A[c] + B[c] * (1 - aa); break;
-                    case Op::Under: o[c] = B[c] + A[c] * (1 - ba); break;
-                    case Op::Plus: o[c] = A[c] + B[c]; break;
-                    case Op::Screen: o[c] = A[c] + B[c] - A[c] * B[c]; break;
-                    case Op::Multiply:
-                        o[c] = c < 3 ? A[c] * B[c] + A[c] * (1 - ba) + B[c] * (1 - aa) : aa + ba - aa * ba;
-                        break;
-                    }
-                }
-            }
-        });
+        switch (op) {
+        case Op::Over: run<Op::Over>(*a, *b, out); break;
+        case Op::Under: run<Op::Under>(*a, *b, out); break;
+        case Op::Multiply: run<Op::Multiply>(*a, *b, out); break;
+        case Op::Screen: run<Op::Screen>(*a, *b, out); break;
+        case Op::Plus: run<Op::Plus>(*a, *b, out); break;
+        }
         return Result::image(std::move(out));
     }
 };
