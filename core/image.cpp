@@ -5,7 +5,6 @@
 
 namespace kage {
 
-
 Image::Image(Box2i frame, Box2i dataWindow)
     : frame_(frame), window_(dataWindow.empty() ? Box2i{} : dataWindow),
       pixels_(size_t(window_.area()) * channels, 0.0f)
