@@ -5,9 +5,17 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <OpenImageIO/filesystem.h>
+
 #include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cmath>
 #include <cstring>
+#include <fcntl.h>
 #include <filesystem>
+#include <fstream>
+#include <sys/stat.h>
 #include <unistd.h>
 
 namespace kage {
@@ -50,51 +58,239 @@ bool isFloat(const OIIO::TypeDesc& t) { return t.basetype == OIIO::TypeDesc::HAL
 
 } // namespace
 
+namespace {
+
+// How many bytes of pixels one byte of an image file may hold, at most (see readImage).
+constexpr double maxCompression = 50000;
+
+// The decoders kage trusts with a file, by its first bytes: PNG, TIFF, OpenEXR and JPEG. Anything
+// else is read only by the plugin its extension names, never by every plugin OpenImageIO has
+// (which include camera raw, movie, DICOM and volume readers) tried in turn on unknown bytes.
+std::string sniffFormat(const std::string& path)
+{
+    unsigned char b[8] = {};
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return "";
+    const ssize_t n = ::read(fd, b, sizeof b);
+    ::close(fd);
+    if (n >= 8 && std::memcmp(b, "\x89PNG\r\n\x1a\n", 8) == 0) return "png";
+    if (n >= 4 && (std::memcmp(b, "II*\0", 4) == 0 || std::memcmp(b, "MM\0*", 4) == 0)) return "tiff";
+    if (n >= 4 && std::memcmp(b, "\x76\x2f\x31\x01", 4) == 0) return "openexr";
+    if (n >= 3 && b[0] == 0xff && b[1] == 0xd8 && b[2] == 0xff) return "jpeg";
+    return "";
+}
+
+// OpenEXR 3.1 allocates what a header says before checking it against the file: a string
+// attribute claiming 2 GB, or a line-offset table for 2^31 rows, from a file of a few hundred
+// bytes. So kage walks the header first: every attribute must fit in the file, and so must the
+// offset table its data window and compression imply (8 bytes a chunk).
+void checkExrHeader(const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    std::error_code ec;
+    const uintmax_t fileBytes = fs::file_size(path, ec);
+    if (!in || ec) return;  // the reader reports it
+    const auto bad = [&](const std::string& why) { throw Error(path + ": cannot read image: corrupt OpenEXR header: " + why); };
+    const auto u32 = [&](const unsigned char* p) { return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24; };
+    unsigned char head[8];
+    if (!in.read(reinterpret_cast<char*>(head), 8)) bad("the file ends inside its first 8 bytes");
+    const uint32_t flags = u32(head + 4);
+    const bool multipart = (flags & 0x1000) != 0;
+    const size_t maxName = (flags & 0x400) ? 255 : 31;
+    const auto readName = [&](std::string& out) {
+        out.clear();
+        for (char c; in.get(c);) {
+            if (c == '\0') return true;
+            out += c;
+            if (out.size() > maxName) bad("an attribute name longer than " + std::to_string(maxName) + " bytes");
+        }
+        bad("the file ends inside an attribute name");
+        return false;
+    };
+    uint64_t chunks = 0;
+    for (int part = 0;; ++part) {
+        std::string name, type;
+        long long x0 = 0, y0 = 0, x1 = -1, y1 = -1;
+        int compression = 0;
+        uint64_t tileW = 0, tileH = 0;
+        bool any = false;
+        while (readName(name) && !name.empty()) {
+            any = true;
+            readName(type);
+            unsigned char sz[4];
+            if (!in.read(reinterpret_cast<char*>(sz), 4)) bad("the file ends inside attribute '" + name + "'");
+            const int32_t size = int32_t(u32(sz));
+            const uintmax_t at = uintmax_t(in.tellg());
+            if (size < 0 || at + uintmax_t(size) > fileBytes)
+                bad("attribute '" + name + "' claims " + std::to_string(size) + " bytes, but the file has " + std::to_string(fileBytes));
+            std::vector<unsigned char> value;
+            if ((name == "dataWindow" && size == 16) || (name == "compression" && size == 1) || (name == "tiles" && size == 9)) {
+                value.resize(size_t(size));
+                in.read(reinterpret_cast<char*>(value.data()), size);
+            } else {
+                in.seekg(size, std::ios::cur);
+            }
+            if (!in) bad("the file ends inside attribute '" + name + "'");
+            if (name == "dataWindow" && size == 16) {
+                x0 = int32_t(u32(&value[0]));
+                y0 = int32_t(u32(&value[4]));
+                x1 = int32_t(u32(&value[8]));
+                y1 = int32_t(u32(&value[12]));
+            } else if (name == "compression" && size == 1) {
+                compression = value[0];
+            } else if (name == "tiles" && size == 9) {
+                tileW = u32(&value[0]);
+                tileH = u32(&value[4]);
+            }
+        }
+        if (!any) break;  // the empty header that ends a multi-part file's list
+        if (x1 < x0 || y1 < y0) bad("part " + std::to_string(part) + " has no valid dataWindow");
+        const uint64_t w = uint64_t(x1 - x0 + 1), h = uint64_t(y1 - y0 + 1);
+        if (double(w) * double(h) > double(maxImagePixels))
+            throw Error(path + ": image of " + std::to_string(w) + " x " + std::to_string(h) + " pixels is larger than kage reads (" +
+                        std::to_string(maxImagePixels) + " pixels)");
+        if (tileW > 0 && tileH > 0) {
+            chunks += ((w + tileW - 1) / tileW) * ((h + tileH - 1) / tileH);
+        } else {
+            // Scanlines a chunk for NONE, RLE, ZIPS, ZIP, PIZ, PXR24, B44, B44A, DWAA, DWAB.
+            static const uint64_t lines[] = {1, 1, 1, 16, 32, 16, 32, 32, 32, 256};
+            chunks += (h + lines[size_t(compression) < std::size(lines) ? compression : 0] - 1) / lines[size_t(compression) < std::size(lines) ? compression : 0];
+        }
+        if (!multipart) break;
+    }
+    if (chunks * 8 > fileBytes)
+        bad("its data window needs " + std::to_string(chunks) + " chunks, more than a file of " + std::to_string(fileBytes) + " bytes can hold");
+}
+
+std::unique_ptr<OIIO::ImageInput> openInput(const std::string& path, const OIIO::ImageSpec& config)
+{
+    std::error_code ec;
+    if (!fs::exists(path, ec)) throw Error(path + ": cannot read image: no such file");
+    if (fs::is_directory(path, ec)) throw Error(path + ": cannot read image: it is a folder");
+    // A FIFO or a device would block the reader or never end.
+    if (!fs::is_regular_file(path, ec)) throw Error(path + ": cannot read image: not a regular file");
+    if (::access(path.c_str(), R_OK) != 0) throw Error(path + ": cannot read image: " + std::strerror(errno));
+    std::string format = sniffFormat(path);
+    if (format.empty()) {
+        format = fs::path(path).extension().string();
+        if (!format.empty()) format.erase(0, 1);
+    }
+    if (format == "openexr") checkExrHeader(path);
+    // create() with a format name makes that plugin without looking at the file.
+    std::unique_ptr<OIIO::ImageInput> in = format.empty() ? nullptr : OIIO::ImageInput::create(format, false);
+    if (!in) {
+        (void)OIIO::geterror();
+        throw Error(path + ": cannot read image: not a PNG, TIFF, OpenEXR or JPEG file, and no image format reads its extension");
+    }
+    OIIO::ImageSpec spec;
+    if (!in->open(path, spec, config)) {
+        std::string err = in->geterror();
+        (void)OIIO::geterror();
+        if (err.empty()) err = "not a valid " + std::string(in->format_name()) + " file";
+        throw Error(path + ": cannot read image: " + err);
+    }
+    return in;
+}
+
+} // namespace
+
 Image readImage(const std::string& path, const std::string& colourSpace, ReadInfo* info)
 {
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);  // read colour as stored, premultiply after converting
-    auto in = OIIO::ImageInput::open(path, &config);
-    if (!in) {
-        std::string err = OIIO::geterror();
-        if (!fs::exists(path)) err = "no such file";
-        throw Error(path + ": cannot read image: " + err);
-    }
-    const OIIO::ImageSpec& spec = in->spec();
+    auto in = openInput(path, config);
+    const OIIO::ImageSpec spec = in->spec();
     if (spec.width <= 0 || spec.height <= 0 || spec.full_width <= 0 || spec.full_height <= 0)
-        throw Error(path + ": image has zero size");
+        throw Error(path + ": image has zero size (" + std::to_string(spec.width) + " x " + std::to_string(spec.height) + " pixels)");
     if ((long long)spec.width * spec.height > maxImagePixels || (long long)spec.full_width * spec.full_height > maxImagePixels)
-        throw Error(path + ": image of " + std::to_string(spec.full_width) + " x " + std::to_string(spec.full_height) +
-                    " pixels is larger than kage reads (" + std::to_string(maxImagePixels) + " pixels)");
+        throw Error(path + ": image of " + std::to_string(std::max(spec.width, spec.full_width)) + " x " +
+                    std::to_string(std::max(spec.height, spec.full_height)) + " pixels is larger than kage reads (" +
+                    std::to_string(maxImagePixels) + " pixels)");
+    if (spec.depth != 1 || spec.full_depth > 1) throw Error(path + ": a volume image (depth " + std::to_string(spec.depth) + ") is not a 2D frame");
+    if (spec.deep) throw Error(path + ": deep images are not supported");
+    // The data window may reach beyond the frame (overscan), but not so far that box arithmetic
+    // downstream (a blur growing it) could overflow.
+    const long long reach = 1ll << 20;
+    const long long wx0 = (long long)spec.x - spec.full_x, wy0 = (long long)spec.y - spec.full_y;
+    if (wx0 < -reach || wy0 < -reach || wx0 + spec.width > spec.full_width + reach || wy0 + spec.height > spec.full_height + reach)
+        throw Error(path + ": data window lies more than " + std::to_string(reach) + " pixels outside the frame");
     const int nc = spec.nchannels;
     if (nc <= 0) throw Error(path + ": image has no channels");
-    std::vector<float> raw(size_t(spec.width) * spec.height * size_t(nc));
-    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, raw.data())) {
-        throw Error(path + ": cannot read image: " + in->geterror());
+    // No codec kage reads packs more than a few thousand bytes of pixels into one byte of file
+    // (deflate at most 1032): a header claiming far more than the file can hold is corrupt, and
+    // refusing it spares decoders that allocate the whole claimed image first.
+    {
+        std::error_code ec;
+        const uintmax_t fileBytes = fs::file_size(path, ec);
+        const double claimed = double(spec.image_bytes(true));
+        if (!ec && claimed > maxCompression * double(std::max<uintmax_t>(fileBytes, 1)))
+            throw Error(path + ": the header claims " + std::to_string(spec.width) + " x " + std::to_string(spec.height) + " pixels of " +
+                        std::to_string(nc) + " channels, but the file holds only " + std::to_string(fileBytes) + " bytes: it is truncated or corrupt");
     }
-    const bool unassoc = spec.get_int_attribute("oiio:UnassociatedAlpha", 0) != 0;
 
     // Channels by name, else by count (grey, grey + alpha, RGB, RGBA).
     int r = channelIndex(spec, {"R", "red"}), g = channelIndex(spec, {"G", "green"}), b = channelIndex(spec, {"B", "blue"});
-    int a = spec.alpha_channel >= 0 ? spec.alpha_channel : channelIndex(spec, {"A", "alpha"});
+    int a = spec.alpha_channel >= 0 && spec.alpha_channel < nc ? spec.alpha_channel : channelIndex(spec, {"A", "alpha"});
     if (r < 0 && g < 0 && b < 0) {
         r = 0;
         g = nc >= 3 ? 1 : 0;
         b = nc >= 3 ? 2 : 0;
         if (a < 0 && (nc == 2 || nc >= 4)) a = nc == 2 ? 1 : 3;
     }
+    // Only the channels used are read, so a file declaring thousands of channels costs no more.
+    const int chend = std::max({r, g, b, a}) + 1;
+
+    // Read a band of rows at a time, so that a header claiming more pixels than the file holds
+    // fails at the first missing band instead of after allocating the whole claimed image. Bands
+    // are read in the file's own pixel type when it has one (OpenImageIO otherwise converts
+    // through a scratch buffer of tens of megabytes a call) and converted to float below.
+    const bool native = spec.channelformats.empty();
+    const OIIO::TypeDesc readType = native ? spec.format : OIIO::TypeDesc::FLOAT;
+    const int readChannels = native ? nc : chend;
+    const size_t pixelBytes = readType.size() * size_t(readChannels);
+    const size_t rowBytes = size_t(spec.width) * pixelBytes;
+    const int band = spec.tile_height > 0 ? spec.tile_height : int(std::clamp<size_t>((size_t(1) << 22) / std::max<size_t>(rowBytes, 1), 1, size_t(spec.height)));
+    std::vector<std::vector<unsigned char>> bands;
+    for (int y = 0; y < spec.height; y += band) {
+        const int rows = std::min(band, spec.height - y);
+        std::vector<unsigned char> buf(rowBytes * size_t(rows));
+        const bool ok = spec.tile_width > 0
+                            ? in->read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + y, spec.y + y + rows, spec.z, spec.z + 1, 0, readChannels,
+                                             readType, buf.data())
+                            : in->read_scanlines(0, 0, spec.y + y, spec.y + y + rows, spec.z, 0, readChannels, readType, buf.data());
+        if (!ok) {
+            std::string err = in->geterror();
+            (void)OIIO::geterror();
+            throw Error(path + ": cannot read image: " + (err.empty() ? "the file is truncated or corrupt" : err));
+        }
+        bands.push_back(std::move(buf));
+    }
+    const bool unassoc = spec.get_int_attribute("oiio:UnassociatedAlpha", 0) != 0;
+
     const Box2i frame{0, 0, spec.full_width, spec.full_height};
-    const Box2i window{spec.x - spec.full_x, spec.y - spec.full_y, spec.x - spec.full_x + spec.width, spec.y - spec.full_y + spec.height};
-    Image img(frame, window);
+    const Box2i window{int(wx0), int(wy0), int(wx0) + spec.width, int(wy0) + spec.height};
+    Image img = Image::uninitialized(frame, window);  // every pixel is written below
     const size_t n = size_t(spec.width) * spec.height;
     float* dst = img.data();
-    for (size_t i = 0; i < n; ++i) {
-        const float* s = raw.data() + i * size_t(nc);
-        dst[4 * i + 0] = r >= 0 ? s[r] : 0;
-        dst[4 * i + 1] = g >= 0 ? s[g] : 0;
-        dst[4 * i + 2] = b >= 0 ? s[b] : 0;
-        dst[4 * i + 3] = a >= 0 ? s[a] : 1;
+    size_t i = 0;
+    std::vector<float> values;
+    for (std::vector<unsigned char>& raw : bands) {
+        const size_t count = raw.size() / pixelBytes;
+        values.resize(count * size_t(readChannels));
+        if (!OIIO::convert_pixel_values(readType, raw.data(), OIIO::TypeDesc::FLOAT, values.data(), int(values.size())))
+            throw Error(path + ": cannot read image: cannot convert its " + std::string(readType.c_str()) + " pixels");
+        for (size_t k = 0; k < count; ++k, ++i) {
+            const float* px = values.data() + k * size_t(readChannels);
+            dst[4 * i + 0] = r >= 0 ? px[r] : 0;
+            dst[4 * i + 1] = g >= 0 ? px[g] : 0;
+            dst[4 * i + 2] = b >= 0 ? px[b] : 0;
+            dst[4 * i + 3] = a >= 0 ? px[a] : 1;
+        }
+        std::vector<unsigned char>().swap(raw);
     }
+    // Non-finite values (a corrupt float file) would poison every filter downstream.
+    for (size_t k = 0; k < 4 * n; ++k)
+        if (!std::isfinite(dst[k])) dst[k] = 0;
 
     std::string from = colourSpace;
     if (from.empty() || from == "auto") {
@@ -134,6 +330,127 @@ OIIO::TypeDesc pickType(const std::string& dataType, const std::string& format)
 
 } // namespace
 
+namespace {
+
+// The temporary files of the writes in progress, where a signal handler can reach them: fixed
+// slots, no allocation, so that removeTemporaryImages() needs only unlink(2).
+struct TempSlot {
+    std::atomic<int> state{0};  // 0 free, 1 being filled, 2 holds a path
+    char path[4096];
+};
+TempSlot tempSlots[32];
+
+class TempRegistration {
+public:
+    explicit TempRegistration(const std::string& path)
+    {
+        if (path.size() >= sizeof(TempSlot::path)) return;
+        for (int i = 0; i < int(std::size(tempSlots)); ++i) {
+            int expected = 0;
+            if (tempSlots[i].state.compare_exchange_strong(expected, 1)) {
+                std::memcpy(tempSlots[i].path, path.c_str(), path.size() + 1);
+                tempSlots[i].state.store(2);
+                slot_ = i;
+                return;
+            }
+        }
+    }
+    ~TempRegistration()
+    {
+        if (slot_ >= 0) tempSlots[slot_].state.store(0);
+    }
+    TempRegistration(const TempRegistration&) = delete;
+    TempRegistration& operator=(const TempRegistration&) = delete;
+
+private:
+    int slot_ = -1;
+};
+
+// The file an encoder writes through, with every system call checked: some encoders (PNG's) do
+// not report a short write and would leave a truncated frame, so the proxy remembers the first
+// failure itself. A full disk (ENOSPC) or the file-size limit (EFBIG; SIGXFSZ must be ignored for
+// the call to fail rather than kill) is then an error naming the cause.
+class CheckedFile final : public OIIO::Filesystem::IOProxy {
+public:
+    explicit CheckedFile(const fs::path& file) : IOProxy(file.string(), Write)
+    {
+        fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+        if (fd_ < 0) {
+            errno_ = errno;
+            m_mode = Closed;
+        }
+    }
+    ~CheckedFile() override { close(); }
+    // Not "file": OpenImageIO takes a proxy of that type for its own IOFile and uses its FILE*.
+    const char* proxytype() const override { return "kage-checked-file"; }
+    void close() override
+    {
+        if (fd_ >= 0 && ::close(fd_) != 0 && !errno_) errno_ = errno;
+        fd_ = -1;
+        m_mode = Closed;
+    }
+    size_t write(const void* buf, size_t size) override
+    {
+        const size_t n = pwrite(buf, size, m_pos);
+        m_pos += int64_t(n);
+        return n;
+    }
+    size_t pwrite(const void* buf, size_t size, int64_t offset) override
+    {
+        size_t done = 0;
+        while (fd_ >= 0 && done < size) {
+            const ssize_t n = ::pwrite(fd_, static_cast<const char*>(buf) + done, size - done, offset + int64_t(done));
+            if (n < 0 && errno == EINTR) continue;
+            if (n <= 0) {
+                if (!errno_) errno_ = n < 0 ? errno : ENOSPC;
+                break;
+            }
+            done += size_t(n);
+        }
+        return done;
+    }
+    size_t read(void* buf, size_t size) override
+    {
+        const size_t n = pread(buf, size, m_pos);
+        m_pos += int64_t(n);
+        return n;
+    }
+    size_t pread(void* buf, size_t size, int64_t offset) override
+    {
+        size_t done = 0;
+        while (fd_ >= 0 && done < size) {
+            const ssize_t n = ::pread(fd_, static_cast<char*>(buf) + done, size - done, offset + int64_t(done));
+            if (n < 0 && errno == EINTR) continue;
+            if (n <= 0) break;
+            done += size_t(n);
+        }
+        return done;
+    }
+    size_t size() const override
+    {
+        struct stat st {};
+        return fd_ >= 0 && ::fstat(fd_, &st) == 0 ? size_t(st.st_size) : 0;
+    }
+    // The first failure, as a message, or "".
+    std::string failure() const
+    {
+        if (!errno_) return "";
+        return std::string(std::strerror(errno_)) + (errno_ == EFBIG || errno_ == ENOSPC ? " (the disk is full or the file-size limit is reached)" : "");
+    }
+
+private:
+    int fd_ = -1;
+    int errno_ = 0;
+};
+
+} // namespace
+
+void removeTemporaryImages() noexcept
+{
+    for (TempSlot& s : tempSlots)
+        if (s.state.load() == 2) ::unlink(s.path);
+}
+
 void writeImage(const std::string& path, const std::vector<Layer>& layers, const WriteOptions& options)
 {
     if (layers.empty()) throw Error(path + ": nothing to write");
@@ -141,11 +458,15 @@ void writeImage(const std::string& path, const std::vector<Layer>& layers, const
     const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) throw Error(path + ": output folder '" + dir.string() + "' does not exist");
+    if (fs::is_directory(target, ec)) throw Error(path + ": cannot write image: a folder of that name is in the way");
     // The temporary keeps the extension, so OpenImageIO picks the same format for it.
     const fs::path tmp = dir / ("." + target.stem().string() + ".kage-tmp-" + std::to_string(getpid()) + target.extension().string());
 
     auto out = OIIO::ImageOutput::create(path);
-    if (!out) throw Error(path + ": no image format for this file name: " + OIIO::geterror());
+    if (!out) {
+        (void)OIIO::geterror();
+        throw Error(path + ": no image format for the extension '" + target.extension().string() + "' (png, tif, exr, jpg, ...)");
+    }
     const std::string format = out->format_name();
     if (layers.size() > 1 && !out->supports("multiimage"))
         throw Error(path + ": several layers need a multi-part format (OpenEXR, .exr)");
@@ -153,15 +474,23 @@ void writeImage(const std::string& path, const std::vector<Layer>& layers, const
     const OIIO::TypeDesc type = pickType(options.dataType, format);
     const bool floatOut = type == OIIO::TypeDesc::HALF || type == OIIO::TypeDesc::FLOAT;
     std::string space = options.colourSpace;
-    if (space.empty() || space == "auto") space = floatOut ? colour::sceneLinear() : "sRGB";
-    if (!colour::hasSpace(space)) space = colour::sceneLinear();
+    if (space.empty() || space == "auto") {
+        space = floatOut ? colour::sceneLinear() : "sRGB";
+        if (!colour::hasSpace(space)) space = colour::sceneLinear();
+    } else if (!colour::hasSpace(space)) {
+        throw Error(path + ": colour space '" + space + "' is not in the OpenColorIO config " + colour::configName());
+    }
     const bool display = space != colour::sceneLinear();
 
     const Box2i frame = layers[0].image->frame();
+    if (frame.width() <= 0 || frame.height() <= 0) throw Error(path + ": the image to write has zero size");
     std::vector<OIIO::ImageSpec> specs;
     std::vector<std::vector<float>> pixels;
     for (const Layer& layer : layers) {
-        if (layer.image->frame() != frame) throw Error(path + ": layer '" + layer.name + "' has a different frame size");
+        if (layer.image->frame() != frame)
+            throw Error(path + ": layer '" + layer.name + "' is " + std::to_string(layer.image->frame().width()) + " x " +
+                        std::to_string(layer.image->frame().height()) + " but the first layer is " + std::to_string(frame.width()) +
+                        " x " + std::to_string(frame.height()) + ": the layers of one file must have one frame size");
         OIIO::ImageSpec spec(frame.width(), frame.height(), 4, type);
         const std::string prefix = layer.name.empty() ? "" : layer.name + ".";
         spec.channelnames = {prefix + "R", prefix + "G", prefix + "B", prefix + "A"};
@@ -185,8 +514,28 @@ void writeImage(const std::string& path, const std::vector<Layer>& layers, const
         pixels.push_back(std::move(buf));
     }
 
-    const auto fail = [&](const std::string& why) {
+    // PNG, JPEG and single-part OpenEXR are written through a checked file. (OpenImageIO 2.4
+    // writes multi-part OpenEXR straight to its file, and its TIFF writer through a proxy makes
+    // broken 16-bit files; libtiff and OpenEXR report failed writes themselves. Any other format
+    // is read back once written, below.)
+    const TempRegistration registration(tmp.string());
+    std::unique_ptr<CheckedFile> file;
+    const bool proxied = specs.size() == 1 && (format == "png" || format == "jpeg" || format == "openexr") && out->supports("ioproxy");
+    if (proxied) {
+        file = std::make_unique<CheckedFile>(tmp);
+        if (!file->opened()) {
+            const std::string why = file->failure();
+            throw Error(path + ": cannot write image: " + why);
+        }
+        if (!out->set_ioproxy(file.get())) file.reset();
+    }
+    const auto fail = [&](std::string why) {
         out.reset();
+        if (file) {
+            if (!file->failure().empty()) why = file->failure();
+            file.reset();
+        }
+        (void)OIIO::geterror();
         fs::remove(tmp, ec);
         throw Error(path + ": cannot write image: " + why);
     };
@@ -198,10 +547,23 @@ void writeImage(const std::string& path, const std::vector<Layer>& layers, const
     }
     if (!out->close()) fail(out->geterror());
     out.reset();
+    if (file) {
+        file->close();
+        if (!file->failure().empty()) fail(file->failure());
+        file.reset();
+    } else if (format != "openexr" && format != "tiff") {
+        // An encoder that may not report a failed write: the file must at least open again as
+        // what was written.
+        auto back = OIIO::ImageInput::open(tmp.string());
+        const bool same = back && back->spec().width == frame.width() && back->spec().height == frame.height();
+        back.reset();
+        if (!same) fail("the written file does not read back (the disk may be full)");
+    }
     fs::rename(tmp, target, ec);
     if (ec) {
+        const std::string why = ec.message();
         fs::remove(tmp, ec);
-        throw Error(path + ": cannot move the finished image into place: " + ec.message());
+        throw Error(path + ": cannot move the finished image into place: " + why);
     }
 }
 

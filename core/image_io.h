@@ -21,6 +21,11 @@ struct ReadInfo {
 
 // `colourSpace` "auto": the file's own tag when the config knows it, else scene-linear for float
 // files and sRGB for integer ones (8-bit PNG, say). Throws kage::Error naming the file.
+// Hardened against malformed files: PNG, TIFF, OpenEXR and JPEG are recognised by their first
+// bytes and any other file is decoded only by the plugin its extension names; volume and deep
+// images, more than maxImagePixels, a header claiming 50000 times more pixel bytes than the file
+// has, or a data window far outside the frame are refused before any pixel is read; pixels are read a band of rows at a time, so a truncated file fails before
+// the whole claimed image is allocated; non-finite pixel values are read as 0.
 Image readImage(const std::string& path, const std::string& colourSpace = "auto", ReadInfo* info = nullptr);
 
 struct Layer {
@@ -40,5 +45,10 @@ struct WriteOptions {
 // "layer.R", "layer.G", ... as Nuke writes them. Throws kage::Error naming the file; on failure no
 // file (neither partial nor temporary) is left at `path`.
 void writeImage(const std::string& path, const std::vector<Layer>& layers, const WriteOptions& options = {});
+
+// Deletes the temporary files of the writes in progress. Async-signal-safe (it only calls
+// unlink(2)): for a handler about to end the process on a second SIGINT, so that not even a
+// temporary file is left behind.
+void removeTemporaryImages() noexcept;
 
 } // namespace kage

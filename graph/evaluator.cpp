@@ -2,7 +2,10 @@
 
 #include "core/error.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 
 namespace kage {
@@ -16,7 +19,27 @@ Value Context::param(const std::string& name) const
     const ExecNode& n = node();
     const int i = n.type->paramIndex(name);
     if (i < 0) fail("internal: no parameter '" + name + "'");
-    return n.params[size_t(i)]->at(frame_);
+    const ParamValue& pv = *n.params[size_t(i)];
+    Value v = pv.at(frame_);
+    // A keyed value is checked key by key as it loads, but a spline between keys can overshoot
+    // them (and keys a hair apart can overflow): hold what a node sees to the parameter's range,
+    // and where interpolation is not finite, to the key at or before the frame.
+    if (pv.animated()) {
+        const ParamSpec& spec = n.type->params()[size_t(i)];
+        const auto& keys = pv.keys();
+        for (size_t c = 0; c < size_t(componentCount(spec.type)); ++c) {
+            double& x = v.v[c];
+            if (!std::isfinite(x)) {
+                size_t k = 0;
+                while (k + 1 < keys.size() && keys[k + 1].frame <= frame_) ++k;
+                x = keys[k].v[c];
+            }
+            if (spec.min) x = std::max(x, *spec.min);
+            if (spec.max) x = std::min(x, *spec.max);
+            if (spec.type == ParamType::Int) x = std::clamp(x, -2147483648.0, 2147483647.0);
+        }
+    }
+    return v;
 }
 
 bool Context::connected(int input) const
@@ -169,6 +192,16 @@ void Evaluator::execute(int node, double frame) const
 std::optional<FrameRange> Evaluator::frameRange(int node) const
 {
     return graph_.nodes[size_t(node)].type->frameRange(Context(*this, node, 0, 0));
+}
+
+std::vector<std::string> Evaluator::inputFiles(int node, double frame) const
+{
+    return graph_.nodes[size_t(node)].type->inputFiles(Context(*this, node, frame, 0));
+}
+
+std::vector<std::string> Evaluator::outputFiles(int node, double frame) const
+{
+    return graph_.nodes[size_t(node)].type->outputFiles(Context(*this, node, frame, 0));
 }
 
 void Evaluator::invalidate() const

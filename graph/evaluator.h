@@ -81,6 +81,9 @@ public:
     // Runs an output node (Write) at a frame: pulls its inputs and writes.
     void execute(int node, double frame) const;
     std::optional<FrameRange> frameRange(int node) const;
+    // The files a node reads or writes at a frame (NodeType::inputFiles, outputFiles).
+    std::vector<std::string> inputFiles(int node, double frame) const;
+    std::vector<std::string> outputFiles(int node, double frame) const;
 
     // The folder relative output files go to ("" for the current folder).
     void setOutputDirectory(std::string dir) { outputDirectory_ = std::move(dir); }

@@ -2,9 +2,10 @@
 
 #include "core/error.h"
 
+#include <cctype>
 #include <charconv>
 #include <cstdio>
-#include <regex>
+#include <cstdlib>
 
 namespace kage {
 
@@ -50,7 +51,7 @@ std::vector<int> parseFrames(const std::string& text)
                 stepText = b.substr(x + 1);
                 b = b.substr(0, x);
             }
-            int first, last;
+            int first = 0, last = 0;
             if (!parseInt(a, first) || !parseInt(b, last)) bad("is not a range like 1-10 or 1-100x2");
             if (!stepText.empty() || b.size() + a.size() + 1 < part.size())
                 if (!parseInt(stepText, step) || step <= 0) bad("needs a positive whole step after 'x'");
@@ -68,31 +69,65 @@ std::vector<int> parseFrames(const std::string& text)
 }
 
 namespace {
-const std::regex& patternRegex()
+
+// The widest frame number a pattern may ask for: "%040d" is a mistake, not a file name.
+constexpr size_t maxPadding = 32;
+
+// The next frame token at or after `from`: a run of '#', a run of '@', or %d, %4d, %04d. (A
+// scanner rather than std::regex, whose recursion overflows the stack on long runs.)
+struct Token {
+    size_t pos = 0, length = 0, width = 1;
+};
+
+bool nextToken(const std::string& s, size_t from, Token& t)
 {
-    static const std::regex re(R"(#+|@+|%0?(\d*)d)");
-    return re;
+    for (size_t i = from; i < s.size(); ++i) {
+        const char c = s[i];
+        if (c == '#' || c == '@') {
+            size_t j = i;
+            while (j < s.size() && s[j] == c) ++j;
+            t = {i, j - i, j - i};
+            return true;
+        }
+        if (c != '%') continue;
+        size_t j = i + 1;
+        if (j < s.size() && s[j] == '0') ++j;
+        const size_t digits = j;
+        while (j < s.size() && std::isdigit((unsigned char)s[j])) ++j;
+        if (j >= s.size() || s[j] != 'd') continue;
+        size_t width = 1;
+        if (j > digits) {
+            width = 0;
+            for (size_t k = digits; k < j && width <= maxPadding; ++k) width = width * 10 + size_t(s[k] - '0');
+        }
+        t = {i, j + 1 - i, width};
+        return true;
+    }
+    return false;
 }
+
 } // namespace
 
-bool hasFramePattern(const std::string& path) { return std::regex_search(path, patternRegex()); }
+bool hasFramePattern(const std::string& path)
+{
+    Token t;
+    return nextToken(path, 0, t);
+}
 
 std::string expandFramePattern(const std::string& path, int frame)
 {
     std::string out;
-    auto begin = std::sregex_iterator(path.begin(), path.end(), patternRegex());
     size_t last = 0;
-    for (auto it = begin; it != std::sregex_iterator(); ++it) {
-        const std::smatch& m = *it;
-        out += path.substr(last, size_t(m.position()) - last);
-        int width = 1;
-        const std::string tok = m.str();
-        if (tok[0] == '#' || tok[0] == '@') width = int(tok.size());
-        else if (m[1].length() > 0) width = std::stoi(m[1].str());
-        char buf[32];
-        std::snprintf(buf, sizeof buf, "%0*d", width, frame);
+    Token t;
+    while (nextToken(path, last, t)) {
+        if (t.width > maxPadding)
+            throw Error("'" + path + "': the frame number token '" + path.substr(t.pos, std::min<size_t>(t.length, 40)) +
+                        (t.length > 40 ? "..." : "") + "' pads to more than " + std::to_string(maxPadding) + " digits");
+        out += path.substr(last, t.pos - last);
+        char buf[48];
+        std::snprintf(buf, sizeof buf, "%0*d", int(t.width), frame);
         out += buf;
-        last = size_t(m.position() + m.length());
+        last = t.pos + t.length;
     }
     return out + path.substr(last);
 }

@@ -11,6 +11,7 @@ namespace kage {
 // Throws kage::Error quoting the part of `text` that is wrong.
 std::vector<int> parseFrames(const std::string& text);
 bool hasFramePattern(const std::string& path);
+// Throws kage::Error when a token pads to more than 32 digits ("%040d", a run of 33 '#').
 std::string expandFramePattern(const std::string& path, int frame);
 
 } // namespace kage

@@ -82,6 +82,11 @@ public:
     // Output nodes (Write) are executed by a render, once a frame, and never cached.
     virtual bool isOutput() const { return false; }
     virtual void execute(const Context&) const {}
+    // The files this node reads (Read) or writes (Write) at ctx.frame(), as resolved paths: what
+    // a render checks for --skip-existing and to refuse overwriting one of its own inputs. May
+    // throw kage::Error when the files cannot be resolved (a missing frame).
+    virtual std::vector<std::string> inputFiles(const Context&) const { return {}; }
+    virtual std::vector<std::string> outputFiles(const Context&) const { return {}; }
 
 protected:
     void addInput(PortSpec p) { inputs_.push_back(std::move(p)); }

@@ -128,6 +128,8 @@ public:
         }
     }
 
+    std::vector<std::string> inputFiles(const Context& ctx) const override { return {resolve(ctx).path}; }
+
     std::optional<FrameRange> frameRange(const Context& ctx) const override
     {
         const std::string pattern = filePattern(ctx);

@@ -42,13 +42,20 @@ public:
     }
 
     bool isOutput() const override { return true; }
-    Result compute(const Context& ctx, int) const override { ctx.fail("a Write node has no output to compute"); }
 
-    void execute(const Context& ctx) const override
+    static std::string path(const Context& ctx)
     {
         const std::string file = ctx.getString("file");
         if (file.empty()) ctx.fail("parameter 'file' is empty");
-        const std::string path = ctx.outputPath(expandFramePattern(file, int(std::lround(ctx.frame()))));
+        return ctx.outputPath(expandFramePattern(file, int(std::lround(ctx.frame()))));
+    }
+    Result compute(const Context& ctx, int) const override { ctx.fail("a Write node has no output to compute"); }
+
+    std::vector<std::string> outputFiles(const Context& ctx) const override { return {path(ctx)}; }
+
+    void execute(const Context& ctx) const override
+    {
+        const std::string path = this->path(ctx);
         const std::vector<std::string> names = splitNames(ctx.getString("layers"));
         int connected = 0;
         for (int i = 0; i < maxLayers; ++i) connected += ctx.connected(i) ? 1 : 0;

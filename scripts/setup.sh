@@ -14,6 +14,7 @@ packages=(
   libtbb-dev
   libgtest-dev libgmock-dev
   libbenchmark-dev
+  clang libclang-rt-14-dev llvm
 )
 
 missing=()

@@ -2,6 +2,10 @@
 # pattern: adding tests/<area>/<name>_test.cpp adds a test.
 include(GoogleTest)
 
+# These run as one CTest test each, all their cases in one process: the catalogue of bad inputs
+# shares its set-up and runs its kage processes a few at a time.
+set(KAGE_ONE_PROCESS_TESTS apps_errors_test)
+
 file(GLOB_RECURSE KAGE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(source ${KAGE_TEST_SOURCES})
   get_filename_component(name ${source} NAME_WE)
@@ -9,13 +13,19 @@ foreach(source ${KAGE_TEST_SOURCES})
   get_filename_component(area ${dir} NAME)
   set(target ${area}_${name})
   add_executable(${target} ${source})
-  target_link_libraries(${target} PRIVATE kage_testing kage_render GTest::gtest_main GTest::gmock PkgConfig::OpenImageIO glm::glm)
+  target_link_libraries(${target} PRIVATE kage_testing kage_render GTest::gtest_main GTest::gmock PkgConfig::OpenImageIO glm::glm
+    nlohmann_json::nlohmann_json)
   target_compile_definitions(${target} PRIVATE
     KAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     KAGE_BINARY="$<TARGET_FILE:kage>"
     KAGE_MAKE_CHARACTER="$<TARGET_FILE:make_character>")
   target_compile_options(${target} PRIVATE -Wall -Wextra)
   add_dependencies(${target} kage make_character)
-  gtest_discover_tests(${target} TEST_PREFIX "${area}." DISCOVERY_TIMEOUT 30
-    PROPERTIES ENVIRONMENT "KAGE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  if(target IN_LIST KAGE_ONE_PROCESS_TESTS)
+    add_test(NAME ${area}.${name} COMMAND ${target})
+    set_tests_properties(${area}.${name} PROPERTIES ENVIRONMENT "KAGE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp" TIMEOUT 600)
+  else()
+    gtest_discover_tests(${target} TEST_PREFIX "${area}." DISCOVERY_TIMEOUT 30
+      PROPERTIES ENVIRONMENT "KAGE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  endif()
 endforeach()

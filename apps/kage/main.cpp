@@ -1,7 +1,9 @@
 // kage: the command line. render, validate, info and nodes over saved graphs.
-// Exit codes: 0 done, 1 a frame failed, 2 a usage or graph error.
+// Exit codes: 0 done, 1 a frame failed, 2 a usage or graph error, 128 + the signal (130 SIGINT,
+// 143 SIGTERM) when a render was interrupted.
 #include "apps/kage/render.h"
 #include "core/cache.h"
+#include "core/image_io.h"
 #include "core/error.h"
 #include "graph/exec.h"
 #include "graph/format.h"
@@ -11,17 +13,63 @@
 #include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
 
+#include <atomic>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <sys/resource.h>
 #include <unistd.h>
 
 using namespace kage;
 using json = nlohmann::json;
 
 namespace {
+
+// Set by the first SIGINT or SIGTERM; the render polls it between frames. The handler does
+// nothing else, except on a second signal, when the user insists: it deletes the temporary file
+// of the frame being written (unlink is async-signal-safe) and dies of the signal.
+std::atomic<int> stopSignal{0};
+
+extern "C" void onStopSignal(int sig)
+{
+    int expected = 0;
+    if (stopSignal.compare_exchange_strong(expected, sig)) return;
+    kage::removeTemporaryImages();
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+}
+
+void installSignalHandlers()
+{
+    struct sigaction sa {};
+    sa.sa_handler = onStopSignal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART;  // system calls in flight carry on: the frame in flight completes
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+    // Past the file-size limit a write must fail with EFBIG, reported as an error, rather than
+    // kill the process with a half-written temporary file.
+    std::signal(SIGXFSZ, SIG_IGN);
+}
+
+const char* signalName(int sig)
+{
+    switch (sig) {
+    case SIGINT: return "SIGINT";
+    case SIGTERM: return "SIGTERM";
+    default: return "a signal";
+    }
+}
+
+size_t peakRssBytes()
+{
+    struct rusage u {};
+    getrusage(RUSAGE_SELF, &u);
+    return size_t(u.ru_maxrss) * 1024;  // kilobytes on Linux
+}
 
 std::string valueText(const ParamSpec& spec, const Value& v)
 {
@@ -136,6 +184,7 @@ int cmdNodes(const std::string& type, bool markdown)
 int cmdValidate(const std::string& path)
 {
     const Registry& registry = Registry::global();
+    checkGraphFile(path);
     Graph g = loadGraph(path, registry);
     if (g.interface) {
         // A group definition is checked as it loads; its "@port" links are bound only where a
@@ -153,6 +202,7 @@ int cmdValidate(const std::string& path)
 int cmdInfo(const std::string& path)
 {
     const Registry& registry = Registry::global();
+    checkGraphFile(path);
     Graph g = loadGraph(path, registry);
     const ExecGraph exec = compile(g, registry);
     std::cout << path << "\n  format version " << formatVersion << (g.settings.frames.empty() ? "" : ", frames " + g.settings.frames) << "\n  nodes:\n";
@@ -192,6 +242,8 @@ std::string formatSeconds(double s)
 
 int cmdRender(RenderOptions options, int threads, bool jsonProgress)
 {
+    installSignalHandlers();
+    options.stop = &stopSignal;
     std::unique_ptr<tbb::global_control> control;
     if (threads > 0) control = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(threads));
     const bool tty = !jsonProgress && isatty(STDERR_FILENO);
@@ -203,6 +255,7 @@ int cmdRender(RenderOptions options, int threads, bool jsonProgress)
         if (jsonProgress) {
             json j{{"event", "frame"}, {"frame", r.frame}, {"ok", r.ok}, {"seconds", r.seconds}, {"done", done}, {"total", total}, {"fps", fps}};
             if (!r.ok) j["error"] = r.error;
+            if (r.skipped) j["skipped"] = true;
             std::cout << j.dump() << std::endl;
             return;
         }
@@ -211,6 +264,8 @@ int cmdRender(RenderOptions options, int threads, bool jsonProgress)
             const int width = 30, filled = int(width * double(done) / double(total));
             std::cerr << "\r[" << std::string(size_t(filled), '#') << std::string(size_t(width - filled), '.') << "] " << done << "/" << total
                       << " frames  " << std::fixed << std::setprecision(2) << fps << " fps  " << formatSeconds(left) << " left" << std::flush;
+        } else if (r.skipped) {
+            std::cout << "frame " << r.frame << " skipped: its files exist (" << done << "/" << total << ")" << std::endl;
         } else if (r.ok) {
             std::cout << "frame " << r.frame << " done in " << formatSeconds(r.seconds) << " (" << done << "/" << total << ")" << std::endl;
         }
@@ -218,15 +273,24 @@ int cmdRender(RenderOptions options, int threads, bool jsonProgress)
     const RenderSummary s = render(options, onFrame);
     if (tty) std::cerr << "\n";
     const int failed = s.failed();
-    const size_t rendered = s.frames.size() - size_t(failed);
+    const int skipped = s.skipped();
+    const size_t rendered = s.frames.size() - size_t(failed) - size_t(skipped);
     if (jsonProgress) {
-        std::cout << json{{"event", "summary"}, {"frames", rendered}, {"failed", failed}, {"seconds", s.seconds},
-                          {"cache_hits", s.cacheHits}, {"cache_misses", s.cacheMisses}, {"cache_peak_bytes", s.cachePeakBytes}}.dump()
-                  << std::endl;
+        json j{{"event", "summary"}, {"frames", rendered}, {"failed", failed}, {"skipped", skipped}, {"total", s.total},
+               {"seconds", s.seconds}, {"cache_hits", s.cacheHits}, {"cache_misses", s.cacheMisses}, {"cache_peak_bytes", s.cachePeakBytes},
+               {"cache_budget_bytes", s.cacheBudgetBytes}, {"peak_rss_bytes", peakRssBytes()}};
+        j["interrupted"] = s.interruptedBy ? json(signalName(s.interruptedBy)) : json(nullptr);
+        std::cout << j.dump() << std::endl;
     } else {
         std::cout << "rendered " << rendered << " frames in " << formatSeconds(s.seconds) << " (" << std::fixed << std::setprecision(2)
-                  << (s.seconds > 0 ? double(rendered) / s.seconds : 0.0) << " fps), " << failed << " failed; cache " << s.cacheHits << " hits, "
+                  << (s.seconds > 0 ? double(rendered) / s.seconds : 0.0) << " fps), " << failed << " failed"
+                  << (skipped ? ", " + std::to_string(skipped) + " skipped (files exist)" : "") << "; cache " << s.cacheHits << " hits, "
                   << s.cacheMisses << " misses, peak " << (s.cachePeakBytes >> 20) << " MiB" << std::endl;
+    }
+    if (s.interruptedBy) {
+        std::cerr << "kage render: interrupted by " << signalName(s.interruptedBy) << " after " << s.frames.size() << " of " << s.total
+                  << " frames; every file written is complete; run again with --skip-existing to render the rest\n";
+        return 128 + s.interruptedBy;
     }
     return failed ? 1 : 0;
 }
@@ -252,6 +316,7 @@ int main(int argc, char** argv)
     render->add_option("--output-dir", ro.outputDir, "folder for relative output files (created if missing)");
     render->add_flag("--json", jsonProgress, "machine-readable progress: one JSON object a line");
     render->add_flag("--skip-bad-frames", ro.skipBadFrames, "render on past failed frames; still exits 1");
+    render->add_flag("--skip-existing,--resume", ro.skipExisting, "skip frames whose every output file exists: resumes an interrupted render");
 
     std::string path;
     auto* validate = app.add_subcommand("validate", "load and check a graph; exits 0 when it is sound");

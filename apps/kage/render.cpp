@@ -2,6 +2,7 @@
 
 #include "core/colour.h"
 #include "core/error.h"
+#include "core/text.h"
 #include "graph/evaluator.h"
 #include "graph/format.h"
 #include "graph/frames.h"
@@ -9,6 +10,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <map>
 
 namespace kage {
 
@@ -19,17 +21,98 @@ int RenderSummary::failed() const
     return n;
 }
 
+int RenderSummary::skipped() const
+{
+    int n = 0;
+    for (const auto& f : frames) n += f.skipped ? 1 : 0;
+    return n;
+}
+
 namespace {
 using clock_type = std::chrono::steady_clock;
 double since(clock_type::time_point t) { return std::chrono::duration<double>(clock_type::now() - t).count(); }
+
+std::string canonical(const std::string& path)
+{
+    std::error_code ec;
+    const std::filesystem::path p = std::filesystem::weakly_canonical(std::filesystem::absolute(path, ec), ec);
+    return ec ? std::filesystem::absolute(path).lexically_normal().string() : p.string();
+}
+
+// Refuses, before anything is written, a Write that at some frame would replace a file a Read
+// reads at that frame: the atomic rename would destroy the input mid-shot.
+void checkOutputsAreNotInputs(const ExecGraph& exec, const Evaluator& eval, const std::vector<int>& frames)
+{
+    std::vector<int> readers;
+    for (size_t i = 0; i < exec.nodes.size(); ++i)
+        if (!exec.nodes[i].type->isOutput()) readers.push_back(int(i));
+    std::string lastIn;
+    for (int f : frames) {
+        std::map<std::string, std::string> inputs;  // canonical path -> the node reading it
+        for (int r : readers) {
+            std::vector<std::string> files;
+            try {
+                files = eval.inputFiles(r, f);
+            } catch (const Error&) {
+                continue;  // a missing frame: the render reports it at that frame
+            }
+            for (const std::string& file : files) inputs.emplace(canonical(file), exec.nodes[size_t(r)].path);
+        }
+        if (inputs.empty()) continue;
+        for (int w : exec.outputs) {
+            std::vector<std::string> files;
+            try {
+                files = eval.outputFiles(w, f);
+            } catch (const Error&) {
+                continue;
+            }
+            for (const std::string& file : files)
+                if (auto it = inputs.find(canonical(file)); it != inputs.end())
+                    throw Error("node '" + exec.nodes[size_t(w)].path + "' at frame " + std::to_string(f) + ": output file " + file +
+                                " is the file node '" + it->second + "' reads at that frame: refusing to overwrite an input");
+        }
+    }
+}
+
+bool allOutputsExist(const ExecGraph& exec, const Evaluator& eval, int frame)
+{
+    for (int w : exec.outputs) {
+        std::vector<std::string> files;
+        try {
+            files = eval.outputFiles(w, frame);
+        } catch (const Error&) {
+            return false;
+        }
+        if (files.empty()) return false;
+        for (const std::string& file : files) {
+            std::error_code ec;
+            if (!std::filesystem::is_regular_file(file, ec)) return false;
+        }
+    }
+    return true;
+}
 } // namespace
+
+void checkGraphFile(const std::string& path)
+{
+    std::error_code ec;
+    const auto status = std::filesystem::status(path, ec);
+    if (!std::filesystem::exists(status)) throw Error(path + ": cannot open graph file: no such file");
+    if (std::filesystem::is_directory(status)) throw Error(path + ": cannot open graph file: it is a folder");
+    if (!std::filesystem::is_regular_file(status)) throw Error(path + ": cannot open graph file: not a regular file");
+}
 
 RenderSummary render(const RenderOptions& options, const std::function<void(const FrameReport&, size_t, size_t)>& onFrame)
 {
     const auto start = clock_type::now();
     const Registry& registry = Registry::global();
+    checkGraphFile(options.graphPath);
     Graph graph = loadGraph(options.graphPath, registry);
-    for (const std::string& s : options.sets) applySet(graph, registry, s);
+    for (const std::string& s : options.sets) {
+        // JSON text is UTF-8; the parameter parser cannot even quote anything else back.
+        if (!isValidUtf8(s)) throw Error("--set: the argument is not valid UTF-8 text");
+        applySet(graph, registry, s);
+    }
     if (!graph.settings.ocioConfig.empty()) {
         const std::filesystem::path p(graph.settings.ocioConfig);
         colour::useConfig(p.is_absolute() ? p.string() : (std::filesystem::path(graph.directory()) / p).string());
@@ -58,12 +141,28 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
         for (int f = range->first; f <= range->last; ++f) frames.push_back(f);
     }
 
+    checkOutputsAreNotInputs(exec, eval, frames);
+    eval.invalidate();
+
     RenderSummary summary;
+    summary.total = frames.size();
+    summary.cacheBudgetBytes = cache.budget();
     size_t done = 0;
     for (int f : frames) {
+        if (options.stop && options.stop->load() != 0) {
+            summary.interruptedBy = options.stop->load();
+            break;
+        }
         FrameReport report;
         report.frame = f;
         const auto t0 = clock_type::now();
+        if (options.skipExisting && allOutputsExist(exec, eval, f)) {
+            report.skipped = true;
+            summary.frames.push_back(report);
+            ++done;
+            if (onFrame) onFrame(report, done, frames.size());
+            continue;
+        }
         try {
             for (int w : exec.outputs) eval.execute(w, f);
         } catch (const Error& e) {

@@ -1,6 +1,7 @@
 #pragma once
 // Batch rendering of a saved graph over a frame list: what `kage render` does, as a library so
 // tests and other front ends drive the same code.
+#include <atomic>
 #include <functional>
 #include <string>
 #include <vector>
@@ -14,11 +15,18 @@ struct RenderOptions {
     std::string outputDir;          // "" for the current folder
     size_t cacheBytes = 0;          // 0 for the default budget
     bool skipBadFrames = false;
+    // Skip a frame when every file its Write nodes would write already exists (writes are
+    // atomic, so an existing file is a complete one): resumes an interrupted render.
+    bool skipExisting = false;
+    // Polled before each frame: once non-zero (a signal number, set by a signal handler), the
+    // render stops after the frame in flight and reports it in RenderSummary::interruptedBy.
+    const std::atomic<int>* stop = nullptr;
 };
 
 struct FrameReport {
     int frame = 0;
     bool ok = true;
+    bool skipped = false;  // --skip-existing found every output file of the frame
     std::string error;
     double seconds = 0;
 };
@@ -26,12 +34,20 @@ struct FrameReport {
 struct RenderSummary {
     std::vector<FrameReport> frames;
     double seconds = 0;
-    size_t cacheHits = 0, cacheMisses = 0, cachePeakBytes = 0;
+    size_t cacheHits = 0, cacheMisses = 0, cachePeakBytes = 0, cacheBudgetBytes = 0;
+    size_t total = 0;       // frames asked for
+    int interruptedBy = 0;  // the signal that stopped the render early, or 0
     int failed() const;
+    int skipped() const;
 };
 
+// Throws kage::Error unless `path` is a regular file: a FIFO or a device given as a graph would
+// block the loader or never end.
+void checkGraphFile(const std::string& path);
+
 // Loads, checks and renders. Graph and usage errors throw kage::Error before any frame is
-// rendered; a failing frame stops the render (or, with skipBadFrames, is reported and skipped).
+// rendered, and so does a Write that would overwrite a file a Read reads at the same frame; a
+// failing frame stops the render (or, with skipBadFrames, is reported and skipped).
 // `onFrame` is called after each frame with it and the frame count.
 RenderSummary render(const RenderOptions& options, const std::function<void(const FrameReport&, size_t done, size_t total)>& onFrame = {});
 

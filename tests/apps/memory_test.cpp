@@ -1,0 +1,108 @@
+// Memory that holds, end to end: over a long sequence the cache stays within its --cache-mb budget
+// and the process's peak memory stays flat instead of growing with the frame count; a tiny budget
+// changes how often results are recomputed, never the pixels (compared bit for bit; only the time
+// stamp in the EXR header may differ).
+#include <OpenImageIO/imageio.h>
+
+#include "tests/apps/kage_process.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <sstream>
+
+using namespace kage_test;
+using json = nlohmann::json;
+
+namespace {
+
+// The example shot's graph (shadow group, composites, a PNG and a multi-part EXR written a frame)
+// over 300 frames of 64 x 48, small enough to render in a few seconds, and over 8 of 320 x 180.
+class Memory : public ::testing::Test {
+protected:
+    static void SetUpTestSuite()
+    {
+        dir = scratch("kage_memory");
+        makeShot("shot.kage", "frames", 64, 48, 300);
+        makeShot("big.kage", "big", 320, 180, 8);
+    }
+    static void makeShot(const std::string& graph, const std::string& frames, int w, int h, int count)
+    {
+        const std::string gen = std::string(KAGE_MAKE_CHARACTER) + " " + (dir / frames).string() + " --frames " + std::to_string(count) +
+                                " --width " + std::to_string(w) + " --height " + std::to_string(h) + " > /dev/null";
+        ASSERT_EQ(std::system(gen.c_str()), 0);
+        std::ofstream(dir / graph) << R"({"kage": 1, "nodes": {
+ "background": {"type": "Constant", "params": {"color": [0.5, 0.5, 0.5], "width": )" << w << R"(, "height": )" << h << R"(}},
+ "character": {"type": "Read", "params": {"file": ")" << frames << R"(/walk.####.png"}},
+ "shadow": {"type": "Group", "file": "shadow.kage", "inputs": {"source": "character"},
+            "params": {"blur_sigma": 1.0, "map_resolution": 128, "simplify_sigma": 1.0, "opacity": 0.6}},
+ "shadow_over_background": {"type": "Composite", "inputs": {"A": "shadow", "B": "background"}},
+ "preview": {"type": "Composite", "inputs": {"A": "character", "B": "shadow_over_background"}},
+ "write_preview": {"type": "Write", "inputs": {"in": "preview"}, "params": {"file": "preview.####.png"}},
+ "write_layers": {"type": "Write", "inputs": {"in": "character", "in2": "shadow", "in3": "preview"},
+                  "params": {"file": "layers.####.exr", "layers": "character,shadow,preview"}}
+}})";
+    }
+    static void TearDownTestSuite() { fs::remove_all(dir); }
+
+    // The --json summary of a render.
+    static json render(const std::string& args, const std::string& outName, const std::string& graph = "shot.kage")
+    {
+        const Outcome r = runKage("render " + (dir / graph).string() + " --json --output-dir " + (dir / outName).string() + " " + args, dir);
+        EXPECT_EQ(r.code, 0) << r.err;
+        std::istringstream is(r.out);
+        std::string line;
+        json summary;
+        while (std::getline(is, line)) {
+            const json j = json::parse(line, nullptr, false);
+            if (!j.is_discarded() && j.value("event", "") == "summary") summary = j;
+        }
+        EXPECT_FALSE(summary.is_null()) << r.out;
+        return summary;
+    }
+
+    static fs::path dir;
+};
+fs::path Memory::dir;
+
+} // namespace
+
+TEST_F(Memory, ALongSequenceStaysWithinTheCacheBudgetAndPeakMemoryIsFlat)
+{
+    const size_t budget = size_t(4) << 20;
+    const json shortRun = render("--frames 1-30 --cache-mb 4", "short");
+    const json longRun = render("--frames 1-300 --cache-mb 4", "long");
+    ASSERT_FALSE(shortRun.is_null() || longRun.is_null());
+    EXPECT_EQ(longRun["frames"].get<int>(), 300);
+    EXPECT_EQ(longRun["cache_budget_bytes"].get<size_t>(), budget);
+    // The cache was used to its budget and never beyond it.
+    EXPECT_LE(longRun["cache_peak_bytes"].get<size_t>(), budget);
+    EXPECT_GT(longRun["cache_peak_bytes"].get<size_t>(), budget / 2);
+    // Ten times the frames, not more memory: a leak of even 60 KB a frame (one 64 x 48 float
+    // image) would add 16 MiB over the 270 extra frames.
+    const size_t peak30 = shortRun["peak_rss_bytes"].get<size_t>(), peak300 = longRun["peak_rss_bytes"].get<size_t>();
+    EXPECT_GT(peak30, 0u);
+    EXPECT_LT(peak300, peak30 + (size_t(16) << 20)) << "peak RSS " << (peak30 >> 20) << " MiB for 30 frames, " << (peak300 >> 20) << " MiB for 300";
+    RecordProperty("peak_rss_30_frames", std::to_string(peak30));
+    RecordProperty("peak_rss_300_frames", std::to_string(peak300));
+}
+
+TEST_F(Memory, ATinyBudgetGivesTheSamePixels)
+{
+    // 320 x 180: an image is 0.9 MiB, so a 1 MiB cache holds about one.
+    const json normal = render("--frames 1-8", "normal", "big.kage");
+    const json tiny = render("--frames 1-8 --cache-mb 1", "tiny", "big.kage");
+    ASSERT_FALSE(normal.is_null() || tiny.is_null());
+    // The tiny budget really did change the caching: results were evicted and computed again.
+    EXPECT_LE(tiny["cache_peak_bytes"].get<size_t>(), size_t(1) << 20);
+    EXPECT_GT(tiny["cache_misses"].get<int>(), normal["cache_misses"].get<int>());
+    int compared = 0;
+    for (const auto& e : fs::directory_iterator(dir / "normal")) {
+        const fs::path other = dir / "tiny" / e.path().filename();
+        ASSERT_TRUE(fs::exists(other)) << other;
+        std::string why;
+        EXPECT_TRUE(sameImages(e.path(), other, why)) << e.path().filename() << " differs with --cache-mb 1: " << why;
+        ++compared;
+    }
+    EXPECT_EQ(compared, 16);
+}
