@@ -7,7 +7,12 @@
 
 #include <OpenImageIO/hash.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
 
 namespace kage::testing {
 
@@ -197,6 +202,37 @@ double maskIoU(const Image& a, const Image& b, int channel, double level)
             uni += ma || mb;
         }
     return uni == 0 ? 1.0 : double(inter) / double(uni);
+}
+
+TempDir::TempDir(const std::string& prefix)
+{
+    namespace fs = std::filesystem;
+    const char* env = std::getenv("KAGE_TEST_TMP");
+    const fs::path base = env && *env ? fs::path(env) : fs::temp_directory_path();
+    fs::create_directories(base);
+    static std::atomic<int> counter{0};
+    fs::path p;
+    do {
+        p = base / (prefix + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    } while (!fs::create_directory(p));
+    path_ = p.string();
+}
+
+TempDir::~TempDir()
+{
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+}
+
+std::string TempDir::file(const std::string& name) const { return (std::filesystem::path(path_) / name).string(); }
+
+std::string TempDir::write(const std::string& name, const std::string& text) const
+{
+    const std::string p = file(name);
+    std::ofstream out(p, std::ios::binary);
+    out << text;
+    if (!out) throw Error("TempDir: cannot write " + p);
+    return p;
 }
 
 Image filled(int width, int height, Box2i window, float r, float g, float b, float a)

@@ -78,6 +78,38 @@ Difference compare(const Image& a, const Image& b);
 // Intersection over union of the masks channel >= level of two images.
 double maskIoU(const Image& a, const Image& b, int channel, double level);
 
+// A fresh folder (under $KAGE_TEST_TMP, else the system's temporary folder), removed with all it
+// holds when the object goes: for tests that read and write files.
+class TempDir {
+public:
+    explicit TempDir(const std::string& prefix = "kage_test");
+    ~TempDir();
+    TempDir(const TempDir&) = delete;
+    TempDir& operator=(const TempDir&) = delete;
+    const std::string& path() const { return path_; }
+    std::string file(const std::string& name) const;
+    // Writes `text` to `name` in the folder and returns its path.
+    std::string write(const std::string& name, const std::string& text) const;
+
+private:
+    std::string path_;
+};
+
+// The message of the kage::Error that `f` throws; a test failure (and "") when it throws nothing
+// or something else.
+template <class F>
+std::string errorMessage(F&& f)
+{
+    try {
+        f();
+    } catch (const Error& e) {
+        return e.what();
+    } catch (const std::exception& e) {
+        return std::string("<not a kage::Error: ") + e.what() + ">";
+    }
+    return "<no error>";
+}
+
 // A frame of the given size filled with one premultiplied RGBA value over `window`.
 Image filled(int width, int height, Box2i window, float r, float g, float b, float a);
 

@@ -20,8 +20,6 @@ class EvaluatorTest : public ::testing::Test {
 protected:
     void SetUp() override
     {
-        dir = fs::temp_directory_path() / ("kage_eval_" + std::to_string(::getpid()) + "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-        fs::create_directories(dir);
         for (int f = 1; f <= 3; ++f) {
             const int x = f == 3 ? 40 : 30;
             Image img = kage::testing::filled(96, 64, Box2i{x, 20, x + 12, 50}, 0.8f, 0.2f, 0.1f, 1.0f);
@@ -41,7 +39,6 @@ protected:
         graph = parseGraph(text, (dir / "shot.kage").string(), Registry::global());
         rebuild();
     }
-    void TearDown() override { fs::remove_all(dir); }
 
     void rebuild()
     {
@@ -71,7 +68,8 @@ protected:
         rebuild();  // the cache survives: its keys are content, not node identity
     }
 
-    fs::path dir;
+    kage::testing::TempDir tmp{"kage_eval"};
+    fs::path dir{tmp.path()};
     Graph graph;
     Cache cache;
     std::unique_ptr<ExecGraph> exec;

@@ -5,6 +5,7 @@
 #include "graph/format.h"
 #include "graph/graph.h"
 #include "graph/registry.h"
+#include "graph/testing.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -21,38 +22,10 @@ using ::testing::StartsWith;
 
 namespace {
 
-class TempDir {
+// A fresh folder for the test, removed afterwards.
+class TempDir : public kage::testing::TempDir {
 public:
-    TempDir()
-    {
-        const char* env = std::getenv("KAGE_TEST_TMP");
-        const fs::path base = env && *env ? fs::path(env) : fs::temp_directory_path();
-        fs::create_directories(base);
-        static int counter = 0;
-        do {
-            path_ = base / ("kage_exec_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-        } while (!fs::create_directory(path_));
-    }
-    ~TempDir()
-    {
-        std::error_code ec;
-        fs::remove_all(path_, ec);
-    }
-    TempDir(const TempDir&) = delete;
-    TempDir& operator=(const TempDir&) = delete;
-
-    std::string file(const std::string& name) const { return (path_ / name).string(); }
-    std::string write(const std::string& name, const std::string& text) const
-    {
-        const std::string p = file(name);
-        std::ofstream out(p, std::ios::binary);
-        out << text;
-        EXPECT_TRUE(bool(out)) << p;
-        return p;
-    }
-
-private:
-    fs::path path_;
+    TempDir() : kage::testing::TempDir("kage_exec_test") {}
 };
 
 Graph parse(const std::string& text, const std::string& path = "exec.kage")

@@ -15,12 +15,6 @@ namespace {
 
 class ReadTest : public ::testing::Test {
 protected:
-    void SetUp() override
-    {
-        dir = fs::temp_directory_path() / ("kage_read_" + std::to_string(::getpid()) + "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-        fs::create_directories(dir);
-    }
-    void TearDown() override { fs::remove_all(dir); }
 
     // An 8-bit RGBA PNG, written with OpenImageIO directly (not through kage), colour unassociated.
     void png(const std::string& name, int w, int h, std::array<unsigned char, 4> px, Box2i where)
@@ -37,7 +31,8 @@ protected:
     }
     std::string file(const std::string& name) const { return (dir / name).string(); }
 
-    fs::path dir;
+    kage::testing::TempDir tmp{"kage_read"};
+    fs::path dir{tmp.path()};
 };
 
 double srgbToLinear(double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); }

@@ -14,19 +14,14 @@ namespace {
 
 class WriteTest : public ::testing::Test {
 protected:
-    void SetUp() override
-    {
-        dir = fs::temp_directory_path() / ("kage_write_" + std::to_string(::getpid()) + "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-        fs::create_directories(dir);
-    }
-    void TearDown() override { fs::remove_all(dir); }
     size_t fileCount() const
     {
         size_t n = 0;
         for (const auto& e : fs::directory_iterator(dir)) n += e.is_regular_file();
         return n;
     }
-    fs::path dir;
+    kage::testing::TempDir tmp{"kage_write"};
+    fs::path dir{tmp.path()};
 };
 
 double linearToSrgb(double v) { return v <= 0.0031308 ? v * 12.92 : 1.055 * std::pow(v, 1 / 2.4) - 0.055; }
