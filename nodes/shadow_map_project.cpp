@@ -122,7 +122,9 @@ public:
         const double declination = ctx.getFloat("declination");
         if (!(declination > 0 && declination < 180)) ctx.fail("parameter 'declination' must lie in (0, 180), not " + std::to_string(declination));
 
-        const AlphaStats& ref = *referenceStats(ctx);
+        // Held by pointer: with a small cache the memo may not keep the statistics alive.
+        const std::shared_ptr<const AlphaStats> refStats = referenceStats(ctx);
+        const AlphaStats& ref = *refStats;
         Camera cam;
         cam.W = W;
         cam.H = H;
@@ -160,7 +162,8 @@ public:
         if (!light.directional && (trackMode == "on" || (trackMode == "auto" && overhead))) {
             // Follow the character: the light's x moves with the median column since the reference
             // frame. An empty current frame keeps offset 0.
-            const AlphaStats& now = *currentStats(ctx);
+            const std::shared_ptr<const AlphaStats> nowStats = currentStats(ctx);
+            const AlphaStats& now = *nowStats;
             if (now.count > 0) light.position.x += now.medianU - ref.medianU;
         }
 
