@@ -48,7 +48,11 @@ protected:
     // The --json summary of a render.
     static json render(const std::string& args, const std::string& outName, const std::string& graph = "shot.kage")
     {
-        const Outcome r = runKage("render " + (dir / graph).string() + " --json --output-dir " + (dir / outName).string() + " " + args, dir);
+        // Under AddressSanitizer freed memory is held in a quarantine of up to 256 MiB, which would
+        // grow the peak with the frame count whatever kage does; these runs go without it (leak
+        // detection stays on).
+        const Outcome r = runKage("render " + (dir / graph).string() + " --json --output-dir " + (dir / outName).string() + " " + args, dir,
+                                  "ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}quarantine_size_mb=0\"");
         EXPECT_EQ(r.code, 0) << r.err;
         std::istringstream is(r.out);
         std::string line;
