@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -162,6 +163,31 @@ void checkExrHeader(const std::string& path)
         bad("its data window needs " + std::to_string(chunks) + " chunks, more than a file of " + std::to_string(fileBytes) + " bytes can hold");
 }
 
+// libpng allocates a chunk's claimed length before reading it (2 GB for a 300-byte file), so
+// every chunk must fit in what is left of the file.
+void checkPngChunks(const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    std::error_code ec;
+    const uintmax_t fileBytes = fs::file_size(path, ec);
+    if (!in || ec) return;  // the reader reports it
+    uintmax_t at = 8;
+    while (at + 8 <= fileBytes) {
+        unsigned char h[8];
+        in.seekg(std::streamoff(at));
+        if (!in.read(reinterpret_cast<char*>(h), 8)) return;
+        const uint32_t length = uint32_t(h[0]) << 24 | uint32_t(h[1]) << 16 | uint32_t(h[2]) << 8 | uint32_t(h[3]);
+        std::string type(reinterpret_cast<const char*>(h + 4), 4);
+        for (char& c : type)
+            if (!std::isalpha(static_cast<unsigned char>(c))) c = '?';
+        if (length > 0x7fffffffu || at + 12 + length > fileBytes)
+            throw Error(path + ": cannot read image: corrupt or truncated PNG: chunk '" + type + "' at byte " + std::to_string(at) + " claims " +
+                        std::to_string(length) + " bytes, but the file ends " + std::to_string(fileBytes - std::min(fileBytes, at + 8)) + " bytes later");
+        if (type == "IEND") return;
+        at += 12 + length;
+    }
+}
+
 std::unique_ptr<OIIO::ImageInput> openInput(const std::string& path, const OIIO::ImageSpec& config)
 {
     std::error_code ec;
@@ -170,12 +196,15 @@ std::unique_ptr<OIIO::ImageInput> openInput(const std::string& path, const OIIO:
     // A FIFO or a device would block the reader or never end.
     if (!fs::is_regular_file(path, ec)) throw Error(path + ": cannot read image: not a regular file");
     if (::access(path.c_str(), R_OK) != 0) throw Error(path + ": cannot read image: " + std::strerror(errno));
-    std::string format = sniffFormat(path);
+    const std::string sniffed = sniffFormat(path);
+    std::string format = sniffed;
     if (format.empty()) {
         format = fs::path(path).extension().string();
         if (!format.empty()) format.erase(0, 1);
     }
-    if (format == "openexr") checkExrHeader(path);
+    // By their first bytes: a file that only has the extension is left to the plugin to refuse.
+    if (sniffed == "openexr") checkExrHeader(path);
+    if (sniffed == "png") checkPngChunks(path);
     // create() with a format name makes that plugin without looking at the file.
     std::unique_ptr<OIIO::ImageInput> in = format.empty() ? nullptr : OIIO::ImageInput::create(format, false);
     if (!in) {

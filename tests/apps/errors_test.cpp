@@ -52,6 +52,19 @@ std::string craftedPng(uint32_t width, uint32_t height)
     return std::string("\x89PNG\r\n\x1a\n", 8) + pngChunk("IHDR", ihdr) + pngChunk("IDAT", idat) + pngChunk("IEND", "");
 }
 
+// A valid 8 x 6 PNG header followed by a text chunk whose length field claims 2 GB.
+std::string pngWithHugeChunk()
+{
+    const std::string ihdr = be32(8) + be32(6) + std::string("\x08\x06\x00\x00\x00", 5);
+    return std::string("\x89PNG\r\n\x1a\n", 8) + pngChunk("IHDR", ihdr) + be32(0x78000000u) + "tEXtComment\0kage";
+}
+
+// An OpenEXR header whose first attribute, a string, claims 1.75 GB.
+std::string exrWithHugeAttribute()
+{
+    return std::string("\x76\x2f\x31\x01\x02\x00\x00\x00", 8) + std::string("comments\0string\0", 16) + le32(0x70000000u) + "a few bytes";
+}
+
 // A little-endian TIFF whose one directory claims width x height 8-bit grey pixels in one
 // uncompressed strip of 16 bytes.
 std::string craftedTiff(uint32_t width, uint32_t height)
@@ -292,6 +305,12 @@ std::vector<Case> catalogue()
                  {{"g.kage", readTif}, {"bad.tif", craftedTiff(100000, 100000)}}});
     c.push_back({"image-lying-header", "a PNG header claiming 16000 x 16000 pixels over a few bytes of data", render1, 1, {"node 'plate' at frame 1:", "bad.png: the header claims 16000 x 16000 pixels of 4 channels, but the file holds only 67 bytes: it is truncated or corrupt"},
                  {{"g.kage", readBad}, {"bad.png", craftedPng(16000, 16000)}}});
+    c.push_back({"image-png-huge-chunk", "a PNG chunk whose length claims 2 GB", render1, 1,
+                 {"node 'plate' at frame 1:", "bad.png: cannot read image: corrupt or truncated PNG: chunk 'tEXt' at byte 33 claims 2013265920 bytes"},
+                 {{"g.kage", readBad}, {"bad.png", pngWithHugeChunk()}}});
+    c.push_back({"image-exr-huge-attribute", "an OpenEXR attribute whose size claims 1.75 GB", render1, 1,
+                 {"node 'plate' at frame 1:", "bad.exr: cannot read image: corrupt OpenEXR header: attribute 'comments' claims 1879048192 bytes"},
+                 {{"g.kage", readExr}, {"bad.exr", exrWithHugeAttribute()}}});
     c.push_back({"image-is-folder", "a folder where an image goes", render1, 1, {"node 'plate' at frame 1:", "bad.png: cannot read image: it is a folder"},
                  {{"g.kage", readBad}}, "", 0, [](const fs::path& d) { fs::create_directories(d / "bad.png"); }});
     c.push_back({"image-is-fifo", "a named pipe where an image goes (it would block)", render1, 1, {"node 'plate' at frame 1:", "bad.png: cannot read image: not a regular file"},
