@@ -6,6 +6,7 @@ add_library(kage_core STATIC
   hash.cpp
   image.cpp
   image_io.cpp
+  parallel.cpp
 )
 target_include_directories(kage_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(kage_core

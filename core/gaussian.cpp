@@ -1,6 +1,6 @@
 #include "core/gaussian.h"
 
-#include <tbb/parallel_for.h>
+#include "core/parallel.h"
 
 #include <cmath>
 
@@ -32,7 +32,7 @@ void convolve(const float* src, Box2i s, const std::vector<float>& k, int r, flo
 {
     const size_t tmpRow = size_t(d.width()) * C;
     std::vector<float> tmp(tmpRow * size_t(s.height()), 0.0f);
-    tbb::parallel_for(s.y0, s.y1, [&](int y) {
+    kage::parallelFor(s.y0, s.y1, [&](int y) {
         const float* row = src + size_t(y - s.y0) * size_t(s.width()) * C;
         float* t = tmp.data() + size_t(y - s.y0) * tmpRow;
         for (int x = d.x0; x < d.x1; ++x) {
@@ -47,7 +47,7 @@ void convolve(const float* src, Box2i s, const std::vector<float>& k, int r, flo
             for (int c = 0; c < C; ++c) o[c] = acc[c];
         }
     });
-    tbb::parallel_for(d.y0, d.y1, [&](int y) {
+    kage::parallelFor(d.y0, d.y1, [&](int y) {
         float* o = dst + size_t(y - d.y0) * tmpRow;
         const int j0 = std::max(y - r, s.y0), j1 = std::min(y + r, s.y1 - 1);
         for (int j = j0; j <= j1; ++j) {

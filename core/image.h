@@ -25,8 +25,8 @@ namespace kage {
 // pays a page fault every 4 KiB. Construction without a value leaves a float uninitialised, so a
 // kernel that writes every pixel does not pay for zeroing first (Image::uninitialized).
 // Under the sanitizers pixels come from the ordinary allocator, so AddressSanitizer sees every
-// access to them.
-#ifdef KAGE_SANITIZE
+// access to them and ThreadSanitizer every hand-over of a block from one thread to another.
+#if defined(KAGE_SANITIZE) || defined(KAGE_SANITIZE_THREAD)
 template <class T>
 using PixelAllocatorBase = std::allocator<T>;
 #else

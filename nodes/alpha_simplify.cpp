@@ -6,7 +6,7 @@
 #include "graph/evaluator.h"
 #include "graph/registry.h"
 
-#include <tbb/parallel_for.h>
+#include "core/parallel.h"
 
 #include <cmath>
 
@@ -48,7 +48,7 @@ public:
             return win.contains(x, y) ? b[size_t(y - win.y0) * size_t(win.width()) + size_t(x - win.x0)] : 0.0f;
         };
         Image out = Image::uninitialized(frame, win);
-        tbb::parallel_for(win.y0, win.y1, [&](int y) {
+        kage::parallelFor(win.y0, win.y1, [&](int y) {
             float* o = out.row(y);
             for (int x = win.x0; x < win.x1; ++x, o += 4) {
                 const float v = B(x, y);

@@ -2,7 +2,7 @@
 #include "graph/evaluator.h"
 #include "graph/registry.h"
 
-#include <tbb/parallel_for.h>
+#include "core/parallel.h"
 
 namespace kage {
 namespace {
@@ -25,7 +25,7 @@ public:
         const Value c1 = ctx.param("color1"), c2 = ctx.param("color2");
         const int size = ctx.getInt("size");
         Image out = Image::uninitialized(frame, frame);
-        tbb::parallel_for(0, frame.y1, [&](int y) {
+        kage::parallelFor(0, frame.y1, [&](int y) {
             float* o = out.row(y);
             for (int x = 0; x < frame.x1; ++x, o += 4) {
                 const Value& c = ((x / size + y / size) % 2 == 0) ? c1 : c2;

@@ -6,7 +6,7 @@
 #include "graph/registry.h"
 
 #include <string>
-#include <tbb/parallel_for.h>
+#include "core/parallel.h"
 
 namespace kage {
 namespace {
@@ -42,7 +42,7 @@ void run(const Image& a, const Image& b, Image& out)
 {
     const Box2i win = out.dataWindow(), wa = a.dataWindow(), wb = b.dataWindow();
     static constexpr float none[4] = {0, 0, 0, 0};
-    tbb::parallel_for(win.y0, win.y1, [&](int y) {
+    kage::parallelFor(win.y0, win.y1, [&](int y) {
         const bool rowA = y >= wa.y0 && y < wa.y1, rowB = y >= wb.y0 && y < wb.y1;
         const float* ra = rowA ? a.row(y) : nullptr;
         const float* rb = rowB ? b.row(y) : nullptr;

@@ -2,7 +2,7 @@
 #include "graph/evaluator.h"
 #include "graph/registry.h"
 
-#include <tbb/parallel_for.h>
+#include "core/parallel.h"
 
 namespace kage {
 namespace {
@@ -26,7 +26,7 @@ public:
         const float a = float(ctx.getFloat("alpha"));
         const float px[4] = {float(c.v[0]) * a, float(c.v[1]) * a, float(c.v[2]) * a, a};
         Image out = Image::uninitialized(frame, a == 0 ? Box2i{} : frame);
-        tbb::parallel_for(out.dataWindow().y0, out.dataWindow().y1, [&](int y) {
+        kage::parallelFor(out.dataWindow().y0, out.dataWindow().y1, [&](int y) {
             float* o = out.row(y);
             for (int x = 0; x < frame.x1; ++x, o += 4)
                 for (int k = 0; k < 4; ++k) o[k] = px[k];

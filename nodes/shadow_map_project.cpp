@@ -14,7 +14,7 @@
 
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
-#include <tbb/parallel_for.h>
+#include "core/parallel.h"
 
 #include <algorithm>
 #include <cmath>
@@ -208,7 +208,7 @@ public:
         const Box2i region = intersect(request, reach);
         const bool unionCombine = ctx.getString("overhead_combine") == "union";
         Image out(frame, region);
-        tbb::parallel_for(region.y0, region.y1, [&](int j) {
+        kage::parallelFor(region.y0, region.y1, [&](int j) {
             float* o = out.row(j);
             for (int i = region.x0; i < region.x1; ++i, o += 4) {
                 const auto g = ground.receiver(cam, i + 0.5, j + 0.5);
@@ -286,7 +286,7 @@ private:
                      std::to_string(m.nx) + " x " + std::to_string(m.ny) + " texels for this occluder; lower it");
         m.depth.resize(size_t(m.nx) * size_t(m.ny));
         m.alpha.resize(m.depth.size());
-        tbb::parallel_for(0, m.ny, [&](int b) {
+        kage::parallelFor(0, m.ny, [&](int b) {
             for (int a = 0; a < m.nx; ++a) {
                 const double u = m.u0 + (a + 0.5) * m.texel, v = m.v0 + (b + 0.5) * m.texel;
                 const glm::dvec3 q = cam.layerPoint(u, v);

@@ -3,7 +3,7 @@
 #include "graph/evaluator.h"
 #include "graph/registry.h"
 
-#include <tbb/parallel_for.h>
+#include "core/parallel.h"
 
 namespace kage {
 namespace {
@@ -47,7 +47,7 @@ public:
         for (int p : pick) fills |= p == 5;
         const Box2i win = fills ? unite(in->frame(), in->dataWindow()) : in->dataWindow();
         Image out = Image::uninitialized(in->frame(), win);
-        tbb::parallel_for(win.y0, win.y1, [&](int y) {
+        kage::parallelFor(win.y0, win.y1, [&](int y) {
             float* o = out.row(y);
             for (int x = win.x0; x < win.x1; ++x, o += 4)
                 for (int c = 0; c < 4; ++c) o[c] = pick[c] == 5 ? 1.0f : pick[c] == 4 ? 0.0f : in->at(x, y, pick[c]);

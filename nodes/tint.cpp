@@ -3,7 +3,7 @@
 #include "graph/evaluator.h"
 #include "graph/registry.h"
 
-#include <tbb/parallel_for.h>
+#include "core/parallel.h"
 
 namespace kage {
 namespace {
@@ -33,7 +33,7 @@ public:
         const float f[4] = {float(c.v[0]) * o, float(c.v[1]) * o, float(c.v[2]) * o, o};
         Image out = Image::uninitialized(in->frame(), o == 0 ? Box2i{} : in->dataWindow());
         const Box2i win = out.dataWindow();
-        tbb::parallel_for(win.y0, win.y1, [&](int y) {
+        kage::parallelFor(win.y0, win.y1, [&](int y) {
             const float* s = in->row(y);
             float* d = out.row(y);
             for (size_t i = 0; i < out.rowFloats(); ++i) d[i] = s[i] * f[i % 4];

@@ -29,3 +29,13 @@ foreach(source ${KAGE_TEST_SOURCES})
       PROPERTIES ENVIRONMENT "KAGE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
   endif()
 endforeach()
+
+# ThreadSanitizer build only: proof that the run can fail. A deliberate race in a parallelFor body
+# must be reported (tests/tsan/race_canary.cpp).
+if(KAGE_SANITIZE_THREAD)
+  add_executable(tsan_race_canary tsan/race_canary.cpp)
+  target_link_libraries(tsan_race_canary PRIVATE kage_core)
+  add_test(NAME core.ThreadSanitizerReportsARaceInAParallelForBody COMMAND tsan_race_canary)
+  set_tests_properties(core.ThreadSanitizerReportsARaceInAParallelForBody PROPERTIES
+    PASS_REGULAR_EXPRESSION "WARNING: ThreadSanitizer: data race")
+endif()

@@ -1,0 +1,32 @@
+#pragma once
+// Row loops run in parallel: kage::parallelFor(y0, y1, [&](int y) { ... }) runs the body once for
+// every y in [y0, y1), on oneTBB's threads, and returns when all are done. Every kernel goes
+// through it, so that one place decides how the engine runs in parallel.
+//
+// Under ThreadSanitizer (the tsan preset) the same bodies run on plain std::threads instead.
+// Debian's oneTBB is not built with ThreadSanitizer, so TSan cannot see the hand-offs its
+// scheduler makes inside the library and reports every pixel a parallel_for passes between
+// threads as a race; no suppression can tell those from real ones. Threads it can see let it
+// check what matters here: that the kernels' own bodies and the engine around them (cache,
+// evaluator) share data correctly.
+#include <tbb/parallel_for.h>
+
+#include <functional>
+
+namespace kage {
+
+namespace detail {
+void parallelForOnThreads(int begin, int end, const std::function<void(int)>& body);
+}
+
+template <class Body>
+void parallelFor(int begin, int end, const Body& body)
+{
+#ifdef KAGE_SANITIZE_THREAD
+    detail::parallelForOnThreads(begin, end, std::function<void(int)>(std::cref(body)));
+#else
+    tbb::parallel_for(begin, end, body);
+#endif
+}
+
+} // namespace kage
