@@ -4,3 +4,8 @@ target_link_libraries(kage_bench PRIVATE kage_nodes benchmark::benchmark)
 target_compile_definitions(kage_bench PRIVATE KAGE_MAKE_CHARACTER="$<TARGET_FILE:make_character>")
 target_compile_options(kage_bench PRIVATE -Wall -Wextra)
 add_dependencies(kage_bench make_character)
+
+# The io-floor of bench/batch.sh: the batch job's decoding and encoding without the graph.
+add_executable(kage_iofloor io_floor.cpp)
+target_link_libraries(kage_iofloor PRIVATE kage_core)
+target_compile_options(kage_iofloor PRIVATE -Wall -Wextra)

@@ -91,12 +91,14 @@ std::shared_ptr<const void> Context::memoImpl(const Hash& key, const std::functi
     return r.data;
 }
 
-void Context::fail(const std::string& message) const
+std::string Context::where() const
 {
     std::ostringstream os;
-    os << "node '" << path() << "' at frame " << frame_ << ": " << message;
-    throw Error(os.str());
+    os << "node '" << path() << "' at frame " << frame_;
+    return os.str();
 }
+
+void Context::fail(const std::string& message) const { throw Error(where() + ": " + message); }
 
 // ---- Evaluator -------------------------------------------------------------------------------
 
@@ -175,18 +177,38 @@ ImagePtr Evaluator::pullImage(Source s, double frame, int overscan) const
 
 void Evaluator::execute(int node, double frame) const
 {
-    const ExecNode& n = graph_.nodes[size_t(node)];
+    if (auto finish = prepare(node, frame)) finish();
+}
+
+namespace {
+
+// Runs f, giving any error that is not already a kage::Error the node and the frame.
+template <class F>
+auto naming(const std::string& path, double frame, F&& f)
+{
     try {
-        n.type->execute(Context(*this, node, frame, 0));
+        return f();
     } catch (const Error&) {
         throw;
     } catch (const std::exception& e) {
         std::ostringstream os;
-        os << "node '" << n.path << "' at frame " << frame << ": " << e.what();
+        os << "node '" << path << "' at frame " << frame << ": " << e.what();
         throw Error(os.str());
     }
-    std::lock_guard lock(countMutex_);
-    ++counts_[size_t(node)];
+}
+
+} // namespace
+
+std::function<void()> Evaluator::prepare(int node, double frame) const
+{
+    const ExecNode& n = graph_.nodes[size_t(node)];
+    std::function<void()> finish = naming(n.path, frame, [&] { return n.type->prepare(Context(*this, node, frame, 0)); });
+    {
+        std::lock_guard lock(countMutex_);
+        ++counts_[size_t(node)];
+    }
+    if (!finish) return {};
+    return [finish = std::move(finish), path = n.path, frame] { naming(path, frame, finish); };
 }
 
 std::optional<FrameRange> Evaluator::frameRange(int node) const

@@ -57,8 +57,9 @@ public:
         }));
     }
 
-    // Throws kage::Error prefixed with the node's path and the frame.
+    // Throws kage::Error prefixed with where(): the node's path and the frame.
     [[noreturn]] void fail(const std::string& message) const;
+    std::string where() const;  // "node 'shadow/blur' at frame 12"
 
 private:
     friend class Evaluator;
@@ -80,6 +81,10 @@ public:
     ImagePtr pullImage(Source s, double frame, int overscan) const;
     // Runs an output node (Write) at a frame: pulls its inputs and writes.
     void execute(int node, double frame) const;
+    // The same in two steps (NodeType::prepare): evaluates the node's inputs here and returns the
+    // rest (encoding and writing), safe to run on another thread while this evaluator goes on;
+    // its errors name the node and frame as execute()'s do.
+    std::function<void()> prepare(int node, double frame) const;
     std::optional<FrameRange> frameRange(int node) const;
     // The files a node reads or writes at a frame (NodeType::inputFiles, outputFiles).
     std::vector<std::string> inputFiles(int node, double frame) const;

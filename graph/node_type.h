@@ -12,6 +12,7 @@
 #include "core/image.h"
 #include "graph/param.h"
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -81,7 +82,17 @@ public:
     virtual std::optional<FrameRange> frameRange(const Context& ctx) const;
     // Output nodes (Write) are executed by a render, once a frame, and never cached.
     virtual bool isOutput() const { return false; }
+    // What an output does at a frame, in two steps, so that a render can encode one frame while
+    // it evaluates the next: prepare() pulls what it needs through ctx and returns the rest of the
+    // work (encoding, writing), which must not touch ctx or the evaluator and may run on another
+    // thread. An output type overrides execute() (all in one step) or prepare(); the evaluator
+    // always calls prepare().
     virtual void execute(const Context&) const {}
+    virtual std::function<void()> prepare(const Context& ctx) const
+    {
+        execute(ctx);
+        return {};
+    }
     // The files this node reads (Read) or writes (Write) at ctx.frame(), as resolved paths: what
     // a render checks for --skip-existing and to refuse overwriting one of its own inputs. May
     // throw kage::Error when the files cannot be resolved (a missing frame).

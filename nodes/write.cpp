@@ -53,7 +53,9 @@ public:
 
     std::vector<std::string> outputFiles(const Context& ctx) const override { return {path(ctx)}; }
 
-    void execute(const Context& ctx) const override
+    // Pulls the layers here; encoding and writing, most of a batch render's time, are returned to
+    // run on another thread while the render evaluates the next frame.
+    std::function<void()> prepare(const Context& ctx) const override
     {
         const std::string path = this->path(ctx);
         const std::vector<std::string> names = splitNames(ctx.getString("layers"));
@@ -75,11 +77,13 @@ public:
         options.dataType = ctx.getString("data_type");
         options.compression = ctx.getString("compression");
         options.pngLevel = ctx.getInt("png_level");
-        try {
-            writeImage(path, layers, options);
-        } catch (const Error& e) {
-            ctx.fail(e.what());
-        }
+        return [path, images = std::move(images), layers = std::move(layers), options, where = ctx.where()] {
+            try {
+                writeImage(path, layers, options);
+            } catch (const Error& e) {
+                throw Error(where + ": " + e.what());
+            }
+        };
     }
 };
 

@@ -246,6 +246,8 @@ int cmdRender(RenderOptions options, int threads, bool jsonProgress)
     options.stop = &stopSignal;
     std::unique_ptr<tbb::global_control> control;
     if (threads > 0) control = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(threads));
+    // One thread means one: no encoding beside the evaluation either.
+    if (threads == 1) options.overlapEncode = false;
     const bool tty = !jsonProgress && isatty(STDERR_FILENO);
     const auto start = std::chrono::steady_clock::now();
     const auto onFrame = [&](const FrameReport& r, size_t done, size_t total) {
@@ -317,6 +319,8 @@ int main(int argc, char** argv)
     render->add_flag("--json", jsonProgress, "machine-readable progress: one JSON object a line");
     render->add_flag("--skip-bad-frames", ro.skipBadFrames, "render on past failed frames; still exits 1");
     render->add_flag("--skip-existing,--resume", ro.skipExisting, "skip frames whose every output file exists: resumes an interrupted render");
+    render->add_flag("--overlap-encode,!--no-overlap-encode", ro.overlapEncode,
+                     "encode and write each frame while the next evaluates (the default; off with --threads 1)");
 
     std::string path;
     auto* validate = app.add_subcommand("validate", "load and check a graph; exits 0 when it is sound");

@@ -10,7 +10,9 @@
 
 #include <chrono>
 #include <filesystem>
+#include <future>
 #include <map>
+#include <optional>
 
 namespace kage {
 
@@ -148,35 +150,69 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
     summary.total = frames.size();
     summary.cacheBudgetBytes = cache.budget();
     size_t done = 0;
+    // A frame whose writes may still be running.
+    struct Pending {
+        FrameReport report;
+        clock_type::time_point t0;
+        std::vector<std::function<void()>> writes;
+        std::vector<std::future<void>> running;
+    };
+    std::optional<Pending> inFlight;
+    bool halt = false;  // a frame failed and bad frames are not skipped
+    const auto finish = [&](Pending& p) {
+        for (std::future<void>& w : p.running) {
+            try {
+                w.get();
+            } catch (const Error& e) {
+                if (p.report.ok) p.report.error = e.what();
+                p.report.ok = false;
+            }
+        }
+        if (!p.report.skipped) p.report.seconds = since(p.t0);
+        summary.frames.push_back(p.report);
+        ++done;
+        if (onFrame) onFrame(p.report, done, frames.size());
+        if (!p.report.ok && !options.skipBadFrames) halt = true;
+    };
     for (int f : frames) {
         if (options.stop && options.stop->load() != 0) {
             summary.interruptedBy = options.stop->load();
             break;
         }
-        FrameReport report;
-        report.frame = f;
-        const auto t0 = clock_type::now();
+        Pending p;
+        p.report.frame = f;
+        p.t0 = clock_type::now();
         if (options.skipExisting && allOutputsExist(exec, eval, f)) {
-            report.skipped = true;
-            summary.frames.push_back(report);
-            ++done;
-            if (onFrame) onFrame(report, done, frames.size());
-            continue;
+            p.report.skipped = true;
+        } else {
+            // This frame's graph evaluates while the previous frame encodes.
+            try {
+                for (int w : exec.outputs)
+                    if (std::function<void()> write = eval.prepare(w, f)) p.writes.push_back(std::move(write));
+            } catch (const Error& e) {
+                p.report.ok = false;
+                p.report.error = e.what();
+                p.writes.clear();
+            }
+            // Hashes of finished frames are not needed again: keep the memo small on long shots.
+            eval.invalidate();
         }
-        try {
-            for (int w : exec.outputs) eval.execute(w, f);
-        } catch (const Error& e) {
-            report.ok = false;
-            report.error = e.what();
+        if (inFlight) {
+            finish(*inFlight);
+            inFlight.reset();
         }
-        // Hashes of finished frames are not needed again: keep the memo small on long shots.
-        eval.invalidate();
-        report.seconds = since(t0);
-        summary.frames.push_back(report);
-        ++done;
-        if (onFrame) onFrame(report, done, frames.size());
-        if (!report.ok && !options.skipBadFrames) break;
+        if (halt) break;  // the previous frame failed: this one is dropped, as if never begun
+        for (std::function<void()>& w : p.writes)
+            p.running.push_back(std::async(options.overlapEncode ? std::launch::async : std::launch::deferred, std::move(w)));
+        inFlight = std::move(p);
+        if (!options.overlapEncode || !inFlight->report.ok) {
+            finish(*inFlight);
+            inFlight.reset();
+            if (halt) break;
+        }
     }
+    // A frame in flight is finished, also when the render stops early: every write is atomic.
+    if (inFlight) finish(*inFlight);
     summary.seconds = since(start);
     const Cache::Stats s = cache.stats();
     summary.cacheHits = s.hits;

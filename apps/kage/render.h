@@ -21,6 +21,10 @@ struct RenderOptions {
     // Polled before each frame: once non-zero (a signal number, set by a signal handler), the
     // render stops after the frame in flight and reports it in RenderSummary::interruptedBy.
     const std::atomic<int>* stop = nullptr;
+    // Encode and write a frame on another thread while the next frame's graph evaluates. The
+    // next frame's writes start only once the previous frame's have succeeded, so a failed frame
+    // still stops the render before anything later is written.
+    bool overlapEncode = true;
 };
 
 struct FrameReport {

@@ -98,6 +98,20 @@ TEST_F(Cli, AFailedFrameExitsOneAndSkipBadFramesRendersTheRest)
     EXPECT_TRUE(contains(r.out, "1 failed")) << r.out;
 }
 
+// Writing overlaps the next frame's evaluation, but a frame whose write fails still stops the
+// render before anything of a later frame is written.
+TEST_F(Cli, AFailedWriteStopsTheRenderBeforeTheNextFrameIsWritten)
+{
+    fs::create_directories(out("wfail/preview.0002.png"));  // a folder where frame 2 goes
+    const Outcome r = run("render " + graph() + " --frames 1-4 --output-dir " + out("wfail"));
+    EXPECT_EQ(r.code, 1) << r.out;
+    EXPECT_TRUE(contains(r.out, "frame 2 failed")) << r.out;
+    EXPECT_TRUE(fs::exists(out("wfail/preview.0001.png")));
+    for (const char* later : {"character.0003.png", "shadow.0003.png", "preview.0003.png", "layers.0003.exr", "preview.0004.png"})
+        EXPECT_FALSE(fs::exists(out(std::string("wfail/") + later))) << later;
+    for (const auto& e : fs::directory_iterator(out("wfail"))) EXPECT_FALSE(contains(e.path().string(), "kage-tmp")) << e.path();
+}
+
 TEST_F(Cli, JsonProgressIsOneObjectALine)
 {
     const Outcome r = run("render " + graph() + " --frames 1-2 --json --output-dir " + out("json"));

@@ -1,11 +1,14 @@
 // Threads change how fast a render goes, never what it writes: the example shot's graph rendered
-// with --threads 1 and with --threads 2 gives the same files (byte for byte, or bit for bit in
-// every pixel where OpenEXR stamps the time of writing).
+// with --threads 1, with --threads 2, and with encoding overlapped with the next frame's
+// evaluation or not, gives the same files (byte for byte, or bit for bit in every pixel where
+// OpenEXR stamps the time of writing).
 #include <OpenImageIO/imageio.h>
 
 #include "tests/apps/kage_process.h"
 
 #include <gtest/gtest.h>
+
+#include <map>
 
 using namespace kage_test;
 
@@ -27,16 +30,20 @@ TEST(Threads, OneAndTwoThreadsWriteIdenticalFiles)
  "write_layers": {"type": "Write", "inputs": {"in": "character", "in2": "shadow", "in3": "preview"},
                   "params": {"file": "layers.####.exr", "layers": "character,shadow,preview", "data_type": "float"}}
 }})";
-    for (const char* threads : {"1", "2"}) {
-        const Outcome r = runKage("render " + (dir / "shot.kage").string() + " --threads " + threads + " --output-dir " + (dir / threads).string(), dir);
-        ASSERT_EQ(r.code, 0) << r.err;
+    const std::map<std::string, std::string> runs = {
+        {"1", "--threads 1"}, {"2", "--threads 2"}, {"2-serial", "--threads 2 --no-overlap-encode"}, {"2-overlap", "--threads 2 --overlap-encode"}};
+    for (const auto& [out, flags] : runs) {
+        const Outcome r = runKage("render " + (dir / "shot.kage").string() + " " + flags + " --output-dir " + (dir / out).string(), dir);
+        ASSERT_EQ(r.code, 0) << flags << ": " << r.err;
     }
-    int compared = 0;
-    for (const auto& e : fs::directory_iterator(dir / "1")) {
-        std::string why;
-        EXPECT_TRUE(sameImages(e.path(), dir / "2" / e.path().filename(), why)) << e.path().filename() << ": " << why;
-        ++compared;
+    for (const char* other : {"2", "2-serial", "2-overlap"}) {
+        int compared = 0;
+        for (const auto& e : fs::directory_iterator(dir / "1")) {
+            std::string why;
+            EXPECT_TRUE(sameImages(e.path(), dir / other / e.path().filename(), why)) << other << "/" << e.path().filename() << ": " << why;
+            ++compared;
+        }
+        EXPECT_EQ(compared, 12);
     }
-    EXPECT_EQ(compared, 12);
     fs::remove_all(dir);
 }

@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# batch and io-floor, side by side in one run: a 48-frame 1920 x 1080 shot (PNG drawings in; per
+# frame a three-part OpenEXR of character, shadow and preview and a PNG preview out), rendered by
+# `kage render` with encoding overlapped with the next frame's evaluation (the default) and without
+# (--no-overlap-encode), and the same frames only decoded and encoded (kage_iofloor, no graph).
+# Prints each one's frames per second and kage's ratio to the floor.
+#
+#   bench/batch.sh [FRAMES] [WIDTH] [HEIGHT]     (defaults 48 1920 1080)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+frames=${1:-48} width=${2:-1920} height=${3:-1080}
+
+scripts/setup.sh
+cmake --preset release > /dev/null
+cmake --build --preset release --target kage make_character kage_iofloor > /dev/null
+bin=build/release
+work=build/bench-batch/${width}x${height}
+mkdir -p "$work"
+[ -f "$work/frames/walk.$(printf %04d "$frames").png" ] ||
+  "$bin/examples/make_character" "$work/frames" --frames "$frames" --width "$width" --height "$height" > /dev/null
+
+cat > "$work/batch.kage" <<JSON
+{"kage": 1, "nodes": {
+ "background": {"type": "Constant", "params": {"color": [0.5, 0.5, 0.5], "width": $width, "height": $height}},
+ "character": {"type": "Read", "params": {"file": "frames/walk.####.png"}},
+ "shadow": {"type": "Group", "file": "shadow.kage", "inputs": {"source": "character"},
+            "params": {"blur_sigma": 2.0, "simplify_sigma": 1.5, "opacity": 0.6,
+                       "light_azimuth": {"keys": [[1, -40, "smooth"], [$frames, 40, "linear"]]}}},
+ "shadow_over_background": {"type": "Composite", "inputs": {"A": "shadow", "B": "background"}},
+ "preview": {"type": "Composite", "inputs": {"A": "character", "B": "shadow_over_background"}},
+ "write_layers": {"type": "Write", "inputs": {"in": "character", "in2": "shadow", "in3": "preview"},
+                  "params": {"file": "layers.####.exr", "layers": "character,shadow,preview"}},
+ "write_preview": {"type": "Write", "inputs": {"in": "preview"}, "params": {"file": "preview.####.png"}}
+}}
+JSON
+
+seconds() { local t0 t1; t0=$(date +%s.%N); "$@" > /dev/null; t1=$(date +%s.%N); awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.2f", b - a }'; }
+fps() { awk -v n="$frames" -v s="$1" 'BEGIN { printf "%.2f", n / s }'; }
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", a / b }'; }
+
+rm -rf "$work/out-"*
+mkdir -p "$work/out-floor"
+floor=$(seconds "$bin/bench/kage_iofloor" "$work/frames" "$work/out-floor" "$frames")
+overlap=$(seconds "$bin/apps/kage/kage" render "$work/batch.kage" --frames "1-$frames" --output-dir "$work/out-overlap")
+serial=$(seconds "$bin/apps/kage/kage" render "$work/batch.kage" --frames "1-$frames" --output-dir "$work/out-serial" --no-overlap-encode)
+
+echo "batch, $frames frames of $width x $height on $(nproc) cores ($(date -u +%F)):"
+printf '  %-34s %7.2f s  %6s frames/s\n' "io-floor (decode + encode only)" "$floor" "$(fps "$floor")"
+printf '  %-34s %7.2f s  %6s frames/s  %s x the floor'"'"'s time\n' "kage render" "$overlap" "$(fps "$overlap")" "$(ratio "$overlap" "$floor")"
+printf '  %-34s %7.2f s  %6s frames/s  %s x the floor'"'"'s time\n' "kage render --no-overlap-encode" "$serial" "$(fps "$serial")" "$(ratio "$serial" "$floor")"
