@@ -2,11 +2,14 @@
 // them (multiply is the W3C separable blend with source-over, so transparent areas keep the other
 // image). Every operation can be non-zero wherever either input is, so the data window is the
 // union of the inputs'.
+#include "core/parallel.h"
 #include "graph/evaluator.h"
 #include "graph/registry.h"
 
+#include <algorithm>
+#include <cstring>
+#include <iterator>
 #include <string>
-#include "core/parallel.h"
 
 namespace kage {
 namespace {
@@ -35,33 +38,37 @@ inline void mix(const float* A, const float* B, float* o)
     }
 }
 
-// Each output row in three spans: where only one input can be non-zero, and where both are; the
-// operation is a template argument so the inner loops carry no branch on it.
+// Where only one input can be non-zero, every operation gives that input (the other one is
+// transparent black), so each output row is cut at the inputs' window edges into spans that are
+// copied, zeroed, or mixed; the operation is a template argument so the mixing loop carries no
+// branch on it.
 template <Op op>
 void run(const Image& a, const Image& b, Image& out)
 {
     const Box2i win = out.dataWindow(), wa = a.dataWindow(), wb = b.dataWindow();
-    static constexpr float none[4] = {0, 0, 0, 0};
     kage::parallelFor(win.y0, win.y1, [&](int y) {
         const bool rowA = y >= wa.y0 && y < wa.y1, rowB = y >= wb.y0 && y < wb.y1;
-        const float* ra = rowA ? a.row(y) : nullptr;
-        const float* rb = rowB ? b.row(y) : nullptr;
         const int ax0 = rowA ? wa.x0 : win.x1, ax1 = rowA ? wa.x1 : win.x1;
         const int bx0 = rowB ? wb.x0 : win.x1, bx1 = rowB ? wb.x1 : win.x1;
+        int cuts[6] = {win.x0, ax0, ax1, bx0, bx1, win.x1};
+        std::sort(std::begin(cuts), std::end(cuts));
         float* o = out.row(y);
-        for (int x = win.x0; x < win.x1; ++x, o += 4) {
-            const bool inA = x >= ax0 && x < ax1, inB = x >= bx0 && x < bx1;
-            if (inA && inB) {
-                // The common case over a background: run to the end of the shared span.
-                const int end = std::min(ax1, bx1);
-                const float* pa = ra + size_t(x - wa.x0) * 4;
-                const float* pb = rb + size_t(x - wb.x0) * 4;
-                for (; x < end; ++x, o += 4, pa += 4, pb += 4) mix<op>(pa, pb, o);
-                --x;
-                o -= 4;
-                continue;
-            }
-            mix<op>(inA ? ra + size_t(x - wa.x0) * 4 : none, inB ? rb + size_t(x - wb.x0) * 4 : none, o);
+        for (int k = 0; k + 1 < 6; ++k) {
+            const int x0 = std::max(cuts[k], win.x0), x1 = std::min(cuts[k + 1], win.x1);
+            if (x0 >= x1) continue;
+            const bool inA = x0 >= ax0 && x0 < ax1, inB = x0 >= bx0 && x0 < bx1;
+            float* dst = o + size_t(x0 - win.x0) * 4;
+            const size_t n = size_t(x1 - x0) * 4;
+            const float* pa = inA ? a.row(y) + size_t(x0 - wa.x0) * 4 : nullptr;
+            const float* pb = inB ? b.row(y) + size_t(x0 - wb.x0) * 4 : nullptr;
+            if (inA && inB)
+                for (size_t i = 0; i < n; i += 4) mix<op>(pa + i, pb + i, dst + i);
+            else if (inA)
+                std::memcpy(dst, pa, n * sizeof(float));
+            else if (inB)
+                std::memcpy(dst, pb, n * sizeof(float));
+            else
+                std::memset(dst, 0, n * sizeof(float));
         }
     });
 }

@@ -68,3 +68,42 @@ TEST(Composite, OverATransparentImageChangesNothing)
     n.input("A", Image(Box2i{0, 0, 20, 10}, Box2i{})).input("B", bg);
     EXPECT_EQ(compare(*n.evaluate(), bg).maxAbs, 0.0);
 }
+
+// Every operation, at every pixel, for windows that overlap, nest, touch and miss each other: the
+// output rows are cut into copied, zeroed and mixed spans, so each kind of edge is checked
+// against the formulas evaluated pixel by pixel.
+TEST(Composite, EveryPixelMatchesTheFormulasWhateverTheWindows)
+{
+    const auto reference = [](const std::string& op, const float* A, const float* B, int c) {
+        const float aa = A[3], ba = B[3];
+        if (op == "over") return A[c] + B[c] * (1 - aa);
+        if (op == "under") return B[c] + A[c] * (1 - ba);
+        if (op == "plus") return A[c] + B[c];
+        if (op == "screen") return A[c] + B[c] - A[c] * B[c];
+        return c < 3 ? A[c] * B[c] + A[c] * (1 - ba) + B[c] * (1 - aa) : aa + ba - aa * ba;
+    };
+    const std::vector<std::pair<Box2i, Box2i>> windows = {
+        {{2, 2, 6, 6}, {4, 0, 20, 10}},    // overlapping
+        {{5, 3, 9, 7}, {0, 0, 20, 10}},    // A inside B
+        {{0, 0, 20, 10}, {5, 3, 9, 7}},    // B inside A
+        {{0, 0, 5, 4}, {5, 4, 12, 10}},    // touching corners
+        {{0, 0, 3, 10}, {12, 0, 20, 10}},  // side by side, a gap between
+        {{3, 1, 15, 3}, {1, 6, 18, 9}},    // one above the other
+        {{4, 4, 4, 4}, {2, 2, 8, 8}},      // A empty
+    };
+    for (const auto& [wa, wb] : windows)
+        for (const std::string op : {"over", "under", "plus", "screen", "multiply"}) {
+            const Image a = filled(20, 10, wa, 0.4f, 0.2f, 0.1f, 0.5f);
+            const Image b = filled(20, 10, wb, 0.1f, 0.3f, 0.5f, 0.75f);
+            NodeHarness n("Composite");
+            n.input("A", a).input("B", b).set("operation", op);
+            const ImagePtr out = n.evaluate();
+            for (int y = 0; y < 10; ++y)
+                for (int x = 0; x < 20; ++x) {
+                    const float A[4] = {a.at(x, y, 0), a.at(x, y, 1), a.at(x, y, 2), a.at(x, y, 3)};
+                    const float B[4] = {b.at(x, y, 0), b.at(x, y, 1), b.at(x, y, 2), b.at(x, y, 3)};
+                    for (int c = 0; c < 4; ++c)
+                        ASSERT_FLOAT_EQ(out->at(x, y, c), reference(op, A, B, c)) << op << " at " << x << "," << y << " channel " << c;
+                }
+        }
+}
