@@ -8,19 +8,39 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
+#include <cmath>
 #include <optional>
 
 namespace kage::shadow {
 
+// A camera ray: the points origin + t dir for t > tmin. A pinhole's rays leave C (tmin 0); an
+// orthographic camera's come from z = +inf along -z, so every t is in front of it (tmin -inf).
+struct Ray {
+    glm::dvec3 origin, dir;
+    double tmin = 0;
+};
+
 struct Camera {
     double W = 0, H = 0;
-    double D = 0;   // camera_distance
+    double D = 0;   // camera_distance; inf for the orthographic camera
     double cy = 0;  // camera height: H/2 - horizon_row
 
+    // camera_distance: inf is the limit D -> inf of the pinhole: parallel rays along -z, each
+    // through the layer point it is seen at, so the layer plane still maps onto itself.
+    bool orthographic() const { return std::isinf(D); }
     glm::dvec3 position() const { return {0, cy, D}; }
     glm::dvec3 layerPoint(double u, double v) const { return {u - W / 2, H / 2 - v, 0}; }
+    // The point at depth z that projects to image (u, v): the layer point scaled by (D - z) / D
+    // about the camera axis (x = 0, y = cy), as an occluder layer at depth z is placed.
+    glm::dvec3 layerPointAt(double u, double v, double z) const;
+    // (D - z) / D, 1 for the orthographic camera.
+    double scaleAt(double z) const { return orthographic() ? 1.0 : (D - z) / D; }
+    Ray ray(double u, double v) const;
     // World point to image (u, v); nothing for points not in front of the camera (P.z >= D).
     std::optional<glm::dvec2> project(const glm::dvec3& p) const;
+    // Whether the camera is on the side `n` points to of the plane through `origin`: it sees that
+    // side. An orthographic camera sees the side facing +z.
+    bool seesSide(const glm::dvec3& n, const glm::dvec3& origin) const;
 };
 
 struct Ground {

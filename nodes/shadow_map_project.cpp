@@ -11,6 +11,7 @@
 #include "graph/evaluator.h"
 #include "graph/registry.h"
 #include "nodes/shadow_geometry.h"
+#include "nodes/shadow_receivers.h"
 
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
@@ -60,11 +61,26 @@ AlphaStats measure(const Image& img)
     return s;
 }
 
+// Input ports past the paper's two.
+constexpr int kReceiverDepth = 2, kOther = 3, kReceiverMatte = 4;
+
 struct ShadowMap {
     double halfW = 0, halfH = 0;  // to turn world points into image coordinates
+    double z = 0, scale = 1, cy = 0;  // the occluder's plane z, its scale (D - z) / D, the camera axis
     double u0 = 0, v0 = 0, texel = 1;
     int nx = 0, ny = 0;
     std::vector<float> depth, alpha;
+};
+
+// fade and range: an occluder point Q at distance t from its receiver point G casts with weight
+// max(0, 1 - t / fade), and not at all beyond range (either infinite when not set).
+struct Falloff {
+    double fade = INFINITY, range = INFINITY;
+    double weight(double t) const
+    {
+        if (t > range) return 0;
+        return std::isinf(fade) ? 1.0 : std::max(0.0, 1 - t / fade);
+    }
 };
 
 double bilinear(const Image& img, double u, double v)
@@ -82,8 +98,13 @@ public:
     {
         addInput({"occluder", imagePort, false, "the occluder matte in the layer plane (after simplification)"});
         addInput({"source", imagePort, true, "the raw character, whose alpha fixes the ground row and the pivot; unconnected: the occluder"});
+        addInput({"receiver_depth", imagePort, true, "a background's depth: world z (toward the viewer, the layer plane 0) in the channel depth_channel, per output pixel; unprojected through the camera into receiver points"});
+        addInput({"other", imagePort, true, "a second occluder layer (its alpha) at depth other_depth; with it both layers' opaque pixels receive shadow too"});
+        addInput({"receiver_matte", imagePort, true, "the shadow is multiplied by this image's alpha: where the background's floor really is"});
         addOutput({"out", imagePort, false, "shadow coverage s in all four channels"});
-        addParam(autoDefault(floatParam("camera_distance", 0, 1, std::nullopt, "distance D of the camera from the layer plane, pixels; auto: 3 H")));
+        ParamSpec distanceSpec = autoDefault(floatParam("camera_distance", 0, 1, std::nullopt, "distance D of the camera from the layer plane, pixels; inf: an orthographic camera (parallel rays along -z; a level ground is then edge-on and shows nothing); auto: 3 H"));
+        distanceSpec.allowInfinity = true;
+        addParam(distanceSpec);
         addParam(autoDefault(floatParam("horizon_row", 0, std::nullopt, std::nullopt, "output row of the horizon; auto: H / 2")));
         addParam(autoDefault(floatParam("ground_row", 0, std::nullopt, std::nullopt, "image row of the ground line; auto: below the lowest opaque row of the reference frame")));
         addParam(floatParam("declination", 90, 0, 180, "tilt of the ground in degrees, in (0, 180): 90 level, less rises toward a wall, more falls away"));
@@ -105,6 +126,7 @@ public:
         addParam(autoDefault(floatParam("overhead_spread", 0, 0, std::nullopt, "distance of the virtual lights from the light, pixels; auto: light_distance tan(overhead_threshold)")));
         addParam(enumParam("overhead_combine", {"mean", "union"}, "mean", "how the virtual lights' shadows combine: their mean, or their maximum"));
         addParam(enumParam("track", {"auto", "on", "off"}, "auto", "move the light with the character's median column; auto: when the overhead case is active"));
+        addExtensionParams();
     }
 
     void hash(const Context& ctx, int output, Hasher& h) const override
@@ -187,6 +209,7 @@ public:
         const Box2i frame = occ->frame();
         const Box2i request = frame.grown(ctx.overscan());
         const Box2i occWin = intersect(occ->dataWindow(), frame);
+        if (extended(ctx)) return extendedShadow(ctx, occ, cam, ground, lights, overhead);
         // The lights that reach the ground's lit side; a single light must, virtual lights each count
         // only where they do.
         std::vector<Light> lit;
@@ -194,7 +217,7 @@ public:
             if (l.lights(ground)) lit.push_back(l);
         // No shadow at all: nothing to occlude, the camera sees the ground's underside, or no light
         // is above it.
-        if (occWin.empty() || ground.side(cam.position()) <= 0 || lit.empty())
+        if (occWin.empty() || !cam.seesSide(ground.n, ground.origin()) || lit.empty())
             return Result::image(Image(frame, Box2i{}));
 
         const int pcf = ctx.getInt("pcf_radius");
@@ -202,7 +225,7 @@ public:
         std::vector<ShadowMap> maps;
         Box2i reach;
         for (const Light& l : lit) {
-            maps.push_back(render(ctx, *occ, occWin, cam, l));
+            maps.push_back(render(ctx, *occ, occWin, cam, l, 0));
             reach = unite(reach, shadowBounds(maps.back(), cam, ground, l, request, pcf));
         }
         const Box2i region = intersect(request, reach);
@@ -216,7 +239,7 @@ public:
                 if (g) {
                     const glm::dvec3 q = ground.unshift(*g);
                     if (!overhead) {
-                        s = float(lookup(maps[0], lit[0], q, pcf, bias));
+                        s = float(lookup<false>(maps[0], lit[0], q, pcf, bias));
                     } else {
                         // A virtual light counts at G only from the other side of the layer plane.
                         double sum = 0, best = 0;
@@ -224,7 +247,7 @@ public:
                         for (size_t k = 0; k < lit.size(); ++k) {
                             const double side = lit[k].directional ? lit[k].omega.z : lit[k].position.z;
                             if (!(side * q.z < 0)) continue;
-                            const double v = lookup(maps[k], lit[k], q, pcf, bias);
+                            const double v = lookup<false>(maps[k], lit[k], q, pcf, bias);
                             ++counted;
                             sum += v;
                             best = std::max(best, v);
@@ -241,6 +264,164 @@ public:
 
 private:
     static int statsInput(const Context& ctx) { return ctx.connected(1) ? 1 : 0; }
+
+    // Past the paper (docs/shadow-extensions.md): receivers beside the ground, a second occluder at
+    // its own depth, a receiver matte, and the fade and range of the cast.
+    void addExtensionParams()
+    {
+        addParam(boolParam("ground", true, "the virtual ground receives the shadow; off: only the other receivers do"));
+        addParam(boolParam("wall", false, "a wall receives the shadow: perpendicular to the ground, standing on the line wall_distance along the receding direction, turned by wall_angle"));
+        addParam(floatParam("wall_distance", 60, std::nullopt, std::nullopt, "distance of the wall's foot from the ground line along the ground's receding direction, pixels (behind the layer when positive)"));
+        addParam(floatParam("wall_angle", 0, -89, 89, "degrees the wall's foot is turned in the ground plane from the layer's x axis toward the receding direction"));
+        addParam(autoDefault(floatParam("wall_height", 0, 0, std::nullopt, "height of the wall above the ground, pixels; auto: unbounded")));
+        addParam(boolParam("box", false, "a box standing on the ground receives the shadow"));
+        addParam(vec2Param("box_center", {0, 40}, "centre of the box's footprint in the ground: world x, and distance from the ground line along the receding direction, pixels"));
+        ParamSpec size = vec3Param("box_size", {60, 40, 30}, "the box's width (along x), depth (along the receding direction) and height (above the ground), pixels");
+        size.min = 0;
+        addParam(size);
+        addParam(boolParam("step", false, "a step receives the shadow: the ground raised by step_height beyond the line step_distance along the receding direction, with its riser"));
+        addParam(floatParam("step_distance", 30, std::nullopt, std::nullopt, "distance of the step's riser from the ground line along the receding direction, pixels"));
+        addParam(floatParam("step_height", 20, 0, std::nullopt, "height of the step above the ground, pixels"));
+        addParam(enumParam("depth_channel", {"r", "g", "b", "a"}, "r", "the channel of receiver_depth that holds world z"));
+        addParam(floatParam("other_depth", -60, std::nullopt, std::nullopt, "world z of the other occluder layer (negative: behind the character), pixels; the layer is scaled by (D - z) / D so it projects as drawn"));
+        addParam(autoDefault(floatParam("fade", 0, 0.001, std::nullopt, "the shadow thins linearly to nothing at this distance from the occluder point that casts it, pixels; auto: no fade")));
+        addParam(autoDefault(floatParam("range", 0, 0, std::nullopt, "occluder points further than this from the receiver point cast nothing, pixels; auto: unlimited")));
+    }
+
+    // Whether anything past the ground-only cast of the paper is asked for.
+    static bool extended(const Context& ctx)
+    {
+        return !ctx.getBool("ground") || ctx.getBool("wall") || ctx.getBool("box") || ctx.getBool("step") || ctx.connected(kReceiverDepth) ||
+               ctx.connected(kOther) || ctx.connected(kReceiverMatte) || !ctx.isAuto("fade") || !ctx.isAuto("range");
+    }
+
+    static ImagePtr frameInput(const Context& ctx, int input, const char* name, Box2i frame)
+    {
+        ImagePtr img = ctx.inputImage(input);
+        if (img->frame() != frame)
+            ctx.fail(std::string("input '") + name + "' must have the occluder's frame (" + std::to_string(frame.width()) + " x " +
+                     std::to_string(frame.height()) + "), not " + std::to_string(img->frameWidth()) + " x " + std::to_string(img->frameHeight()));
+        return img;
+    }
+
+    Result extendedShadow(const Context& ctx, const ImagePtr& occ, const Camera& cam, const Ground& ground, const std::vector<Light>& lights,
+                          bool overhead) const
+    {
+        const Box2i frame = occ->frame();
+        const Box2i request = frame.grown(ctx.overscan());
+
+        // The occluder layers: the character in the layer plane, and the other at its depth.
+        struct Layer {
+            ImagePtr img;
+            double z = 0;
+            Box2i win;
+        };
+        std::vector<Layer> layers{{occ, 0, intersect(occ->dataWindow(), frame)}};
+        if (ctx.connected(kOther)) {
+            const double z = ctx.getFloat("other_depth");
+            if (!cam.orthographic() && !(z < cam.D))
+                ctx.fail("parameter 'other_depth' " + std::to_string(z) + " puts the other layer behind the camera (camera_distance " + std::to_string(cam.D) + ")");
+            ImagePtr other = frameInput(ctx, kOther, "other", frame);
+            layers.push_back({other, z, intersect(other->dataWindow(), frame)});
+        }
+        const bool layersReceive = layers.size() > 1;
+
+        Primitives prims;
+        prims.ground = ctx.getBool("ground");
+        if (ctx.getBool("wall"))
+            prims.wall = Wall{ctx.getFloat("wall_distance"), ctx.getFloat("wall_angle"), ctx.isAuto("wall_height") ? INFINITY : ctx.getFloat("wall_height")};
+        if (ctx.getBool("box")) {
+            const Value c = ctx.param("box_center"), sz = ctx.param("box_size");
+            prims.blocks.push_back({c.v[0] - sz.v[0] / 2, c.v[0] + sz.v[0] / 2, c.v[1] - sz.v[1] / 2, c.v[1] + sz.v[1] / 2, 0, sz.v[2]});
+        }
+        if (ctx.getBool("step")) prims.blocks.push_back({-INFINITY, INFINITY, ctx.getFloat("step_distance"), INFINITY, 0, ctx.getFloat("step_height")});
+        const ImagePtr depthImg = ctx.connected(kReceiverDepth) ? frameInput(ctx, kReceiverDepth, "receiver_depth", frame) : nullptr;
+        const std::string channelName = ctx.getString("depth_channel");
+        const int depthChannel = int(std::string("rgba").find(channelName[0]));
+        const ImagePtr matte = ctx.connected(kReceiverMatte) ? frameInput(ctx, kReceiverMatte, "receiver_matte", frame) : nullptr;
+        Falloff falloff;
+        if (!ctx.isAuto("fade")) falloff.fade = ctx.getFloat("fade");
+        if (!ctx.isAuto("range")) falloff.range = ctx.getFloat("range");
+
+        const int pcf = ctx.getInt("pcf_radius");
+        const double bias = ctx.getFloat("bias");
+        // maps[l][k]: light l, layer k; a layer with nothing in the frame has no map.
+        std::vector<std::vector<std::optional<ShadowMap>>> maps(lights.size());
+        bool anything = false;
+        for (size_t l = 0; l < lights.size(); ++l)
+            for (const Layer& layer : layers) {
+                if (layer.win.empty()) {
+                    maps[l].emplace_back();
+                    continue;
+                }
+                maps[l].push_back(render(ctx, *layer.img, layer.win, cam, lights[l], layer.z));
+                anything = true;
+            }
+        if (!anything) return Result::image(Image(frame, Box2i{}));
+
+        // The ground alone is bounded by the cast of the maps' footprints, as in the paper's case;
+        // other receivers may be anywhere in the request.
+        Box2i region = request;
+        if (prims.ground && !prims.wall && prims.blocks.empty() && !depthImg && !layersReceive) {
+            Box2i reach;
+            for (size_t l = 0; l < lights.size(); ++l)
+                if (maps[l][0]) reach = unite(reach, shadowBounds(*maps[l][0], cam, ground, lights[l], request, pcf));
+            region = intersect(request, reach);
+        }
+
+        const bool unionCombine = ctx.getString("overhead_combine") == "union";
+        // The ground alone shades nothing it receives on; a wall, box or step can.
+        const bool occluding = prims.wall || !prims.blocks.empty();
+        Image out(frame, region);
+        tbb::parallel_for(region.y0, region.y1, [&](int j) {
+            float* o = out.row(j);
+            for (int i = region.x0; i < region.x1; ++i, o += 4) {
+                const double u = i + 0.5, v = j + 0.5;
+                // The nearest receiver: the primitives, the depth image's point, the opaque layers.
+                std::optional<ReceiverHit> hit = prims.nearest(cam.ray(u, v), cam, ground);
+                const auto offer = [&](const glm::dvec3& p, int layer) {
+                    if (!hit || p.z > hit->p.z) hit = ReceiverHit{p, glm::dvec3(0), true, false, layer};
+                };
+                if (depthImg && depthImg->dataWindow().contains(i, j)) {
+                    const double z = depthImg->at(i, j, depthChannel);
+                    if (std::isfinite(z) && (cam.orthographic() || z < cam.D)) offer(cam.layerPointAt(u, v, z), -1);
+                }
+                if (layersReceive)
+                    for (size_t k = 0; k < layers.size(); ++k)
+                        if (layers[k].img->at(i, j, 3) >= 0.5f) offer(cam.layerPointAt(u, v, layers[k].z), int(k));
+                float s = 0;
+                if (hit && hit->receives) {
+                    const glm::dvec3 g = hit->ground ? ground.unshift(hit->p) : hit->p;
+                    double sum = 0, best = 0;
+                    int counted = 0;
+                    for (size_t l = 0; l < lights.size(); ++l) {
+                        const Light& light = lights[l];
+                        if (!lightsFace(light, *hit) || (occluding && prims.shades(hit->p, light, cam, ground))) continue;
+                        // Light passes each layer in turn; a layer casts nothing on itself.
+                        double through = 1;
+                        bool across = false;
+                        for (size_t k = 0; k < layers.size(); ++k) {
+                            if (int(k) == hit->layer || !maps[l][k]) continue;
+                            const double side = light.directional ? light.omega.z : light.position.z - layers[k].z;
+                            across = across || side * (g.z - layers[k].z) < 0;
+                            through *= 1 - lookup<true>(*maps[l][k], light, g, pcf, bias, &falloff);
+                        }
+                        // A virtual light counts only from the other side of an occluder's plane.
+                        if (overhead && !across) continue;
+                        const double hard = 1 - through;
+                        ++counted;
+                        sum += hard;
+                        best = std::max(best, hard);
+                    }
+                    if (counted) s = float(overhead && unionCombine ? best : sum / counted);
+                }
+                if (matte) s *= std::clamp(matte->at(i, j, 3), 0.0f, 1.0f);
+                o[0] = o[1] = o[2] = o[3] = s;
+            }
+        });
+        const Box2i bounds = out.nonZeroBounds();
+        return Result::image(bounds == region ? std::move(out) : out.windowed(bounds));
+    }
 
     static double referenceFrame(const Context& ctx)
     {
@@ -270,11 +451,14 @@ private:
 
     // Renders the occluder from the light: for each texel of the layer plane, its depth from the
     // light and its alpha.
-    static ShadowMap render(const Context& ctx, const Image& occ, Box2i win, const Camera& cam, const Light& light)
+    static ShadowMap render(const Context& ctx, const Image& occ, Box2i win, const Camera& cam, const Light& light, double z)
     {
         ShadowMap m;
         m.halfW = cam.W / 2;
         m.halfH = cam.H / 2;
+        m.z = z;
+        m.scale = cam.scaleAt(z);
+        m.cy = cam.cy;
         m.texel = std::max(cam.W, cam.H) / ctx.getInt("map_resolution");
         // One pixel more on each side: bilinear sampling reaches half a pixel beyond the window.
         m.u0 = win.x0 - 1;
@@ -289,7 +473,7 @@ private:
         tbb::parallel_for(0, m.ny, [&](int b) {
             for (int a = 0; a < m.nx; ++a) {
                 const double u = m.u0 + (a + 0.5) * m.texel, v = m.v0 + (b + 0.5) * m.texel;
-                const glm::dvec3 q = cam.layerPoint(u, v);
+                const glm::dvec3 q = cam.layerPointAt(u, v, z);
                 const size_t k = size_t(b) * size_t(m.nx) + size_t(a);
                 m.alpha[k] = float(bilinear(occ, u, v));
                 m.depth[k] = float(light.directional ? glm::dot(light.omega, q) : glm::length(light.position - q));
@@ -301,24 +485,32 @@ private:
     // The filtered shadow at receiver point g (already unshifted): g projected into the map along
     // the light's ray, and each texel of the filter footprint that is nearer the light than g (by
     // more than the bias) contributing its alpha.
-    static double lookup(const ShadowMap& m, const Light& light, const glm::dvec3& g, int pcf, double bias)
+    //
+    // WithFalloff, each occluding texel's alpha is weighted by the falloff of its distance from g
+    // (fade and range): along the light's ray that distance is the difference of the depths.
+    template <bool WithFalloff>
+    static double lookup(const ShadowMap& m, const Light& light, const glm::dvec3& g, int pcf, double bias, const Falloff* falloff = nullptr)
     {
         glm::dvec3 q;
         double depth;
         if (light.directional) {
             if (light.omega.z == 0) return 0;
-            q = g - (g.z / light.omega.z) * light.omega;
+            q = g - ((g.z - m.z) / light.omega.z) * light.omega;
             depth = glm::dot(light.omega, g);
         } else {
             const glm::dvec3 l = light.position;
             if (l.z == g.z) return 0;
-            const double s = l.z / (l.z - g.z);
+            const double s = (l.z - m.z) / (l.z - g.z);
             if (!(s > 0)) return 0;  // the map's plane is behind the light
             q = l + s * (g - l);
             depth = glm::length(g - l);
         }
-        const double fa = (q.x + m.halfW - m.u0) / m.texel - 0.5;
-        const double fb = (m.halfH - q.y - m.v0) / m.texel - 0.5;
+        // The map's texel grid is the occluder's image grid: undo the layer's scale about the camera
+        // axis (none for the layer plane itself).
+        const double qu = m.scale == 1 ? q.x + m.halfW : q.x / m.scale + m.halfW;
+        const double qv = m.scale == 1 ? m.halfH - q.y : m.halfH - m.cy - (q.y - m.cy) / m.scale;
+        const double fa = (qu - m.u0) / m.texel - 0.5;
+        const double fb = (qv - m.v0) / m.texel - 0.5;
         const int a0 = int(std::floor(fa)), b0 = int(std::floor(fb));
         if (a0 + pcf + 1 < 0 || b0 + pcf + 1 < 0 || a0 - pcf >= m.nx || b0 - pcf >= m.ny) return 0;
         const double wx = fa - a0, wy = fb - b0;
@@ -326,6 +518,10 @@ private:
             if (a < 0 || b < 0 || a >= m.nx || b >= m.ny) return 0;
             const size_t k = size_t(b) * size_t(m.nx) + size_t(a);
             const bool nearer = light.directional ? m.depth[k] > depth + bias : m.depth[k] < depth - bias;
+            if constexpr (WithFalloff) {
+                if (!nearer) return 0.0;
+                return m.alpha[k] * falloff->weight(std::abs(double(m.depth[k]) - depth));
+            }
             return nearer ? m.alpha[k] : 0.0;
         };
         double sum = 0;

@@ -1,0 +1,1010 @@
+// ShadowMapProject past the paper (docs/shadow-extensions.md), held to an independent ray caster.
+//
+// The reference below is written from the extension's text alone (no node code, not
+// nodes/shadow_geometry.h or nodes/shadow_receivers.h): each output pixel's camera ray (from the
+// pinhole, or parallel along -z for camera_distance inf) meets the receivers: the ground plane, a
+// wall, the faces of a box and of a step (each face a bounded rectangle of its own), a depth
+// image's point, and the opaque pixels of the occluder layers; the nearest wins. From that point the
+// segment toward the light crosses each occluder layer's plane (the layer scaled by (D - z) / D about
+// the camera axis), sampling its alpha bilinearly; the layers combine as 1 - prod(1 - a). The node
+// computes the same with shadow maps and must agree at the model's thresholds: IoU >= 0.98 on the
+// masks s >= 0.5 and a mean absolute difference <= 0.02 over their union.
+#include "core/error.h"
+#include "core/image.h"
+#include "graph/testing.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+using namespace kage;
+using kage::testing::NodeHarness;
+
+namespace {
+
+// ---- Vector algebra for the reference ------------------------------------------------------------
+
+struct V3 {
+    double x = 0, y = 0, z = 0;
+};
+V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
+double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+double length(V3 a) { return std::sqrt(dot(a, a)); }
+double radians(double deg) { return deg * 3.14159265358979323846 / 180.0; }
+
+// ---- Occluders -------------------------------------------------------------------------------------
+
+struct Ellipse {
+    double cu, cv, ru, rv;
+};
+
+// Premultiplied RGBA of the union of ellipses, 4 x 4 supersampled; data window their bounds.
+Image drawShapes(int W, int H, const std::vector<Ellipse>& parts)
+{
+    Box2i bounds{};
+    for (const Ellipse& e : parts)
+        bounds = unite(bounds, Box2i{int(std::floor(e.cu - e.ru)) - 1, int(std::floor(e.cv - e.rv)) - 1, int(std::ceil(e.cu + e.ru)) + 1,
+                                     int(std::ceil(e.cv + e.rv)) + 1});
+    const Box2i frame{0, 0, W, H};
+    Image img(frame, intersect(bounds, frame));
+    const Box2i w = img.dataWindow();
+    for (int j = w.y0; j < w.y1; ++j)
+        for (int i = w.x0; i < w.x1; ++i) {
+            int hits = 0;
+            for (int b = 0; b < 4; ++b)
+                for (int a = 0; a < 4; ++a) {
+                    const double u = i + (a + 0.5) / 4, v = j + (b + 0.5) / 4;
+                    hits += std::any_of(parts.begin(), parts.end(), [&](const Ellipse& e) {
+                        const double x = (u - e.cu) / e.ru, y = (v - e.cv) / e.rv;
+                        return x * x + y * y <= 1;
+                    });
+                }
+            const float a = float(hits) / 16.0f;
+            float* p = img.pixel(i, j);
+            p[0] = 0.8f * a;
+            p[1] = 0.6f * a;
+            p[2] = 0.5f * a;
+            p[3] = a;
+        }
+    return img;
+}
+
+Image figure(int W, int H, double cu, double feet, double h)
+{
+    return drawShapes(W, H, {{cu, feet - 0.36 * h, 0.17 * h, 0.36 * h}, {cu, feet - h + 0.14 * h, 0.14 * h, 0.14 * h},
+                             {cu + 0.24 * h, feet - 0.52 * h, 0.16 * h, 0.05 * h}});
+}
+
+constexpr int kW = 240, kH = 160;
+Image mainFigure() { return figure(kW, kH, 110, 140, 90); }
+
+int lowestOpaqueRow(const Image& img)
+{
+    int j = -1;
+    for (int y = 0; y < img.frameHeight(); ++y)
+        for (int x = 0; x < img.frameWidth(); ++x)
+            if (img.at(x, y, 3) >= 0.5f) j = y;
+    return j;
+}
+
+double medianU(const Image& img)
+{
+    std::vector<double> us;
+    for (int y = 0; y < img.frameHeight(); ++y)
+        for (int x = 0; x < img.frameWidth(); ++x)
+            if (img.at(x, y, 3) >= 0.5f) us.push_back(x + 0.5);
+    std::sort(us.begin(), us.end());
+    const size_t n = us.size();
+    return n % 2 ? us[n / 2] : 0.5 * (us[n / 2 - 1] + us[n / 2]);
+}
+
+// ---- A case ----------------------------------------------------------------------------------------
+
+struct WallSpec {
+    double distance = 60, angle = 0, height = INFINITY;
+};
+struct BoxSpec {
+    double cx = 0, cb = 40, width = 60, depth = 40, height = 30;
+};
+struct StepSpec {
+    double distance = 30, height = 20;
+};
+
+struct Case {
+    std::string name;
+    double D = 3.0 * kH;  // inf: orthographic
+    double horizonRow = kH / 2.0;
+    double declination = 90;
+    std::optional<double> groundRow;  // nothing: auto
+    double shiftX = 0, shiftD = 0;
+    bool directional = false;
+    double azimuth = 30, elevation = 45, lightDistance = 2.0 * kH;
+    bool ground = true;
+    std::optional<WallSpec> wall;
+    std::optional<BoxSpec> box;
+    std::optional<StepSpec> step;
+    const Image* depth = nullptr;  // world z in R
+    const Image* other = nullptr;
+    double otherDepth = -60;
+    const Image* matte = nullptr;
+    std::optional<double> fade, range;
+    int pcf = 1;
+    std::optional<double> bias;
+};
+
+std::string num(double x)
+{
+    if (std::isinf(x)) return "\"inf\"";
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g", x);
+    return buf;
+}
+
+NodeHarness& apply(NodeHarness& h, const Case& c, const Image& occ)
+{
+    h.input("occluder", occ);
+    if (c.D != 3.0 * kH) h.set("camera_distance", num(c.D));
+    if (c.horizonRow != kH / 2.0) h.set("horizon_row", c.horizonRow);
+    if (c.declination != 90) h.set("declination", c.declination);
+    if (c.groundRow) h.set("ground_row", *c.groundRow);
+    if (c.shiftX != 0 || c.shiftD != 0) h.set("shift", "[" + num(c.shiftX) + ", " + num(c.shiftD) + "]");
+    if (c.directional) h.set("light_type", "directional");
+    h.set("light_azimuth", c.azimuth).set("light_elevation", c.elevation).set("light_distance", c.lightDistance);
+    // The cases here are never the overhead case; keep it off so that an edge-on layer is not one.
+    h.set("overhead", "off");
+    if (!c.ground) h.set("ground", "false");
+    if (c.wall) {
+        h.set("wall", "true").set("wall_distance", c.wall->distance).set("wall_angle", c.wall->angle);
+        if (!std::isinf(c.wall->height)) h.set("wall_height", c.wall->height);
+    }
+    if (c.box)
+        h.set("box", "true")
+            .set("box_center", "[" + num(c.box->cx) + ", " + num(c.box->cb) + "]")
+            .set("box_size", "[" + num(c.box->width) + ", " + num(c.box->depth) + ", " + num(c.box->height) + "]");
+    if (c.step) h.set("step", "true").set("step_distance", c.step->distance).set("step_height", c.step->height);
+    if (c.depth) h.input("receiver_depth", *c.depth);
+    if (c.other) h.input("other", *c.other).set("other_depth", c.otherDepth);
+    if (c.matte) h.input("receiver_matte", *c.matte);
+    if (c.fade) h.set("fade", *c.fade);
+    if (c.range) h.set("range", *c.range);
+    h.set("pcf_radius", c.pcf);
+    if (c.bias) h.set("bias", *c.bias);
+    return h;
+}
+
+// ---- The reference ---------------------------------------------------------------------------------
+
+struct Hit {
+    double z = -INFINITY;
+    V3 p;
+    std::optional<V3> normal;  // toward the camera
+    bool receives = true, ground = false;
+    int layer = -1;
+};
+
+struct Reference {
+    const Case& c;
+    const Image& occ;
+    int W = kW, H = kH;
+    double cy = 0, yg = 0;
+    V3 O, ex{1, 0, 0}, d, n, L, omega;
+    bool ortho = false;
+
+    Reference(const Case& cs, const Image& o) : c(cs), occ(o)
+    {
+        W = occ.frameWidth();
+        H = occ.frameHeight();
+        ortho = std::isinf(c.D);
+        cy = H / 2.0 - c.horizonRow;
+        yg = H / 2.0 - c.groundRow.value_or(lowestOpaqueRow(occ) + 1);
+        O = {0, yg, 0};
+        const double th = radians(c.declination);
+        d = c.declination == 90 ? V3{0, 0, -1} : V3{0, std::cos(th), -std::sin(th)};
+        n = c.declination == 90 ? V3{0, 1, 0} : V3{0, std::sin(th), std::cos(th)};
+        const double phi = radians(c.azimuth), eps = radians(c.elevation);
+        omega = {std::cos(eps) * std::sin(phi), std::sin(eps), std::cos(eps) * std::cos(phi)};
+        L = V3{medianU(occ) - W / 2.0, yg, 0} + c.lightDistance * omega;
+    }
+
+    double scale(double z) const { return ortho ? 1.0 : (c.D - z) / c.D; }
+    // The point at depth z seen at image (u, v).
+    V3 at(double u, double v, double z) const
+    {
+        const double s = scale(z);
+        return {s * (u - W / 2.0), cy + s * (H / 2.0 - v - cy), z};
+    }
+
+    // A rectangle face of a primitive in the ground frame: origin + s e1 + t e2, s in [s0, s1],
+    // t in [t0, t1], outward normal `out`.
+    struct Face {
+        V3 origin, e1, e2, out;
+        double s0, s1, t0, t1;
+    };
+    // Ground-frame point (a, b, h).
+    V3 gp(double a, double b, double h) const { return O + a * ex + b * d + h * n; }
+
+    std::vector<Face> faces() const
+    {
+        std::vector<Face> f;
+        const V3 zero{0, 0, 0};
+        if (c.box) {
+            const BoxSpec& b = *c.box;
+            const double a0 = b.cx - b.width / 2, a1 = b.cx + b.width / 2, b0 = b.cb - b.depth / 2, b1 = b.cb + b.depth / 2;
+            f.push_back({gp(0, 0, b.height), ex, d, n, a0, a1, b0, b1});               // top
+            f.push_back({gp(0, 0, 0), ex, d, zero - n, a0, a1, b0, b1});               // bottom
+            f.push_back({gp(0, b0, 0), ex, n, zero - d, a0, a1, 0, b.height});         // front (toward the viewer on a level ground)
+            f.push_back({gp(0, b1, 0), ex, n, d, a0, a1, 0, b.height});                // back
+            f.push_back({gp(a0, 0, 0), d, n, zero - ex, b0, b1, 0, b.height});         // left
+            f.push_back({gp(a1, 0, 0), d, n, ex, b0, b1, 0, b.height});                // right
+        }
+        if (c.step) {
+            const StepSpec& s = *c.step;
+            f.push_back({gp(0, 0, s.height), ex, d, n, -INFINITY, INFINITY, s.distance, INFINITY});  // tread
+            f.push_back({gp(0, s.distance, 0), ex, n, zero - d, -INFINITY, INFINITY, 0, s.height});    // riser
+        }
+        return f;
+    }
+
+    Hit nearest(double u, double v, const std::vector<Face>& fs, int i, int j) const
+    {
+        V3 origin, dir;
+        double tmin;
+        if (ortho) {
+            origin = {u - W / 2.0, H / 2.0 - v, 0};
+            dir = {0, 0, -1};
+            tmin = -INFINITY;
+        } else {
+            origin = {0, cy, c.D};
+            dir = V3{u - W / 2.0, H / 2.0 - v, 0} - origin;
+            tmin = 0;
+        }
+        Hit best = first(origin, dir, tmin, INFINITY, fs);
+        const auto offer = [&](const Hit& h) {
+            if (h.z > best.z) best = h;
+        };
+        if (c.depth && c.depth->dataWindow().contains(i, j)) {
+            const double z = c.depth->at(i, j, 0);
+            if (std::isfinite(z) && (ortho || z < c.D)) {
+                Hit h;
+                h.p = at(u, v, z);
+                h.z = z;
+                offer(h);
+            }
+        }
+        if (c.other) {
+            const Image* layers[2] = {&occ, c.other};
+            const double zs[2] = {0, c.otherDepth};
+            for (int k = 0; k < 2; ++k)
+                if (layers[k]->at(i, j, 3) >= 0.5f) {
+                    Hit h;
+                    h.p = at(u, v, zs[k]);
+                    h.z = zs[k];
+                    h.layer = k;
+                    offer(h);
+                }
+        }
+        return best;
+    }
+
+    // Whether a wall, box or step face lies on the segment from a receiver point to the light.
+    bool shaded(V3 p, const std::vector<Face>& fs) const
+    {
+        if (!c.wall && fs.empty()) return false;
+        const V3 dir = c.directional ? omega : L - p;
+        const double len = length(dir);
+        const Hit h = first(p, dir, 1e-3 / len, c.directional ? INFINITY : 1.0, fs, /*anyFace=*/true);
+        return std::isfinite(h.z);
+    }
+
+    // The first surface along origin + t dir, tmin < t < tmax, by its t; `anyFace`: faces seen
+    // from either side (for shading; a solid's outward faces suffice for what the camera sees).
+    Hit first(V3 origin, V3 dir, double tmin, double tmax, const std::vector<Face>& fs, bool anyFace = false) const
+    {
+        Hit best;
+        double bestT = INFINITY;
+        const auto offer = [&](double t, const Hit& h) {
+            if (t < bestT && t < tmax) {
+                bestT = t;
+                best = h;
+            }
+        };
+        const auto plane = [&](V3 normal, V3 point) -> std::optional<double> {
+            const double den = dot(normal, dir);
+            if (den == 0) return std::nullopt;
+            const double t = dot(normal, point - origin) / den;
+            if (!(t > tmin)) return std::nullopt;
+            return t;
+        };
+        if (c.ground)
+            if (auto t = plane(n, O)) {
+                Hit h;
+                h.p = origin + *t * dir;
+                h.z = h.p.z;
+                h.normal = n;
+                h.ground = true;
+                h.receives = ortho ? n.z > 0 : dot(n, origin - O) > 0;
+                offer(*t, h);
+            }
+        if (c.wall) {
+            const double a = radians(c.wall->angle);
+            const V3 along = std::cos(a) * ex + std::sin(a) * d;
+            V3 w = cross(along, n);
+            const V3 foot = O + c.wall->distance * d;
+            if (auto t = plane(w, foot)) {
+                Hit h;
+                h.p = origin + *t * dir;
+                const double ht = dot(n, h.p - O);
+                if (ht >= 0 && ht <= c.wall->height) {
+                    if (dot(w, dir) > 0) w = V3{0, 0, 0} - w;
+                    h.z = h.p.z;
+                    h.normal = w;
+                    offer(*t, h);
+                }
+            }
+        }
+        for (const Face& f : fs) {
+            if (!anyFace && !(dot(f.out, dir) < 0)) continue;  // a solid's face is seen from outside only
+            if (auto t = plane(f.out, f.origin)) {
+                const V3 p = origin + *t * dir;
+                const double s = dot(p - f.origin, f.e1), tt = dot(p - f.origin, f.e2);
+                if (s >= f.s0 && s <= f.s1 && tt >= f.t0 && tt <= f.t1) {
+                    Hit h;
+                    h.p = p;
+                    h.z = p.z;
+                    h.normal = f.out;
+                    offer(*t, h);
+                }
+            }
+        }
+        return best;
+    }
+
+    double sample(const Image& img, double u, double v) const
+    {
+        const auto texel = [&](int i, int j) -> double { return (i >= 0 && i < W && j >= 0 && j < H) ? double(img.at(i, j, 3)) : 0.0; };
+        const double x = u - 0.5, y = v - 0.5;
+        const int i = int(std::floor(x)), j = int(std::floor(y));
+        const double a = x - i, b = y - j;
+        return (1 - a) * (1 - b) * texel(i, j) + a * (1 - b) * texel(i + 1, j) + (1 - a) * b * texel(i, j + 1) + a * b * texel(i + 1, j + 1);
+    }
+
+    Image render() const
+    {
+        const Box2i frame{0, 0, W, H};
+        Image out(frame, frame);
+        const std::vector<Face> fs = faces();
+        const Image* layers[2] = {&occ, c.other};
+        const double zs[2] = {0, c.otherDepth};
+        const int count = c.other ? 2 : 1;
+        for (int j = 0; j < H; ++j)
+            for (int i = 0; i < W; ++i) {
+                const double u = i + 0.5, v = j + 0.5;
+                const Hit h = nearest(u, v, fs, i, j);
+                double s = 0;
+                const bool lit = !h.normal || (c.directional ? dot(*h.normal, omega) > 0 : dot(*h.normal, L - h.p) > 0);
+                if (std::isfinite(h.z) && h.receives && lit && !shaded(h.p, fs)) {
+                    const V3 g = h.ground ? h.p - c.shiftX * ex - c.shiftD * d : h.p;
+                    double through = 1;
+                    for (int k = 0; k < count; ++k) {
+                        if (k == h.layer) continue;
+                        const double zk = zs[k];
+                        V3 Q;
+                        if (c.directional) {
+                            if (omega.z == 0) continue;
+                            const double t = (zk - g.z) / omega.z;
+                            if (!(t > 0)) continue;
+                            Q = g + t * omega;
+                        } else {
+                            if (!((g.z - zk) * (L.z - zk) < 0)) continue;
+                            Q = g + ((zk - g.z) / (L.z - g.z)) * (L - g);
+                        }
+                        const double sc = scale(zk);
+                        double a = sample(*layers[k], Q.x / sc + W / 2.0, H / 2.0 - cy - (Q.y - cy) / sc);
+                        const double dist = length(Q - g);
+                        if (c.range && dist > *c.range) a = 0;
+                        if (c.fade) a *= std::max(0.0, 1 - dist / *c.fade);
+                        through *= 1 - a;
+                    }
+                    s = 1 - through;
+                }
+                if (c.matte) s *= c.matte->at(i, j, 3);
+                float* p = out.pixel(i, j);
+                p[0] = p[1] = p[2] = p[3] = float(s);
+            }
+        return out;
+    }
+};
+
+// ---- Comparison ------------------------------------------------------------------------------------
+
+struct Agreement {
+    double iou = 1, meanAbs = 0;
+    long nodeMask = 0, refMask = 0;
+};
+
+Agreement agree(const Image& node, const Image& ref)
+{
+    Agreement a;
+    long inter = 0, uni = 0;
+    double sum = 0;
+    for (int y = 0; y < ref.frameHeight(); ++y)
+        for (int x = 0; x < ref.frameWidth(); ++x) {
+            const double sn = node.at(x, y, 3), sr = ref.at(x, y, 3);
+            const bool mn = sn >= 0.5, mr = sr >= 0.5;
+            a.nodeMask += mn;
+            a.refMask += mr;
+            inter += mn && mr;
+            if (mn || mr) {
+                ++uni;
+                sum += std::abs(sn - sr);
+            }
+        }
+    a.iou = uni ? double(inter) / double(uni) : 1.0;
+    a.meanAbs = uni ? sum / double(uni) : 0.0;
+    return a;
+}
+
+struct CaseRun {
+    ImagePtr node;
+    Image ref;
+    Agreement agreement;
+};
+
+// Runs the node and the reference on a case and holds them to the thresholds.
+CaseRun check(const Case& c, const Image& occ = mainFigure(), bool mustBeVisible = true)
+{
+    NodeHarness h("ShadowMapProject");
+    apply(h, c, occ);
+    CaseRun r;
+    r.node = h.evaluate();
+    r.ref = Reference(c, occ).render();
+    r.agreement = agree(*r.node, r.ref);
+    std::printf("[ shadow+ ] %-40s IoU %.4f  mean|d| %.4f  mask px node %ld ref %ld\n", c.name.c_str(), r.agreement.iou, r.agreement.meanAbs,
+                r.agreement.nodeMask, r.agreement.refMask);
+    EXPECT_GE(r.agreement.iou, 0.98) << c.name;
+    EXPECT_LE(r.agreement.meanAbs, 0.02) << c.name;
+    if (mustBeVisible) {
+        EXPECT_GE(r.agreement.refMask, 100) << c.name << ": the case should show a shadow";
+    }
+    return r;
+}
+
+bool allZero(const Image& img)
+{
+    const Box2i w = img.dataWindow();
+    for (int y = w.y0; y < w.y1; ++y)
+        for (int x = w.x0; x < w.x1; ++x)
+            if (img.at(x, y, 3) != 0) return false;
+    return true;
+}
+
+// Mask pixels (s >= 0.5) of `a` where `b` has none: the shadow that a receiver added.
+long maskGained(const Image& a, const Image& b)
+{
+    long n = 0;
+    for (int y = 0; y < a.frameHeight(); ++y)
+        for (int x = 0; x < a.frameWidth(); ++x) n += a.at(x, y, 3) >= 0.5f && b.at(x, y, 3) < 0.5f;
+    return n;
+}
+
+ImagePtr groundOnly(Case c, const Image& occ = mainFigure())
+{
+    c.wall.reset();
+    c.box.reset();
+    c.step.reset();
+    NodeHarness h("ShadowMapProject");
+    apply(h, c, occ);
+    return h.evaluate();
+}
+
+} // namespace
+
+// ---- The seam: the extended path with nothing extra is the paper's path ---------------------------
+
+TEST(ShadowExtensions, ExtendedPathWithNothingExtraIsThePapersCast)
+{
+    // range set far beyond the scene sends the node down its general receiver path; the result must
+    // be the ground-only cast's, texel for texel.
+    for (const double az : {30.0, -50.0, 160.0}) {
+        Case c;
+        c.azimuth = az;
+        NodeHarness plain("ShadowMapProject");
+        apply(plain, c, mainFigure());
+        NodeHarness general("ShadowMapProject");
+        c.range = 1e9;
+        apply(general, c, mainFigure());
+        const ImagePtr a = plain.evaluate(), b = general.evaluate();
+        EXPECT_LT(kage::testing::compare(*a, *b).maxAbs, 1e-6) << az;
+        EXPECT_FALSE(allZero(*a));
+    }
+}
+
+// ---- Orthographic camera -------------------------------------------------------------------------
+
+TEST(ShadowExtensions, OrthographicCameraMatchesTheReference)
+{
+    struct C {
+        double decl, az, el;
+        bool dir;
+    };
+    for (const C k : {C{45, 20, 35, false}, C{30, -30, 40, false}, C{60, 15, 30, true}, C{45, 160, 50, false}}) {
+        Case c;
+        c.D = INFINITY;
+        c.declination = k.decl;
+        c.azimuth = k.az;
+        c.elevation = k.el;
+        c.directional = k.dir;
+        c.name = "ortho decl " + std::to_string(int(k.decl)) + " az " + std::to_string(int(k.az)) + (k.dir ? " directional" : "");
+        check(c);
+    }
+}
+
+TEST(ShadowExtensions, OrthographicIsTheLimitOfAFarPinhole)
+{
+    Case ortho;
+    ortho.D = INFINITY;
+    ortho.declination = 45;
+    ortho.azimuth = 20;
+    ortho.elevation = 35;
+    Case far = ortho;
+    far.D = 1e7;
+    NodeHarness a("ShadowMapProject"), b("ShadowMapProject"), near("ShadowMapProject");
+    apply(a, ortho, mainFigure());
+    apply(b, far, mainFigure());
+    Case close = ortho;
+    close.D = 300;
+    apply(near, close, mainFigure());
+    const ImagePtr ia = a.evaluate(), ib = b.evaluate(), ic = near.evaluate();
+    EXPECT_GE(kage::testing::maskIoU(*ia, *ib, 3, 0.5), 0.995);
+    EXPECT_LT(kage::testing::maskIoU(*ia, *ic, 3, 0.5), 0.95) << "a near camera differs from the orthographic one";
+}
+
+TEST(ShadowExtensions, OrthographicSeesALevelGroundEdgeOn)
+{
+    // Parallel rays along -z graze a level ground: it shows nothing (the reference agrees), while a
+    // wall facing the camera does take the shadow.
+    Case c;
+    c.D = INFINITY;
+    c.name = "ortho level ground";
+    const CaseRun r = check(c, mainFigure(), false);
+    EXPECT_TRUE(allZero(*r.node));
+    EXPECT_EQ(r.agreement.refMask, 0);
+    Case w = c;
+    w.wall = WallSpec{40};
+    w.azimuth = 20;
+    w.elevation = 20;
+    w.name = "ortho wall";
+    check(w);
+}
+
+// ---- Receiver primitives ---------------------------------------------------------------------------
+
+TEST(ShadowExtensions, WallTakesTheShadow)
+{
+    // A light in front and low: the shadow runs back along the floor and climbs the wall.
+    Case c;
+    c.azimuth = 15;
+    c.elevation = 30;
+    c.wall = WallSpec{40};
+    c.name = "wall at 40";
+    const CaseRun r = check(c);
+    EXPECT_GT(maskGained(*r.node, *groundOnly(c)), 200) << "the wall catches shadow the floor did not";
+    Case low = c;
+    low.wall = WallSpec{30, 0, 25};
+    low.name = "wall at 30, 25 high";
+    check(low);
+    Case turned = c;
+    turned.wall = WallSpec{50, 30};
+    turned.azimuth = -20;
+    turned.name = "wall at 50 turned 30";
+    check(turned);
+    Case directional = c;
+    directional.directional = true;
+    directional.name = "wall at 40, directional";
+    check(directional);
+}
+
+TEST(ShadowExtensions, WallBetweenTheCharacterAndTheLightIsUnlit)
+{
+    // The light behind the wall: the face the camera sees is not lit, and takes no cast shadow.
+    Case c;
+    c.azimuth = 180;
+    c.elevation = 40;
+    c.lightDistance = 400;
+    c.wall = WallSpec{20};
+    c.name = "light behind the wall";
+    const CaseRun r = check(c, mainFigure(), false);
+    EXPECT_TRUE(allZero(*r.node)) << "the wall shades the floor in front of it: no light, no cast shadow";
+    // A low wall: the light clears it and reaches part of the floor, where the character's shadow
+    // shows; the wall's own shadow covers the rest.
+    Case low = c;
+    low.wall = WallSpec{25, 0, 40};
+    low.elevation = 35;
+    low.name = "light behind a low wall";
+    const CaseRun part = check(low, mainFigure(), false);
+    EXPECT_GT(part.agreement.refMask, 30);
+    Case open = low;
+    open.wall.reset();
+    EXPECT_LT(part.agreement.nodeMask, agree(*groundOnly(open), part.ref).nodeMask);
+}
+
+TEST(ShadowExtensions, BoxTakesTheShadow)
+{
+    Case c;
+    c.azimuth = 25;
+    c.elevation = 35;
+    c.box = BoxSpec{10, 45, 90, 30, 35};
+    c.name = "box behind the character";
+    const CaseRun r = check(c);
+    EXPECT_GT(maskGained(*r.node, *groundOnly(c)), 150);
+    Case side = c;
+    side.box = BoxSpec{50, 10, 40, 40, 25};
+    side.azimuth = -60;
+    side.name = "box to the right, light left";
+    check(side);
+    Case high = c;
+    high.horizonRow = 10;
+    high.D = 250;
+    high.name = "box seen from above";
+    check(high);
+}
+
+TEST(ShadowExtensions, StepTakesTheShadow)
+{
+    Case c;
+    c.azimuth = 10;
+    c.elevation = 35;
+    c.step = StepSpec{25, 15};
+    c.name = "step at 25, 15 high";
+    const CaseRun r = check(c);
+    EXPECT_GT(maskGained(*r.node, *groundOnly(c)), 50);
+    Case high = c;
+    high.horizonRow = 20;
+    high.D = 300;
+    high.step = StepSpec{20, 30};
+    high.name = "step seen from above";
+    check(high);
+}
+
+TEST(ShadowExtensions, GroundOffLeavesOnlyTheOtherReceivers)
+{
+    Case c;
+    c.azimuth = 15;
+    c.elevation = 30;
+    c.ground = false;
+    c.wall = WallSpec{40};
+    c.name = "wall without ground";
+    const CaseRun r = check(c);
+    // Below the wall's foot there is no receiver: nothing in the lowest rows.
+    for (int y = 145; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) EXPECT_EQ(r.node->at(x, y, 3), 0.0f);
+    Case none;
+    none.ground = false;
+    none.name = "no receiver at all";
+    NodeHarness h("ShadowMapProject");
+    apply(h, none, mainFigure());
+    EXPECT_TRUE(allZero(*h.evaluate()));
+}
+
+// ---- Depth-image receiver --------------------------------------------------------------------------
+
+namespace {
+
+// World z, per pixel, of the first surface of a solid (given as a ray caster) seen by the camera of
+// `c`: a synthetic background depth in R (and 1 in A).
+Image depthImage(const Case& c, const std::function<std::optional<double>(V3 origin, V3 dir, double tmin)>& solid)
+{
+    Image img(Box2i{0, 0, kW, kH}, Box2i{0, 0, kW, kH});
+    const bool ortho = std::isinf(c.D);
+    const double cy = kH / 2.0 - c.horizonRow;
+    for (int j = 0; j < kH; ++j)
+        for (int i = 0; i < kW; ++i) {
+            const double u = i + 0.5, v = j + 0.5;
+            const V3 P{u - kW / 2.0, kH / 2.0 - v, 0};
+            const V3 origin = ortho ? P : V3{0, cy, c.D};
+            const V3 dir = ortho ? V3{0, 0, -1} : P - origin;
+            float* p = img.pixel(i, j);
+            const auto t = solid(origin, dir, ortho ? -INFINITY : 0);
+            p[0] = t ? float((origin + *t * dir).z) : INFINITY;
+            p[1] = p[2] = 0;
+            p[3] = 1;
+        }
+    return img;
+}
+
+// A flight of stairs rising away from the viewer from world y `y0`: treads `run` deep and `rise`
+// high, the first riser at z = -z0.
+std::optional<double> stairs(V3 o, V3 dir, double tmin, double y0, double z0, double run, double rise, int steps)
+{
+    std::optional<double> best;
+    const auto keep = [&](double t) {
+        if (t > tmin && (!best || t < *best)) best = t;
+    };
+    // The floor in front of the stairs (z > -z0), each tread (y = y0 + k rise over its depth) and
+    // each riser (z = -z0 - k run, from y0 + k rise to y0 + (k + 1) rise).
+    for (int k = 0; k <= steps; ++k) {
+        const double y = y0 + k * rise;
+        if (dir.y != 0) {
+            const double t = (y - o.y) / dir.y;
+            const double z = o.z + t * dir.z;
+            const double zFront = k == 0 ? INFINITY : -z0 - (k - 1) * run, zBack = k == steps ? -INFINITY : -z0 - k * run;
+            if (z <= zFront && z >= zBack && dir.y < 0) keep(t);
+        }
+        if (k < steps && dir.z != 0) {
+            const double zr = -z0 - k * run;
+            const double t = (zr - o.z) / dir.z;
+            const double yy = o.y + t * dir.y;
+            if (yy >= y && yy <= y + rise && dir.z < 0) keep(t);
+        }
+    }
+    return best;
+}
+
+} // namespace
+
+TEST(ShadowExtensions, DepthImageOfTheGroundIsTheGround)
+{
+    // The depth of the level ground itself, given as an image with the virtual ground off, casts the
+    // same shadow as the ground.
+    Case c;
+    c.name = "depth image of the ground";
+    const double yg = kH / 2.0 - (lowestOpaqueRow(mainFigure()) + 1);
+    const Image depth = depthImage(c, [&](V3 o, V3 dir, double tmin) -> std::optional<double> {
+        if (dir.y >= 0) return std::nullopt;
+        const double t = (yg - o.y) / dir.y;
+        return t > tmin ? std::optional<double>(t) : std::nullopt;
+    });
+    Case d = c;
+    d.ground = false;
+    d.depth = &depth;
+    const CaseRun r = check(d);
+    NodeHarness plain("ShadowMapProject");
+    apply(plain, c, mainFigure());
+    EXPECT_GE(kage::testing::maskIoU(*r.node, *plain.evaluate(), 3, 0.5), 0.98);
+}
+
+TEST(ShadowExtensions, DepthImageStairs)
+{
+    // Drawn stairs behind the character: the shadow runs back across the floor and up the steps.
+    const double yg = kH / 2.0 - (lowestOpaqueRow(mainFigure()) + 1);
+    for (const double horizon : {80.0, 30.0}) {
+        Case c;
+        c.horizonRow = horizon;
+        c.azimuth = 15;
+        c.elevation = 30;
+        c.ground = false;
+        const Image depth = depthImage(c, [&](V3 o, V3 dir, double tmin) { return stairs(o, dir, tmin, yg, 20, 14, 10, 6); });
+        c.depth = &depth;
+        c.name = "stairs, horizon " + std::to_string(int(horizon));
+        const CaseRun r = check(c);
+        // Unlike a flat ground: the shadow bends on the risers.
+        Case flat = c;
+        flat.depth = nullptr;
+        flat.ground = true;
+        EXPECT_LT(kage::testing::maskIoU(*r.node, *groundOnly(flat), 3, 0.5), 0.9) << c.name;
+    }
+    Case ortho;
+    ortho.D = INFINITY;
+    ortho.azimuth = 15;
+    ortho.elevation = 30;
+    ortho.ground = false;
+    const Image depth = depthImage(ortho, [&](V3 o, V3 dir, double tmin) { return stairs(o, dir, tmin, yg, 10, 12, 10, 8); });
+    ortho.depth = &depth;
+    ortho.name = "stairs, orthographic";
+    check(ortho);
+}
+
+TEST(ShadowExtensions, DepthImageMustHaveTheOccludersFrame)
+{
+    Image small(Box2i{0, 0, 100, 100}, Box2i{0, 0, 100, 100});
+    NodeHarness h("ShadowMapProject");
+    h.input("occluder", mainFigure()).input("receiver_depth", small);
+    const std::string msg = kage::testing::errorMessage([&] { h.evaluate(); });
+    EXPECT_NE(msg.find("receiver_depth"), std::string::npos) << msg;
+}
+
+// ---- Two occluders ----------------------------------------------------------------------------------
+
+namespace {
+
+// The row where the level ground at depth z is seen, for the default camera: a character standing
+// there at that depth has its feet on the ground.
+double groundRowAt(double z, double D, double horizonRow, double yg)
+{
+    const double cy = kH / 2.0 - horizonRow;
+    return kH / 2.0 - (cy + D * (yg - cy) / (D - z));
+}
+
+} // namespace
+
+TEST(ShadowExtensions, TwoOccludersShadowTheGroundAndEachOther)
+{
+    // The character at z = 0, a second one 60 pixels behind and to the right, standing on the
+    // ground; a light from the front left throws the first's shadow back onto the second.
+    const Image main = mainFigure();
+    const double yg = kH / 2.0 - (lowestOpaqueRow(main) + 1);
+    Case c;
+    c.azimuth = -35;
+    c.elevation = 25;
+    c.otherDepth = -60;
+    const double feet = groundRowAt(c.otherDepth, c.D, c.horizonRow, yg);
+    const Image other = figure(kW, kH, 150, feet, 80);
+    c.other = &other;
+    c.name = "two occluders, z 0 and -60";
+    const CaseRun r = check(c, main);
+    // Shadow falls on the second character's opaque pixels.
+    long onOther = 0;
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) onOther += other.at(x, y, 3) >= 0.5f && main.at(x, y, 3) < 0.5f && r.node->at(x, y, 3) >= 0.5f;
+    std::cout << "[ shadow+ ] shadow pixels on the second character: " << onOther << std::endl;
+    EXPECT_GT(onOther, 100);
+    // The second character's own shadow is there too: more than the first's alone.
+    NodeHarness alone("ShadowMapProject");
+    Case one = c;
+    one.other = nullptr;
+    apply(alone, one, main);
+    EXPECT_GT(maskGained(*r.node, *alone.evaluate()), 300);
+
+    // The other way round: the light behind on the right puts the second's shadow onto the first.
+    Case back = c;
+    back.azimuth = 150;
+    back.elevation = 30;
+    back.name = "two occluders, light behind";
+    check(back, main);
+    // In front of the character (z = +40) and with a directional light.
+    Case front = c;
+    front.otherDepth = 40;
+    const Image near = figure(kW, kH, 60, groundRowAt(40, c.D, c.horizonRow, yg), 95);
+    front.other = &near;
+    front.azimuth = 150;
+    front.directional = true;
+    front.name = "two occluders, z 0 and +40, directional";
+    check(front, main);
+}
+
+TEST(ShadowExtensions, OtherDepthBehindTheCameraIsAnError)
+{
+    NodeHarness h("ShadowMapProject");
+    h.input("occluder", mainFigure()).input("other", mainFigure()).set("other_depth", 3 * kH + 10);
+    const std::string msg = kage::testing::errorMessage([&] { h.evaluate(); });
+    EXPECT_NE(msg.find("other_depth"), std::string::npos) << msg;
+}
+
+// ---- Fade, range and the receiver matte ---------------------------------------------------------------
+
+TEST(ShadowExtensions, FadeAndRange)
+{
+    Case c;
+    c.azimuth = 20;
+    c.elevation = 30;
+    const CaseRun full = check([&] {
+        Case k = c;
+        k.name = "no fade";
+        return k;
+    }());
+    Case f = c;
+    f.fade = 250;
+    f.name = "fade 250";
+    const CaseRun faded = check(f);
+    Case g = c;
+    g.range = 80;
+    g.name = "range 80";
+    const CaseRun ranged = check(g);
+    EXPECT_LT(faded.agreement.refMask, full.agreement.refMask);
+    EXPECT_LT(ranged.agreement.refMask, full.agreement.refMask);
+    // Near the feet the fade barely thins the shadow; far out it is gone.
+    const int row = lowestOpaqueRow(mainFigure());
+    EXPECT_GT(faded.node->at(112, row, 3), 0.9f);
+}
+
+TEST(ShadowExtensions, ReceiverMatteClipsTheShadow)
+{
+    Image matte(Box2i{0, 0, kW, kH}, Box2i{0, 0, 110, kH});
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < 110; ++x)
+            for (int ch = 0; ch < 4; ++ch) matte.pixel(x, y)[ch] = 1;
+    Case c;
+    c.azimuth = -10;
+    c.matte = &matte;
+    c.name = "matte: left part of the floor";
+    const CaseRun r = check(c, mainFigure(), false);
+    EXPECT_GT(r.agreement.refMask, 40);
+    for (int y = 0; y < kH; ++y)
+        for (int x = 110; x < kW; ++x) ASSERT_EQ(r.node->at(x, y, 3), 0.0f) << x << "," << y;
+}
+
+// ---- Edge cases -------------------------------------------------------------------------------------
+
+TEST(ShadowExtensions, CharacterTouchingTheBorder)
+{
+    // The figure cut by the left edge: texels beyond the frame are 0, and the cast agrees.
+    const Image cut = figure(kW, kH, 8, 140, 90);
+    Case c;
+    c.azimuth = -40;
+    c.name = "character cut by the border";
+    check(c, cut);
+    const Image top = figure(kW, kH, 110, 80, 90);  // the head above the top edge
+    Case t;
+    t.horizonRow = 20;
+    t.name = "character cut by the top";
+    check(t, top);
+}
+
+TEST(ShadowExtensions, GroundRowOutsideTheFrame)
+{
+    // A ground line 40 rows below the frame: the character floats, its shadow starts outside the
+    // frame and runs up into it. Above the frame (and the horizon) the camera sees the ground's
+    // underside: nothing.
+    Case below;
+    below.groundRow = 200;
+    below.azimuth = 20;
+    below.elevation = 35;
+    below.name = "ground_row 200 (below the frame)";
+    check(below);
+    Case above;
+    above.groundRow = -20;
+    above.name = "ground_row -20 (above the frame)";
+    const CaseRun a = check(above, mainFigure(), false);
+    EXPECT_TRUE(allZero(*a.node));
+}
+
+TEST(ShadowExtensions, DeclinationAtTheEndsOfItsRange)
+{
+    for (const double decl : {0.01, 179.99}) {
+        NodeHarness h("ShadowMapProject");
+        h.input("occluder", mainFigure()).set("declination", decl);
+        ImagePtr out;
+        ASSERT_NO_THROW(out = h.evaluate()) << decl;
+        for (int y = 0; y < kH; ++y)
+            for (int x = 0; x < kW; ++x) {
+                const float s = out->at(x, y, 3);
+                ASSERT_TRUE(s >= 0 && s <= 1) << decl;
+            }
+    }
+    // 179.99 falls away: the default camera sees its underside, nothing.
+    NodeHarness away("ShadowMapProject");
+    away.input("occluder", mainFigure()).set("declination", 179.99);
+    EXPECT_TRUE(allZero(*away.evaluate()));
+    // 0.01 is nearly the layer plane itself: a receiver point lies within a hundredth of a pixel of
+    // the occluder point that shades it, below what the map's float depths and any usable bias
+    // resolve. The reference's shadow there lies right under the character (hidden by it in the
+    // composite); the node must draw nothing that the reference does not.
+    {
+        Case c;
+        c.declination = 0.01;
+        c.azimuth = 20;
+        c.elevation = 20;
+        NodeHarness h("ShadowMapProject");
+        apply(h, c, mainFigure());
+        const Image ref = Reference(c, mainFigure()).render();
+        EXPECT_EQ(maskGained(*h.evaluate(), ref), 0);
+    }
+    // A little further from the end (2 degrees, bias 0.01) the map resolves it and agrees.
+    Case steep;
+    steep.declination = 2;
+    steep.azimuth = 20;
+    steep.elevation = 20;
+    steep.bias = 0.01;
+    steep.name = "declination 2, bias 0.01";
+    check(steep);
+}
+
+TEST(ShadowExtensions, BadParametersAreNamed)
+{
+    for (const auto& [param, value] : std::vector<std::pair<std::string, std::string>>{
+             {"box_size", "[-1, 10, 10]"}, {"step_height", "-3"}, {"wall_height", "-1"}, {"fade", "0"}, {"depth_channel", "z"}}) {
+        NodeHarness h("ShadowMapProject");
+        const std::string msg = kage::testing::errorMessage([&] { h.set(param, value); });
+        EXPECT_NE(msg.find(param), std::string::npos) << param << ": " << msg;
+    }
+}
