@@ -83,6 +83,26 @@ struct Falloff {
     }
 };
 
+// What the general receiver path adds to a lookup.
+struct Extras {
+    Falloff falloff;
+    double contactSoftness = 0;
+    std::vector<glm::dvec2> disc;  // sample points in the unit disc
+};
+
+// n points spread evenly over the unit disc (Vogel's spiral: radius sqrt((k + 0.5) / n), the golden
+// angle apart): the samples of an area light and of the contact-hardening footprint.
+std::vector<glm::dvec2> vogelDisc(int n)
+{
+    const double golden = M_PI * (3 - std::sqrt(5.0));
+    std::vector<glm::dvec2> d;
+    for (int k = 0; k < n; ++k) {
+        const double r = std::sqrt((k + 0.5) / n), a = k * golden;
+        d.emplace_back(r * std::cos(a), r * std::sin(a));
+    }
+    return d;
+}
+
 double bilinear(const Image& img, double u, double v)
 {
     const double x = u - 0.5, y = v - 0.5;
@@ -209,7 +229,7 @@ public:
         const Box2i frame = occ->frame();
         const Box2i request = frame.grown(ctx.overscan());
         const Box2i occWin = intersect(occ->dataWindow(), frame);
-        if (extended(ctx)) return extendedShadow(ctx, occ, cam, ground, lights, overhead);
+        if (extended(ctx)) return extendedShadow(ctx, occ, cam, ground, areaSamples(ctx, lights, pivot, distance), overhead);
         // The lights that reach the ground's lit side; a single light must, virtual lights each count
         // only where they do.
         std::vector<Light> lit;
@@ -286,13 +306,17 @@ private:
         addParam(floatParam("other_depth", -60, std::nullopt, std::nullopt, "world z of the other occluder layer (negative: behind the character), pixels; the layer is scaled by (D - z) / D so it projects as drawn"));
         addParam(autoDefault(floatParam("fade", 0, 0.001, std::nullopt, "the shadow thins linearly to nothing at this distance from the occluder point that casts it, pixels; auto: no fade")));
         addParam(autoDefault(floatParam("range", 0, 0, std::nullopt, "occluder points further than this from the receiver point cast nothing, pixels; auto: unlimited")));
+        addParam(floatParam("contact_softness", 0, 0, 10, "contact hardening: the shadow at G is the occluder's alpha averaged over a disc of radius contact_softness |G - Q| about the point Q that casts it, so it is sharp at the contact and soft far from it; 0: off"));
+        addParam(floatParam("light_radius", 0, 0, std::nullopt, "an area light: a disc of this radius, pixels, facing the pivot, sampled at soft_samples points (a directional light: the same disc seen at light_distance); 0: a point"));
+        addParam(intParam("soft_samples", 32, 1, 1024, "samples of the area light's disc and of the contact-hardening disc"));
     }
 
     // Whether anything past the ground-only cast of the paper is asked for.
     static bool extended(const Context& ctx)
     {
         return !ctx.getBool("ground") || ctx.getBool("wall") || ctx.getBool("box") || ctx.getBool("step") || ctx.connected(kReceiverDepth) ||
-               ctx.connected(kOther) || ctx.connected(kReceiverMatte) || !ctx.isAuto("fade") || !ctx.isAuto("range");
+               ctx.connected(kOther) || ctx.connected(kReceiverMatte) || !ctx.isAuto("fade") || !ctx.isAuto("range") ||
+               ctx.getFloat("contact_softness") > 0 || ctx.getFloat("light_radius") > 0;
     }
 
     static ImagePtr frameInput(const Context& ctx, int input, const char* name, Box2i frame)
@@ -304,9 +328,49 @@ private:
         return img;
     }
 
-    Result extendedShadow(const Context& ctx, const ImagePtr& occ, const Camera& cam, const Ground& ground, const std::vector<Light>& lights,
+    // The lights of the general path: each light (each virtual light in the overhead case) with
+    // the group it belongs to. An area light (light_radius > 0) is soft_samples points of a disc
+    // about the light, facing the pivot; a directional light's rays tilt to the same disc seen at
+    // light_distance.
+    struct LightSamples {
+        std::vector<Light> lights;
+        std::vector<int> group;
+        int groups = 0;
+    };
+
+    static LightSamples areaSamples(const Context& ctx, const std::vector<Light>& lights, const glm::dvec3& pivot, double distance)
+    {
+        LightSamples out;
+        out.groups = int(lights.size());
+        const double radius = ctx.getFloat("light_radius");
+        for (size_t i = 0; i < lights.size(); ++i) {
+            const Light& l = lights[i];
+            if (!(radius > 0)) {
+                out.lights.push_back(l);
+                out.group.push_back(int(i));
+                continue;
+            }
+            glm::dvec3 w = l.directional ? l.omega : l.position - pivot;
+            w = glm::length(w) > 0 ? glm::normalize(w) : l.omega;
+            glm::dvec3 e1 = glm::cross(glm::dvec3(0, 1, 0), w);
+            e1 = glm::length(e1) > 1e-9 ? glm::normalize(e1) : glm::dvec3(1, 0, 0);
+            const glm::dvec3 e2 = glm::cross(w, e1);
+            for (const glm::dvec2& o : vogelDisc(ctx.getInt("soft_samples"))) {
+                const glm::dvec3 offset = radius * (o.x * e1 + o.y * e2);
+                Light s = l;
+                if (l.directional) s.omega = glm::normalize(distance * l.omega + offset);
+                else s.position = l.position + offset;
+                out.lights.push_back(s);
+                out.group.push_back(int(i));
+            }
+        }
+        return out;
+    }
+
+    Result extendedShadow(const Context& ctx, const ImagePtr& occ, const Camera& cam, const Ground& ground, const LightSamples& sampled,
                           bool overhead) const
     {
+        const std::vector<Light>& lights = sampled.lights;
         const Box2i frame = occ->frame();
         const Box2i request = frame.grown(ctx.overscan());
 
@@ -339,9 +403,12 @@ private:
         const std::string channelName = ctx.getString("depth_channel");
         const int depthChannel = int(std::string("rgba").find(channelName[0]));
         const ImagePtr matte = ctx.connected(kReceiverMatte) ? frameInput(ctx, kReceiverMatte, "receiver_matte", frame) : nullptr;
-        Falloff falloff;
-        if (!ctx.isAuto("fade")) falloff.fade = ctx.getFloat("fade");
-        if (!ctx.isAuto("range")) falloff.range = ctx.getFloat("range");
+        Extras extras;
+        if (!ctx.isAuto("fade")) extras.falloff.fade = ctx.getFloat("fade");
+        if (!ctx.isAuto("range")) extras.falloff.range = ctx.getFloat("range");
+        extras.contactSoftness = ctx.getFloat("contact_softness");
+        const int samples = ctx.getInt("soft_samples");
+        extras.disc = vogelDisc(samples);
 
         const int pcf = ctx.getInt("pcf_radius");
         const double bias = ctx.getFloat("bias");
@@ -362,7 +429,9 @@ private:
         // The ground alone is bounded by the cast of the maps' footprints, as in the paper's case;
         // other receivers may be anywhere in the request.
         Box2i region = request;
-        if (prims.ground && !prims.wall && prims.blocks.empty() && !depthImg && !layersReceive) {
+        // A soft shadow reaches past the hard one's footprint.
+        const bool soft = extras.contactSoftness > 0 || ctx.getFloat("light_radius") > 0;
+        if (prims.ground && !prims.wall && prims.blocks.empty() && !depthImg && !layersReceive && !soft) {
             Box2i reach;
             for (size_t l = 0; l < lights.size(); ++l)
                 if (maps[l][0]) reach = unite(reach, shadowBounds(*maps[l][0], cam, ground, lights[l], request, pcf));
@@ -375,6 +444,8 @@ private:
         Image out(frame, region);
         tbb::parallel_for(region.y0, region.y1, [&](int j) {
             float* o = out.row(j);
+            std::vector<double> groupSum(size_t(sampled.groups));
+            std::vector<int> groupCount(size_t(sampled.groups));
             for (int i = region.x0; i < region.x1; ++i, o += 4) {
                 const double u = i + 0.5, v = j + 0.5;
                 // The nearest receiver: the primitives, the depth image's point, the opaque layers.
@@ -392,8 +463,9 @@ private:
                 float s = 0;
                 if (hit && hit->receives) {
                     const glm::dvec3 g = hit->ground ? ground.unshift(hit->p) : hit->p;
-                    double sum = 0, best = 0;
-                    int counted = 0;
+                    // Per group (a light, or a virtual light): the mean of its samples that count.
+                    std::fill(groupSum.begin(), groupSum.end(), 0.0);
+                    std::fill(groupCount.begin(), groupCount.end(), 0);
                     for (size_t l = 0; l < lights.size(); ++l) {
                         const Light& light = lights[l];
                         if (!lightsFace(light, *hit) || (occluding && prims.shades(hit->p, light, cam, ground))) continue;
@@ -404,14 +476,21 @@ private:
                             if (int(k) == hit->layer || !maps[l][k]) continue;
                             const double side = light.directional ? light.omega.z : light.position.z - layers[k].z;
                             across = across || side * (g.z - layers[k].z) < 0;
-                            through *= 1 - lookup<true>(*maps[l][k], light, g, pcf, bias, &falloff);
+                            through *= 1 - lookup<true>(*maps[l][k], light, g, pcf, bias, &extras);
                         }
                         // A virtual light counts only from the other side of an occluder's plane.
                         if (overhead && !across) continue;
-                        const double hard = 1 - through;
+                        groupSum[size_t(sampled.group[l])] += 1 - through;
+                        ++groupCount[size_t(sampled.group[l])];
+                    }
+                    double sum = 0, best = 0;
+                    int counted = 0;
+                    for (int k = 0; k < sampled.groups; ++k) {
+                        if (!groupCount[size_t(k)]) continue;
+                        const double v = groupSum[size_t(k)] / groupCount[size_t(k)];
                         ++counted;
-                        sum += hard;
-                        best = std::max(best, hard);
+                        sum += v;
+                        best = std::max(best, v);
                     }
                     if (counted) s = float(overhead && unionCombine ? best : sum / counted);
                 }
@@ -486,10 +565,12 @@ private:
     // the light's ray, and each texel of the filter footprint that is nearer the light than g (by
     // more than the bias) contributing its alpha.
     //
-    // WithFalloff, each occluding texel's alpha is weighted by the falloff of its distance from g
-    // (fade and range): along the light's ray that distance is the difference of the depths.
-    template <bool WithFalloff>
-    static double lookup(const ShadowMap& m, const Light& light, const glm::dvec3& g, int pcf, double bias, const Falloff* falloff = nullptr)
+    // Extended (docs/shadow-extensions.md): each occluding texel's alpha is weighted by the falloff
+    // of its distance from g (fade and range; along the light's ray that distance is the difference
+    // of the depths), and with contact_softness the footprint is a disc of radius
+    // contact_softness |G - Q| about Q, sampled at the extras' disc points, instead of the PCF square.
+    template <bool Extended>
+    static double lookup(const ShadowMap& m, const Light& light, const glm::dvec3& g, int pcf, double bias, const Extras* extras = nullptr)
     {
         glm::dvec3 q;
         double depth;
@@ -511,19 +592,34 @@ private:
         const double qv = m.scale == 1 ? m.halfH - q.y : m.halfH - m.cy - (q.y - m.cy) / m.scale;
         const double fa = (qu - m.u0) / m.texel - 0.5;
         const double fb = (qv - m.v0) / m.texel - 0.5;
-        const int a0 = int(std::floor(fa)), b0 = int(std::floor(fb));
-        if (a0 + pcf + 1 < 0 || b0 + pcf + 1 < 0 || a0 - pcf >= m.nx || b0 - pcf >= m.ny) return 0;
-        const double wx = fa - a0, wy = fb - b0;
         const auto occluded = [&](int a, int b) -> double {
             if (a < 0 || b < 0 || a >= m.nx || b >= m.ny) return 0;
             const size_t k = size_t(b) * size_t(m.nx) + size_t(a);
             const bool nearer = light.directional ? m.depth[k] > depth + bias : m.depth[k] < depth - bias;
-            if constexpr (WithFalloff) {
+            if constexpr (Extended) {
                 if (!nearer) return 0.0;
-                return m.alpha[k] * falloff->weight(std::abs(double(m.depth[k]) - depth));
+                return m.alpha[k] * extras->falloff.weight(std::abs(double(m.depth[k]) - depth));
             }
             return nearer ? m.alpha[k] : 0.0;
         };
+        if constexpr (Extended) {
+            if (extras->contactSoftness > 0) {
+                // The disc's radius in texels: world pixels on the occluder's plane, over its scale.
+                const double r = extras->contactSoftness * glm::length(g - q) / (m.scale * m.texel);
+                double sum = 0;
+                for (const glm::dvec2& o : extras->disc) {
+                    const double sa = fa + r * o.x, sb = fb - r * o.y;
+                    const int a = int(std::floor(sa)), b = int(std::floor(sb));
+                    const double wx = sa - a, wy = sb - b;
+                    sum += (1 - wy) * ((1 - wx) * occluded(a, b) + wx * occluded(a + 1, b)) +
+                           wy * ((1 - wx) * occluded(a, b + 1) + wx * occluded(a + 1, b + 1));
+                }
+                return sum / double(extras->disc.size());
+            }
+        }
+        const int a0 = int(std::floor(fa)), b0 = int(std::floor(fb));
+        if (a0 + pcf + 1 < 0 || b0 + pcf + 1 < 0 || a0 - pcf >= m.nx || b0 - pcf >= m.ny) return 0;
+        const double wx = fa - a0, wy = fb - b0;
         double sum = 0;
         for (int dy = -pcf; dy <= pcf; ++dy)
             for (int dx = -pcf; dx <= pcf; ++dx) {

@@ -140,6 +140,8 @@ struct Case {
     std::optional<double> fade, range;
     int pcf = 1;
     std::optional<double> bias;
+    double lightRadius = 0, contactSoftness = 0;
+    int softSamples = 32;
 };
 
 std::string num(double x)
@@ -179,6 +181,9 @@ NodeHarness& apply(NodeHarness& h, const Case& c, const Image& occ)
     if (c.range) h.set("range", *c.range);
     h.set("pcf_radius", c.pcf);
     if (c.bias) h.set("bias", *c.bias);
+    if (c.lightRadius > 0) h.set("light_radius", c.lightRadius);
+    if (c.contactSoftness > 0) h.set("contact_softness", c.contactSoftness);
+    if (c.softSamples != 32) h.set("soft_samples", c.softSamples);
     return h;
 }
 
@@ -297,7 +302,7 @@ struct Reference {
     }
 
     // Whether a wall, box or step face lies on the segment from a receiver point to the light.
-    bool shaded(V3 p, const std::vector<Face>& fs) const
+    bool shaded(V3 p, const std::vector<Face>& fs, V3 L, V3 omega) const
     {
         if (!c.wall && fs.empty()) return false;
         const V3 dir = c.directional ? omega : L - p;
@@ -378,21 +383,64 @@ struct Reference {
         return (1 - a) * (1 - b) * texel(i, j) + a * (1 - b) * texel(i + 1, j) + (1 - a) * b * texel(i, j + 1) + a * b * texel(i + 1, j + 1);
     }
 
+    // The light's samples: the light itself, or an area light's disc (radius light_radius, facing
+    // the pivot) as 12 rings of 24, each sample standing for an equal area.
+    std::vector<std::pair<V3, V3>> lightSamples() const
+    {
+        if (!(c.lightRadius > 0)) return {{L, omega}};
+        const V3 pivot = L - c.lightDistance * omega;
+        const V3 w = (1.0 / length(L - pivot)) * (L - pivot);
+        V3 e1 = cross(V3{0, 1, 0}, w);
+        e1 = (1.0 / length(e1)) * e1;
+        const V3 e2 = cross(w, e1);
+        std::vector<std::pair<V3, V3>> out;
+        for (int ring = 0; ring < 12; ++ring)
+            for (int k = 0; k < 24; ++k) {
+                const double r = c.lightRadius * std::sqrt((ring + 0.5) / 12.0), a = 2 * 3.14159265358979323846 * (k + 0.5 * (ring % 2)) / 24.0;
+                const V3 off = r * std::cos(a) * e1 + r * std::sin(a) * e2;
+                const V3 om = c.lightDistance * omega + off;
+                out.push_back({L + off, (1.0 / length(om)) * om});
+            }
+        return out;
+    }
+
+    // The occluder alpha that the point Q of layer k casts at g: bilinear at Q, or with
+    // contact_softness its mean over the disc of radius contact_softness |g - Q| about Q (10 rings
+    // of 20 equal-area samples).
+    double cast(int k, V3 Q, V3 g) const
+    {
+        const Image* layers[2] = {&occ, c.other};
+        const double zs[2] = {0, c.otherDepth};
+        const double sc = scale(zs[k]);
+        const auto at = [&](V3 q) { return sample(*layers[k], q.x / sc + W / 2.0, H / 2.0 - cy - (q.y - cy) / sc); };
+        if (!(c.contactSoftness > 0)) return at(Q);
+        const double radius = c.contactSoftness * length(g - Q);
+        double sum = 0;
+        for (int ring = 0; ring < 10; ++ring)
+            for (int a = 0; a < 20; ++a) {
+                const double r = radius * std::sqrt((ring + 0.5) / 10.0), t = 2 * 3.14159265358979323846 * (a + 0.5 * (ring % 2)) / 20.0;
+                sum += at(Q + V3{r * std::cos(t), r * std::sin(t), 0});
+            }
+        return sum / 200.0;
+    }
+
     Image render() const
     {
         const Box2i frame{0, 0, W, H};
         Image out(frame, frame);
         const std::vector<Face> fs = faces();
-        const Image* layers[2] = {&occ, c.other};
         const double zs[2] = {0, c.otherDepth};
         const int count = c.other ? 2 : 1;
+        const auto samples = lightSamples();
         for (int j = 0; j < H; ++j)
             for (int i = 0; i < W; ++i) {
                 const double u = i + 0.5, v = j + 0.5;
                 const Hit h = nearest(u, v, fs, i, j);
-                double s = 0;
-                const bool lit = !h.normal || (c.directional ? dot(*h.normal, omega) > 0 : dot(*h.normal, L - h.p) > 0);
-                if (std::isfinite(h.z) && h.receives && lit && !shaded(h.p, fs)) {
+                double sum = 0;
+                int counted = 0;
+                for (const auto& [Ls, om] : samples) {
+                    const bool lit = !h.normal || (c.directional ? dot(*h.normal, om) > 0 : dot(*h.normal, Ls - h.p) > 0);
+                    if (!(std::isfinite(h.z) && h.receives && lit && !shaded(h.p, fs, Ls, om))) continue;
                     const V3 g = h.ground ? h.p - c.shiftX * ex - c.shiftD * d : h.p;
                     double through = 1;
                     for (int k = 0; k < count; ++k) {
@@ -400,23 +448,24 @@ struct Reference {
                         const double zk = zs[k];
                         V3 Q;
                         if (c.directional) {
-                            if (omega.z == 0) continue;
-                            const double t = (zk - g.z) / omega.z;
+                            if (om.z == 0) continue;
+                            const double t = (zk - g.z) / om.z;
                             if (!(t > 0)) continue;
-                            Q = g + t * omega;
+                            Q = g + t * om;
                         } else {
-                            if (!((g.z - zk) * (L.z - zk) < 0)) continue;
-                            Q = g + ((zk - g.z) / (L.z - g.z)) * (L - g);
+                            if (!((g.z - zk) * (Ls.z - zk) < 0)) continue;
+                            Q = g + ((zk - g.z) / (Ls.z - g.z)) * (Ls - g);
                         }
-                        const double sc = scale(zk);
-                        double a = sample(*layers[k], Q.x / sc + W / 2.0, H / 2.0 - cy - (Q.y - cy) / sc);
+                        double a = cast(k, Q, g);
                         const double dist = length(Q - g);
                         if (c.range && dist > *c.range) a = 0;
                         if (c.fade) a *= std::max(0.0, 1 - dist / *c.fade);
                         through *= 1 - a;
                     }
-                    s = 1 - through;
+                    sum += 1 - through;
+                    ++counted;
                 }
+                double s = counted ? sum / counted : 0.0;
                 if (c.matte) s *= c.matte->at(i, j, 3);
                 float* p = out.pixel(i, j);
                 p[0] = p[1] = p[2] = p[3] = float(s);
@@ -905,6 +954,90 @@ TEST(ShadowExtensions, FadeAndRange)
     // Near the feet the fade barely thins the shadow; far out it is gone.
     const int row = lowestOpaqueRow(mainFigure());
     EXPECT_GT(faded.node->at(112, row, 3), 0.9f);
+}
+
+// ---- Soft shadows ---------------------------------------------------------------------------------------
+
+namespace {
+
+// The mean coverage over the given rows, within the columns where the hard shadow is between `lo`
+// and `hi` wide: a measure of how soft the edge is there (the count of partial pixels).
+long partialPixels(const Image& img, int y0, int y1)
+{
+    long n = 0;
+    for (int y = y0; y < y1; ++y)
+        for (int x = 0; x < img.frameWidth(); ++x) {
+            const float s = img.at(x, y, 3);
+            n += s > 0.1f && s < 0.9f;
+        }
+    return n;
+}
+
+} // namespace
+
+TEST(ShadowExtensions, ContactHardening)
+{
+    // Sharp at the feet, soft toward the head's end of the shadow: seen from above (horizon row 10)
+    // the shadow behind the character is long.
+    Case c;
+    c.azimuth = 20;
+    c.elevation = 35;
+    c.horizonRow = 10;
+    c.D = 300;
+    c.contactSoftness = 0.08;
+    c.softSamples = 64;
+    c.name = "contact_softness 0.08";
+    const CaseRun r = check(c);
+    Case hard = c;
+    hard.contactSoftness = 0;
+    hard.name = "hard, for comparison";
+    const CaseRun h = check(hard);
+    // The rows the hard shadow spans; its first and last sixths are the tip and the feet.
+    int top = kH, bottom = -1;
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x)
+            if (h.node->at(x, y, 3) >= 0.5f) {
+                top = std::min(top, y);
+                bottom = std::max(bottom, y);
+            }
+    ASSERT_GT(bottom - top, 30);
+    const int sixth = (bottom - top) / 6;
+    const long nearSoft = partialPixels(*r.node, bottom - sixth, bottom + 1), nearHard = partialPixels(*h.node, bottom - sixth, bottom + 1);
+    const long farSoft = partialPixels(*r.node, top - sixth, top + sixth), farHard = partialPixels(*h.node, top - sixth, top + sixth);
+    std::cout << "[ shadow+ ] partial pixels at the feet: soft " << nearSoft << ", hard " << nearHard << "; at the tip: soft " << farSoft
+              << ", hard " << farHard << std::endl;
+    EXPECT_GT(farSoft, 2 * farHard) << "soft far from the contact";
+    EXPECT_GT(double(farSoft) / double(std::max(1L, farHard)), 1.5 * double(nearSoft) / double(std::max(1L, nearHard))) << "sharper at the feet";
+    Case dir = c;
+    dir.directional = true;
+    dir.name = "contact_softness 0.08, directional";
+    check(dir);
+}
+
+TEST(ShadowExtensions, AreaLight)
+{
+    Case c;
+    c.azimuth = 20;
+    c.elevation = 40;
+    c.lightRadius = 25;
+    c.softSamples = 64;
+    c.name = "light_radius 25, 64 samples";
+    const CaseRun r = check(c);
+    Case hard = c;
+    hard.lightRadius = 0;
+    hard.name = "point light, for comparison";
+    const CaseRun h = check(hard);
+    EXPECT_GT(partialPixels(*r.node, 0, kH), 2 * partialPixels(*h.node, 0, kH)) << "an area light softens the edge";
+    Case dir = c;
+    dir.directional = true;
+    dir.name = "light_radius 25, directional";
+    check(dir);
+    Case wall = c;
+    wall.wall = WallSpec{40};
+    wall.azimuth = 15;
+    wall.elevation = 30;
+    wall.name = "light_radius 25 onto a wall";
+    check(wall);
 }
 
 TEST(ShadowExtensions, ReceiverMatteClipsTheShadow)
