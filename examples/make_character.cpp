@@ -3,6 +3,12 @@
 // examples and tests can ship and regenerate it).
 //
 //   make_character OUTDIR [--frames N] [--width W] [--height H] [--jump-from F]
+//                  [--name NAME] [--feet ROW] [--size PERCENT] [--start PERCENT]
+//
+// --feet puts the feet on image row ROW (default 0.86 H), --size scales the figure (a character
+// further away is drawn smaller), --start is where the walk begins, in percent of the width
+// (default 22), and NAME the files' prefix (default walk): a second character for
+// examples/two_characters.kage.
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -34,12 +40,18 @@ struct Capsule {
 };
 
 // The figure at frame f: positions in pixels, image rows downward.
-std::vector<Capsule> pose(int f, int frames, int jumpFrom, double W, double H)
+struct Placement {
+    double feet = -1;     // image row of the feet; < 0: 0.86 H
+    double size = 1;      // scale of the figure
+    double start = 0.22;  // where the walk starts, as a fraction of the width
+};
+
+std::vector<Capsule> pose(int f, int frames, int jumpFrom, double W, double H, const Placement& at)
 {
-    const double s = H / 540.0;              // drawn for 540 rows, scaled to the frame
-    const double groundV = 0.86 * H;         // where the feet stand
+    const double s = at.size * H / 540.0;    // drawn for 540 rows, scaled to the frame
+    const double groundV = at.feet >= 0 ? at.feet : 0.86 * H;  // where the feet stand
     const double walkT = double(std::min(f, jumpFrom) - 1) / std::max(1, frames - 1);
-    double x = W * (0.22 + 0.5 * walkT);
+    double x = W * (at.start + 0.5 * walkT);
     double lift = 0;
     if (f > jumpFrom) {
         const double t = double(f - jumpFrom) / std::max(1, frames - jumpFrom);  // 0..1 over the jump
@@ -69,13 +81,20 @@ std::vector<Capsule> pose(int f, int frames, int jumpFrom, double W, double H)
 int main(int argc, char** argv)
 {
     if (argc < 2) {
-        std::cerr << "usage: make_character OUTDIR [--frames N] [--width W] [--height H] [--jump-from F]\n";
+        std::cerr << "usage: make_character OUTDIR [--frames N] [--width W] [--height H] [--jump-from F] [--name NAME] [--feet ROW] "
+                     "[--size PERCENT] [--start PERCENT]\n";
         return 2;
     }
     const std::string dir = argv[1];
     int frames = 24, W = 960, H = 540, jumpFrom = -1;
+    std::string name = "walk";
+    Placement at;
     for (int i = 2; i + 1 < argc; i += 2) {
         const std::string k = argv[i];
+        if (k == "--name") {
+            name = argv[i + 1];
+            continue;
+        }
         const int v = std::atoi(argv[i + 1]);
         if (v <= 0) {
             std::cerr << "make_character: " << k << " needs a positive number\n";
@@ -85,6 +104,9 @@ int main(int argc, char** argv)
         else if (k == "--width") W = v;
         else if (k == "--height") H = v;
         else if (k == "--jump-from") jumpFrom = v;
+        else if (k == "--feet") at.feet = v;
+        else if (k == "--size") at.size = v / 100.0;
+        else if (k == "--start") at.start = v / 100.0;
         else {
             std::cerr << "make_character: unknown option " << k << "\n";
             return 2;
@@ -95,7 +117,7 @@ int main(int argc, char** argv)
     constexpr int ss = 4;  // 4 x 4 samples a pixel for the anti-aliased edge
     std::vector<unsigned char> px(size_t(W) * H * 4);
     for (int f = 1; f <= frames; ++f) {
-        const auto shapes = pose(f, frames, jumpFrom, W, H);
+        const auto shapes = pose(f, frames, jumpFrom, W, H, at);
         for (int j = 0; j < H; ++j)
             for (int i = 0; i < W; ++i) {
                 float rgb[3] = {0, 0, 0};
@@ -115,9 +137,9 @@ int main(int argc, char** argv)
                 for (int k = 0; k < 3; ++k) o[k] = hits ? (unsigned char)std::lround(255 * rgb[k] / hits) : 0;
                 o[3] = (unsigned char)std::lround(255.0 * hits / (ss * ss));
             }
-        char name[64];
-        std::snprintf(name, sizeof name, "walk.%04d.png", f);
-        const std::string path = (std::filesystem::path(dir) / name).string();
+        char file[320];
+        std::snprintf(file, sizeof file, "%s.%04d.png", name.c_str(), f);
+        const std::string path = (std::filesystem::path(dir) / file).string();
         auto out = OIIO::ImageOutput::create(path);
         OIIO::ImageSpec spec(W, H, 4, OIIO::TypeDesc::UINT8);
         spec.attribute("oiio:UnassociatedAlpha", 1);  // colour as drawn; alpha apart
