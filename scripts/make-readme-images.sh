@@ -9,6 +9,11 @@ out=render/figures
 "$kage" render examples/fig6.kage --output-dir "$out" > /dev/null
 "$kage" render examples/fig11.kage --output-dir "$out" > /dev/null
 "$kage" render examples/fig9.kage --output-dir "$out" > /dev/null
+# The second character of examples/two_characters.kage: 300 pixels behind, drawn smaller, its feet
+# where the ground at that depth is seen.
+[ -f examples/frames/far.0024.png ] || build/release/examples/make_character examples/frames --name far --feet 401 --size 84 --start 45 > /dev/null
+"$kage" render examples/two_characters.kage --frames 8 --output-dir "$out" > /dev/null
+"$kage" render examples/receivers.kage --frames 8 --output-dir "$out" > /dev/null
 mkdir -p docs/images
 oiiotool render/example/preview.0001.png render/example/preview.0008.png render/example/preview.0016.png render/example/preview.0022.png \
   --mosaic:pad=4 2x2 --resize 960x0 -o docs/images/shot.png
@@ -23,4 +28,6 @@ for kind in overhead wall; do
 done
 oiiotool "$out"/fig9_overhead.0008.png --cut 240x120+240+380 "$out"/fig9_overhead.0018.png --cut 360x120+380+400 \
   --mosaic:pad=4 2x1 -o docs/images/fig9_overhead_detail.png
+cp "$out"/two_characters.0008.png docs/images/two_characters.png
+cp "$out"/receivers.0008.png docs/images/receivers.png
 ls -l docs/images
