@@ -1,5 +1,6 @@
 add_library(kage_nodes STATIC
   alpha_simplify.cpp
+  occluder_shape.cpp
   blur.cpp
   builtins.cpp
   checker.cpp

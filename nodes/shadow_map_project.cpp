@@ -10,6 +10,7 @@
 // `map_resolution` texels span the layer's longer side.
 #include "graph/evaluator.h"
 #include "graph/registry.h"
+#include "nodes/occluder_shape.h"
 #include "nodes/shadow_geometry.h"
 #include "nodes/shadow_receivers.h"
 
@@ -159,7 +160,7 @@ public:
 
     Result compute(const Context& ctx, int) const override
     {
-        const ImagePtr occ = ctx.inputImage(0);
+        const ImagePtr occ = shaped(ctx, ctx.inputImage(0));
         const double W = occ->frameWidth(), H = occ->frameHeight();
         const double declination = ctx.getFloat("declination");
         if (!(declination > 0 && declination < 180)) ctx.fail("parameter 'declination' must lie in (0, 180), not " + std::to_string(declination));
@@ -309,6 +310,8 @@ private:
         addParam(floatParam("contact_softness", 0, 0, 10, "contact hardening: the shadow at G is the occluder's alpha averaged over a disc of radius contact_softness |G - Q| about the point Q that casts it, so it is sharp at the contact and soft far from it; 0: off"));
         addParam(floatParam("light_radius", 0, 0, std::nullopt, "an area light: a disc of this radius, pixels, facing the pivot, sampled at soft_samples points (a directional light: the same disc seen at light_distance); 0: a point"));
         addParam(intParam("soft_samples", 32, 1, 1024, "samples of the area light's disc and of the contact-hardening disc"));
+        addParam(enumParam("shape", {"silhouette", "ellipse"}, "silhouette", "what casts: the occluder's silhouette, or the ellipse of its centroid and second moments (a stylised blob that follows the same light and ground)"));
+        addParam(floatParam("inflate", 0, -1000, 1000, "pixels by which the casting shape grows before it casts (negative: shrinks); 0 leaves it as it is"));
     }
 
     // Whether anything past the ground-only cast of the paper is asked for.
@@ -317,6 +320,15 @@ private:
         return !ctx.getBool("ground") || ctx.getBool("wall") || ctx.getBool("box") || ctx.getBool("step") || ctx.connected(kReceiverDepth) ||
                ctx.connected(kOther) || ctx.connected(kReceiverMatte) || !ctx.isAuto("fade") || !ctx.isAuto("range") ||
                ctx.getFloat("contact_softness") > 0 || ctx.getFloat("light_radius") > 0;
+    }
+
+    // The occluder as it casts: as given, or its moment ellipse, inflated or deflated.
+    static ImagePtr shaped(const Context& ctx, ImagePtr occ)
+    {
+        if (ctx.getString("shape") == "ellipse") occ = std::make_shared<const Image>(momentEllipse(*occ));
+        const double grow = ctx.getFloat("inflate");
+        if (grow != 0) occ = std::make_shared<const Image>(inflated(*occ, grow));
+        return occ;
     }
 
     static ImagePtr frameInput(const Context& ctx, int input, const char* name, Box2i frame)
@@ -385,7 +397,7 @@ private:
             const double z = ctx.getFloat("other_depth");
             if (!cam.orthographic() && !(z < cam.D))
                 ctx.fail("parameter 'other_depth' " + std::to_string(z) + " puts the other layer behind the camera (camera_distance " + std::to_string(cam.D) + ")");
-            ImagePtr other = frameInput(ctx, kOther, "other", frame);
+            ImagePtr other = shaped(ctx, frameInput(ctx, kOther, "other", frame));
             layers.push_back({other, z, intersect(other->dataWindow(), frame)});
         }
         const bool layersReceive = layers.size() > 1;

@@ -142,7 +142,72 @@ struct Case {
     std::optional<double> bias;
     double lightRadius = 0, contactSoftness = 0;
     int softSamples = 32;
+    bool ellipse = false;
+    double inflate = 0;
 };
+
+// ---- The occluder's shape, by brute force --------------------------------------------------------
+
+// The silhouette (alpha >= 0.5, nothing beyond the frame) moved out by r: alpha clamp(r - sd + 0.5),
+// sd the distance from the pixel's centre to the nearest centre on the other side, less 0.5,
+// positive outside. Searched within |r| + 2 pixels; beyond that the pixel is fully in or out.
+Image inflateByHand(const Image& occ, double r)
+{
+    const int W = occ.frameWidth(), H = occ.frameHeight();
+    const auto in = [&](int x, int y) { return x >= 0 && y >= 0 && x < W && y < H && occ.at(x, y, 3) >= 0.5f; };
+    Image out(Box2i{0, 0, W, H}, Box2i{0, 0, W, H});
+    const int reach = int(std::ceil(std::abs(r))) + 2;
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            const bool self = in(x, y);
+            double best = INFINITY;
+            for (int dy = -reach; dy <= reach; ++dy)
+                for (int dx = -reach; dx <= reach; ++dx)
+                    if (in(x + dx, y + dy) != self) best = std::min(best, std::hypot(double(dx), double(dy)));
+            const double sd = self ? -(best - 0.5) : best - 0.5;
+            const float a = float(std::clamp(r - sd + 0.5, 0.0, 1.0));
+            float* p = out.pixel(x, y);
+            p[0] = p[1] = p[2] = p[3] = a;
+        }
+    return out;
+}
+
+// The ellipse of the alpha's centroid and second moments, (x - m)^T C^-1 (x - m) <= 4, 4 x 4 samples.
+Image ellipseByHand(const Image& occ)
+{
+    const int W = occ.frameWidth(), H = occ.frameHeight();
+    double m = 0, su = 0, sv = 0;
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            const double a = occ.at(x, y, 3);
+            m += a;
+            su += a * (x + 0.5);
+            sv += a * (y + 0.5);
+        }
+    const double cu = su / m, cv = sv / m;
+    double a11 = 0, a12 = 0, a22 = 0;
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            const double a = occ.at(x, y, 3);
+            a11 += a * (x + 0.5 - cu) * (x + 0.5 - cu) / m;
+            a12 += a * (x + 0.5 - cu) * (y + 0.5 - cv) / m;
+            a22 += a * (y + 0.5 - cv) * (y + 0.5 - cv) / m;
+        }
+    const double det = a11 * a22 - a12 * a12;
+    Image out(Box2i{0, 0, W, H}, Box2i{0, 0, W, H});
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            int hits = 0;
+            for (int b = 0; b < 4; ++b)
+                for (int a = 0; a < 4; ++a) {
+                    const double du = x + (a + 0.5) / 4 - cu, dv = y + (b + 0.5) / 4 - cv;
+                    hits += (a22 * du * du - 2 * a12 * du * dv + a11 * dv * dv) / det <= 4;
+                }
+            float* p = out.pixel(x, y);
+            p[0] = p[1] = p[2] = p[3] = float(hits) / 16.0f;
+        }
+    return out;
+}
 
 std::string num(double x)
 {
@@ -184,6 +249,8 @@ NodeHarness& apply(NodeHarness& h, const Case& c, const Image& occ)
     if (c.lightRadius > 0) h.set("light_radius", c.lightRadius);
     if (c.contactSoftness > 0) h.set("contact_softness", c.contactSoftness);
     if (c.softSamples != 32) h.set("soft_samples", c.softSamples);
+    if (c.ellipse) h.set("shape", "ellipse");
+    if (c.inflate != 0) h.set("inflate", c.inflate);
     return h;
 }
 
@@ -204,9 +271,12 @@ struct Reference {
     double cy = 0, yg = 0;
     V3 O, ex{1, 0, 0}, d, n, L, omega;
     bool ortho = false;
+    Image castMain;  // the character's layer as it casts: its shape, ellipse and inflation applied
 
     Reference(const Case& cs, const Image& o) : c(cs), occ(o)
     {
+        castMain = c.ellipse ? ellipseByHand(occ) : occ;
+        if (c.inflate != 0) castMain = inflateByHand(castMain, c.inflate);
         W = occ.frameWidth();
         H = occ.frameHeight();
         ortho = std::isinf(c.D);
@@ -409,7 +479,7 @@ struct Reference {
     // of 20 equal-area samples).
     double cast(int k, V3 Q, V3 g) const
     {
-        const Image* layers[2] = {&occ, c.other};
+        const Image* layers[2] = {&castMain, c.other};
         const double zs[2] = {0, c.otherDepth};
         const double sc = scale(zs[k]);
         const auto at = [&](V3 q) { return sample(*layers[k], q.x / sc + W / 2.0, H / 2.0 - cy - (q.y - cy) / sc); };
@@ -1038,6 +1108,48 @@ TEST(ShadowExtensions, AreaLight)
     wall.elevation = 30;
     wall.name = "light_radius 25 onto a wall";
     check(wall);
+}
+
+// ---- The casting shape ------------------------------------------------------------------------------
+
+TEST(ShadowExtensions, InflateAndDeflate)
+{
+    Case c;
+    c.azimuth = 25;
+    c.elevation = 40;
+    c.name = "as drawn";
+    const CaseRun plain = check(c);
+    Case fat = c;
+    fat.inflate = 4;
+    fat.name = "inflate 4";
+    const CaseRun grown = check(fat);
+    Case thin = c;
+    thin.inflate = -3;
+    thin.name = "inflate -3 (deflate)";
+    const CaseRun shrunk = check(thin);
+    EXPECT_GT(grown.agreement.refMask, plain.agreement.refMask * 11 / 10);
+    EXPECT_LT(shrunk.agreement.refMask, plain.agreement.refMask * 9 / 10);
+    // Inflating then casting covers the plain shadow.
+    EXPECT_EQ(maskGained(*plain.node, *grown.node), 0);
+}
+
+TEST(ShadowExtensions, EllipseShape)
+{
+    // The stylised blob: the ellipse of the character's moments, cast by the same light on the same
+    // ground.
+    Case c;
+    c.azimuth = 25;
+    c.elevation = 40;
+    c.ellipse = true;
+    c.name = "shape ellipse";
+    const CaseRun r = check(c);
+    Case plain = c;
+    plain.ellipse = false;
+    EXPECT_LT(kage::testing::maskIoU(*r.node, *groundOnly(plain), 3, 0.5), 0.9) << "not the silhouette's shadow";
+    Case inflatedEllipse = c;
+    inflatedEllipse.inflate = 3;
+    inflatedEllipse.name = "shape ellipse, inflate 3";
+    check(inflatedEllipse);
 }
 
 TEST(ShadowExtensions, ReceiverMatteClipsTheShadow)

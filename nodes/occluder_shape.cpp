@@ -1,0 +1,149 @@
+#include "nodes/occluder_shape.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace kage::shadow {
+namespace {
+
+// Squared Euclidean distance transform of a 1D sampled function (Felzenszwalb and Huttenlocher):
+// d[q] = min_p (q - p)^2 + f[p].
+void transform1d(const std::vector<double>& f, std::vector<double>& d, std::vector<int>& v, std::vector<double>& z)
+{
+    const int n = int(f.size());
+    d.resize(size_t(n));
+    v.resize(size_t(n));
+    z.resize(size_t(n) + 1);
+    int k = 0;
+    v[0] = 0;
+    z[0] = -INFINITY;
+    z[1] = INFINITY;
+    for (int q = 1; q < n; ++q) {
+        double s;
+        while (true) {
+            const int p = v[size_t(k)];
+            s = ((f[size_t(q)] + double(q) * q) - (f[size_t(p)] + double(p) * p)) / (2.0 * (q - p));
+            if (s <= z[size_t(k)] && k > 0) {
+                --k;
+                continue;
+            }
+            break;
+        }
+        ++k;
+        v[size_t(k)] = q;
+        z[size_t(k)] = s;
+        z[size_t(k) + 1] = INFINITY;
+    }
+    k = 0;
+    for (int q = 0; q < n; ++q) {
+        while (z[size_t(k) + 1] < q) ++k;
+        const int p = v[size_t(k)];
+        d[size_t(q)] = double(q - p) * (q - p) + f[size_t(p)];
+    }
+}
+
+// Distances from every cell of a w x h grid to the nearest cell where `feature` holds.
+std::vector<double> distances(const std::vector<char>& feature, int w, int h)
+{
+    constexpr double far = 1e20;
+    std::vector<double> g(feature.size());
+    for (size_t i = 0; i < g.size(); ++i) g[i] = feature[i] ? 0 : far;
+    std::vector<double> f, d, z;
+    std::vector<int> v;
+    for (int y = 0; y < h; ++y) {
+        f.assign(g.begin() + size_t(y) * w, g.begin() + size_t(y + 1) * w);
+        transform1d(f, d, v, z);
+        std::copy(d.begin(), d.end(), g.begin() + size_t(y) * w);
+    }
+    f.resize(size_t(h));
+    for (int x = 0; x < w; ++x) {
+        for (int y = 0; y < h; ++y) f[size_t(y)] = g[size_t(y) * w + x];
+        transform1d(f, d, v, z);
+        for (int y = 0; y < h; ++y) g[size_t(y) * w + x] = std::sqrt(d[size_t(y)]);
+    }
+    return g;
+}
+
+void setAlpha(float* p, float a) { p[0] = p[1] = p[2] = p[3] = a; }
+
+} // namespace
+
+Image inflated(const Image& occ, double r)
+{
+    const Box2i frame = occ.frame();
+    const Box2i src = intersect(occ.dataWindow(), frame);
+    if (src.empty()) return Image(frame, Box2i{});
+    // The grid: the result's window and one ring beyond it, so that the frame's edge counts as
+    // outside (texels beyond the frame are 0).
+    const int reach = int(std::ceil(std::max(0.0, r))) + 1;
+    const Box2i out = intersect(src.grown(reach), frame);
+    const Box2i grid = out.grown(1);
+    const int w = grid.width(), h = grid.height();
+    std::vector<char> inside(size_t(w) * h), outside(size_t(w) * h);
+    for (int y = grid.y0; y < grid.y1; ++y)
+        for (int x = grid.x0; x < grid.x1; ++x) {
+            const size_t k = size_t(y - grid.y0) * w + size_t(x - grid.x0);
+            const bool in = frame.contains(x, y) && occ.at(x, y, 3) >= 0.5f;
+            inside[k] = in;
+            outside[k] = !in;
+        }
+    const std::vector<double> toInside = distances(inside, w, h), toOutside = distances(outside, w, h);
+    Image img(frame, out);
+    for (int y = out.y0; y < out.y1; ++y)
+        for (int x = out.x0; x < out.x1; ++x) {
+            const size_t k = size_t(y - grid.y0) * w + size_t(x - grid.x0);
+            const double sd = inside[k] ? -(toOutside[k] - 0.5) : toInside[k] - 0.5;
+            setAlpha(img.pixel(x, y), float(std::clamp(r - sd + 0.5, 0.0, 1.0)));
+        }
+    return img;
+}
+
+Image momentEllipse(const Image& occ)
+{
+    const Box2i frame = occ.frame();
+    const Box2i src = intersect(occ.dataWindow(), frame);
+    double m0 = 0, mu = 0, mv = 0;
+    for (int y = src.y0; y < src.y1; ++y)
+        for (int x = src.x0; x < src.x1; ++x) {
+            const double a = occ.at(x, y, 3);
+            m0 += a;
+            mu += a * (x + 0.5);
+            mv += a * (y + 0.5);
+        }
+    if (!(m0 > 0)) return Image(frame, Box2i{});
+    mu /= m0;
+    mv /= m0;
+    double cuu = 0, cuv = 0, cvv = 0;
+    for (int y = src.y0; y < src.y1; ++y)
+        for (int x = src.x0; x < src.x1; ++x) {
+            const double a = occ.at(x, y, 3), du = x + 0.5 - mu, dv = y + 0.5 - mv;
+            cuu += a * du * du;
+            cuv += a * du * dv;
+            cvv += a * dv * dv;
+        }
+    cuu /= m0;
+    cuv /= m0;
+    cvv /= m0;
+    const double det = cuu * cvv - cuv * cuv;
+    if (!(det > 0)) return Image(frame, Box2i{});
+    // The inverse covariance, and the bounds of (x - m)^T C^-1 (x - m) <= 4: |du| <= 2 sqrt(cuu).
+    const double iuu = cvv / det, iuv = -cuv / det, ivv = cuu / det;
+    const double ru = 2 * std::sqrt(cuu), rv = 2 * std::sqrt(cvv);
+    const Box2i box = intersect(Box2i{int(std::floor(mu - ru)) - 1, int(std::floor(mv - rv)) - 1, int(std::ceil(mu + ru)) + 1, int(std::ceil(mv + rv)) + 1}, frame);
+    Image img(frame, box);
+    constexpr int ss = 4;
+    for (int y = box.y0; y < box.y1; ++y)
+        for (int x = box.x0; x < box.x1; ++x) {
+            int hits = 0;
+            for (int b = 0; b < ss; ++b)
+                for (int a = 0; a < ss; ++a) {
+                    const double du = x + (a + 0.5) / ss - mu, dv = y + (b + 0.5) / ss - mv;
+                    hits += iuu * du * du + 2 * iuv * du * dv + ivv * dv * dv <= 4;
+                }
+            setAlpha(img.pixel(x, y), float(hits) / float(ss * ss));
+        }
+    return img;
+}
+
+} // namespace kage::shadow
