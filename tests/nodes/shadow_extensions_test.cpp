@@ -1253,3 +1253,70 @@ TEST(ShadowExtensions, BadParametersAreNamed)
         EXPECT_NE(msg.find(param), std::string::npos) << param << ": " << msg;
     }
 }
+
+TEST(ShadowExtensions, LightBelowTheGroundWithReceivers)
+{
+    // A light under the ground: the ground itself stands between it and every receiver above it, so
+    // no face the camera sees is lit and nothing casts.
+    for (const double el : {-20.0, -5.0}) {
+        Case c;
+        c.elevation = el;
+        c.wall = WallSpec{40};
+        c.box = BoxSpec{40, 20, 50, 20, 30};
+        c.name = "light below the ground, wall and box, el " + std::to_string(int(el));
+        const CaseRun r = check(c, mainFigure(), false);
+        EXPECT_TRUE(allZero(*r.node)) << c.name;
+    }
+}
+
+TEST(ShadowExtensions, LightInTheLayerPlaneWithOverheadOffCastsNothing)
+{
+    // The light at azimuth 90 lies in the character's plane: no segment from a receiver to it
+    // crosses that plane strictly between, so the character casts nothing, on the ground or on the
+    // wall. A second layer at z = -20, off the light's plane, still casts onto the wall behind it.
+    Case c;
+    c.azimuth = 90;
+    c.elevation = 30;
+    c.wall = WallSpec{25};
+    c.otherDepth = -20;
+    const double yg = kH / 2.0 - (lowestOpaqueRow(mainFigure()) + 1);
+    const Image other = figure(kW, kH, 200, groundRowAt(-20, c.D, c.horizonRow, yg), 70);
+    c.other = &other;
+    c.name = "light in the layer plane, overhead off";
+    const CaseRun r = check(c, mainFigure(), false);
+    EXPECT_GT(r.agreement.refMask, 50) << "the second layer casts";
+    // The character casts nothing: the same with its layer empty (its raw alpha still fixing the
+    // ground and the pivot), away from its own pixels (which receive only while it is there).
+    NodeHarness h("ShadowMapProject");
+    apply(h, c, mainFigure());
+    h.input("occluder", Image(Box2i{0, 0, kW, kH}, Box2i{})).input("source", mainFigure());
+    const ImagePtr without = h.evaluate();
+    const Image main = mainFigure();
+    double worst = 0;
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x)
+            if (main.at(x, y, 3) < 0.5f) worst = std::max(worst, double(std::abs(r.node->at(x, y, 3) - without->at(x, y, 3))));
+    EXPECT_LT(worst, 1e-6);
+}
+
+TEST(ShadowExtensions, EmptyFramesInTheGeneralPath)
+{
+    const Image empty(Box2i{0, 0, kW, kH}, Box2i{});
+    // Nothing in either layer: nothing cast, no error (the raw source still fixes the ground).
+    {
+        NodeHarness h("ShadowMapProject");
+        h.input("occluder", empty).input("source", mainFigure()).input("other", empty).set("wall", "true");
+        ImagePtr out;
+        ASSERT_NO_THROW(out = h.evaluate());
+        EXPECT_TRUE(allZero(*out));
+    }
+    // The character's layer empty in this frame, the other present: the other still casts.
+    {
+        NodeHarness h("ShadowMapProject");
+        const Image other = figure(kW, kH, 150, 130, 70);
+        h.input("occluder", empty).input("source", mainFigure()).input("other", other);
+        ImagePtr out;
+        ASSERT_NO_THROW(out = h.evaluate());
+        EXPECT_FALSE(allZero(*out));
+    }
+}
