@@ -8,6 +8,11 @@
 // The map's image plane is the layer plane itself (an off-axis projection from the light), so its
 // texels line up with the occluder's pixels and it needs to cover only the occluder's data window;
 // `map_resolution` texels span the layer's longer side.
+//
+// Past the paper (docs/shadow-extensions.md) the same maps serve other receivers and occluders: a
+// wall, a box, a step, a depth image and a second occluder layer at its own depth, with fade, range,
+// contact hardening, an area light and a reshaped occluder. Those take a general path that finds
+// each pixel's nearest receiver; the paper's ground-only cast keeps its own, unchanged path.
 #include "graph/evaluator.h"
 #include "graph/registry.h"
 #include "nodes/occluder_shape.h"

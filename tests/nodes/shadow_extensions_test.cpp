@@ -989,6 +989,17 @@ TEST(ShadowExtensions, TwoOccludersShadowTheGroundAndEachOther)
     front.directional = true;
     front.name = "two occluders, z 0 and +40, directional";
     check(front, main);
+    // Orthographic: the layers are not scaled; on a ground rising at 45 degrees both are seen.
+    Case ortho = c;
+    ortho.D = INFINITY;
+    ortho.declination = 45;
+    ortho.azimuth = -30;
+    ortho.elevation = 30;
+    const Image beside = figure(kW, kH, 170, 130, 70);
+    ortho.other = &beside;
+    ortho.otherDepth = -40;
+    ortho.name = "two occluders, orthographic";
+    check(ortho, main);
 }
 
 TEST(ShadowExtensions, OtherDepthBehindTheCameraIsAnError)
