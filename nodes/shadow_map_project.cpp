@@ -92,7 +92,7 @@ struct Falloff {
 // What the general receiver path adds to a lookup.
 struct Extras {
     Falloff falloff;
-    double contactSoftness = 0;
+    double contactSoftness = 0, softRadius = 0;  // the disc's radius: softRadius + contactSoftness |G - Q|
     std::vector<glm::dvec2> disc;  // sample points in the unit disc
 };
 
@@ -312,7 +312,8 @@ private:
         addParam(floatParam("other_depth", -60, std::nullopt, std::nullopt, "world z of the other occluder layer (negative: behind the character), pixels; the layer is scaled by (D - z) / D so it projects as drawn"));
         addParam(autoDefault(floatParam("fade", 0, 0.001, std::nullopt, "the shadow thins linearly to nothing at this distance from the occluder point that casts it, pixels; auto: no fade")));
         addParam(autoDefault(floatParam("range", 0, 0, std::nullopt, "occluder points further than this from the receiver point cast nothing, pixels; auto: unlimited")));
-        addParam(floatParam("contact_softness", 0, 0, 10, "contact hardening: the shadow at G is the occluder's alpha averaged over a disc of radius contact_softness |G - Q| about the point Q that casts it, so it is sharp at the contact and soft far from it; 0: off"));
+        addParam(floatParam("contact_softness", 0, 0, 10, "contact hardening: the shadow at G is the occluder's alpha averaged over a disc of radius soft_radius + contact_softness |G - Q| about the point Q that casts it, so it is sharp at the contact and soft far from it; 0: off"));
+        addParam(floatParam("soft_radius", 0, 0, 1000, "the uniform part of that disc's radius, pixels in the occluder's plane: alone a uniform blur, with contact_softness a blend of the two; 0: none"));
         addParam(floatParam("light_radius", 0, 0, std::nullopt, "an area light: a disc of this radius, pixels, facing the pivot, sampled at soft_samples points (a directional light: the same disc seen at light_distance); 0: a point"));
         addParam(intParam("soft_samples", 32, 1, 1024, "samples of the area light's disc and of the contact-hardening disc"));
         addParam(enumParam("shape", {"silhouette", "ellipse"}, "silhouette", "what casts: the occluder's silhouette, or the ellipse of its centroid and second moments (a stylised blob that follows the same light and ground)"));
@@ -324,7 +325,7 @@ private:
     {
         return !ctx.getBool("ground") || ctx.getBool("wall") || ctx.getBool("box") || ctx.getBool("step") || ctx.connected(kReceiverDepth) ||
                ctx.connected(kOther) || ctx.connected(kReceiverMatte) || !ctx.isAuto("fade") || !ctx.isAuto("range") ||
-               ctx.getFloat("contact_softness") > 0 || ctx.getFloat("light_radius") > 0;
+               ctx.getFloat("contact_softness") > 0 || ctx.getFloat("soft_radius") > 0 || ctx.getFloat("light_radius") > 0;
     }
 
     // The occluder as it casts: as given, or its moment ellipse, inflated or deflated.
@@ -424,6 +425,7 @@ private:
         if (!ctx.isAuto("fade")) extras.falloff.fade = ctx.getFloat("fade");
         if (!ctx.isAuto("range")) extras.falloff.range = ctx.getFloat("range");
         extras.contactSoftness = ctx.getFloat("contact_softness");
+        extras.softRadius = ctx.getFloat("soft_radius");
         const int samples = ctx.getInt("soft_samples");
         extras.disc = vogelDisc(samples);
 
@@ -447,7 +449,7 @@ private:
         // other receivers may be anywhere in the request.
         Box2i region = request;
         // A soft shadow reaches past the hard one's footprint.
-        const bool soft = extras.contactSoftness > 0 || ctx.getFloat("light_radius") > 0;
+        const bool soft = extras.contactSoftness > 0 || extras.softRadius > 0 || ctx.getFloat("light_radius") > 0;
         if (prims.ground && !prims.wall && prims.blocks.empty() && !depthImg && !layersReceive && !soft) {
             Box2i reach;
             for (size_t l = 0; l < lights.size(); ++l)
@@ -584,8 +586,9 @@ private:
     //
     // Extended (docs/shadow-extensions.md): each occluding texel's alpha is weighted by the falloff
     // of its distance from g (fade and range; along the light's ray that distance is the difference
-    // of the depths), and with contact_softness the footprint is a disc of radius
-    // contact_softness |G - Q| about Q, sampled at the extras' disc points, instead of the PCF square.
+    // of the depths), and with contact_softness or soft_radius the footprint is a disc of radius
+    // soft_radius + contact_softness |G - Q| about Q, sampled at the extras' disc points, instead of
+    // the PCF square.
     template <bool Extended>
     static double lookup(const ShadowMap& m, const Light& light, const glm::dvec3& g, int pcf, double bias, const Extras* extras = nullptr)
     {
@@ -620,9 +623,9 @@ private:
             return nearer ? m.alpha[k] : 0.0;
         };
         if constexpr (Extended) {
-            if (extras->contactSoftness > 0) {
+            if (extras->contactSoftness > 0 || extras->softRadius > 0) {
                 // The disc's radius in texels: world pixels on the occluder's plane, over its scale.
-                const double r = extras->contactSoftness * glm::length(g - q) / (m.scale * m.texel);
+                const double r = (extras->softRadius + extras->contactSoftness * glm::length(g - q)) / (m.scale * m.texel);
                 double sum = 0;
                 for (const glm::dvec2& o : extras->disc) {
                     const double sa = fa + r * o.x, sb = fb - r * o.y;

@@ -140,7 +140,7 @@ struct Case {
     std::optional<double> fade, range;
     int pcf = 1;
     std::optional<double> bias;
-    double lightRadius = 0, contactSoftness = 0;
+    double lightRadius = 0, contactSoftness = 0, softRadius = 0;
     int softSamples = 32;
     bool ellipse = false;
     double inflate = 0;
@@ -248,6 +248,7 @@ NodeHarness& apply(NodeHarness& h, const Case& c, const Image& occ)
     if (c.bias) h.set("bias", *c.bias);
     if (c.lightRadius > 0) h.set("light_radius", c.lightRadius);
     if (c.contactSoftness > 0) h.set("contact_softness", c.contactSoftness);
+    if (c.softRadius > 0) h.set("soft_radius", c.softRadius);
     if (c.softSamples != 32) h.set("soft_samples", c.softSamples);
     if (c.ellipse) h.set("shape", "ellipse");
     if (c.inflate != 0) h.set("inflate", c.inflate);
@@ -483,8 +484,8 @@ struct Reference {
         const double zs[2] = {0, c.otherDepth};
         const double sc = scale(zs[k]);
         const auto at = [&](V3 q) { return sample(*layers[k], q.x / sc + W / 2.0, H / 2.0 - cy - (q.y - cy) / sc); };
-        if (!(c.contactSoftness > 0)) return at(Q);
-        const double radius = c.contactSoftness * length(g - Q);
+        if (!(c.contactSoftness > 0 || c.softRadius > 0)) return at(Q);
+        const double radius = c.softRadius + c.contactSoftness * length(g - Q);
         double sum = 0;
         for (int ring = 0; ring < 10; ++ring)
             for (int a = 0; a < 20; ++a) {
@@ -1041,8 +1042,7 @@ TEST(ShadowExtensions, FadeAndRange)
 
 namespace {
 
-// The mean coverage over the given rows, within the columns where the hard shadow is between `lo`
-// and `hi` wide: a measure of how soft the edge is there (the count of partial pixels).
+// The pixels of partial coverage (0.1 to 0.9) in the given rows: how soft the edge is there.
 long partialPixels(const Image& img, int y0, int y1)
 {
     long n = 0;
@@ -1093,6 +1093,19 @@ TEST(ShadowExtensions, ContactHardening)
     dir.directional = true;
     dir.name = "contact_softness 0.08, directional";
     check(dir);
+    // soft_radius alone is a uniform softening, as soft at the feet as at the tip; with
+    // contact_softness it is the blend of the two.
+    Case uniform = c;
+    uniform.contactSoftness = 0;
+    uniform.softRadius = 3;
+    uniform.name = "soft_radius 3";
+    const CaseRun u = check(uniform);
+    const long nearUniform = partialPixels(*u.node, bottom - sixth, bottom + 1);
+    EXPECT_GT(nearUniform, nearSoft) << "a uniform softening blurs the contact too";
+    Case blend = c;
+    blend.softRadius = 1.5;
+    blend.name = "soft_radius 1.5 + contact_softness 0.08";
+    check(blend);
 }
 
 TEST(ShadowExtensions, AreaLight)
