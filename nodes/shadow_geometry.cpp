@@ -7,20 +7,6 @@
 
 namespace kage::shadow {
 
-glm::dvec3 Camera::layerPointAt(double u, double v, double z) const
-{
-    if (z == 0) return layerPoint(u, v);
-    const double s = scaleAt(z);
-    return {s * (u - W / 2), cy + s * (H / 2 - v - cy), z};
-}
-
-Ray Camera::ray(double u, double v) const
-{
-    if (orthographic()) return {layerPoint(u, v), {0, 0, -1}, -INFINITY};
-    const glm::dvec3 c = position();
-    return {c, layerPoint(u, v) - c, 0};
-}
-
 bool Camera::seesSide(const glm::dvec3& n, const glm::dvec3& origin) const
 {
     // A level ground's normal has z = cos 90 degrees, 6e-17 in doubles: it is edge-on to parallel
@@ -51,12 +37,20 @@ double Ground::side(const glm::dvec3& p) const { return glm::dot(n, p - origin()
 
 std::optional<glm::dvec3> Ground::receiver(const Camera& cam, double u, double v) const
 {
-    const Ray r = cam.ray(u, v);
-    const double denom = glm::dot(n, r.dir);
+    if (cam.orthographic()) {
+        // Parallel rays: every point of the ray is in front of the camera.
+        const Ray r = cam.ray(u, v);
+        const double denom = glm::dot(n, r.dir);
+        if (denom == 0) return std::nullopt;
+        return r.origin + (glm::dot(n, origin() - r.origin) / denom) * r.dir;
+    }
+    const glm::dvec3 c = cam.position();
+    const glm::dvec3 dir = cam.layerPoint(u, v) - c;
+    const double denom = glm::dot(n, dir);
     if (denom == 0) return std::nullopt;
-    const double t = glm::dot(n, origin() - r.origin) / denom;
-    if (!(t > r.tmin)) return std::nullopt;
-    return r.origin + t * r.dir;  // for a pinhole t > 0 puts it in front of the camera: its z is D (1 - t) < D
+    const double t = glm::dot(n, origin() - c) / denom;
+    if (!(t > 0)) return std::nullopt;
+    return c + t * dir;  // t > 0 puts it in front of the camera: its z is D (1 - t) < D
 }
 
 glm::dvec3 Light::direction(double azimuthDeg, double elevationDeg)

@@ -32,10 +32,20 @@ struct Camera {
     glm::dvec3 layerPoint(double u, double v) const { return {u - W / 2, H / 2 - v, 0}; }
     // The point at depth z that projects to image (u, v): the layer point scaled by (D - z) / D
     // about the camera axis (x = 0, y = cy), as an occluder layer at depth z is placed.
-    glm::dvec3 layerPointAt(double u, double v, double z) const;
+    glm::dvec3 layerPointAt(double u, double v, double z) const
+    {
+        if (z == 0) return layerPoint(u, v);
+        const double s = scaleAt(z);
+        return {s * (u - W / 2), cy + s * (H / 2 - v - cy), z};
+    }
     // (D - z) / D, 1 for the orthographic camera.
     double scaleAt(double z) const { return orthographic() ? 1.0 : (D - z) / D; }
-    Ray ray(double u, double v) const;
+    Ray ray(double u, double v) const
+    {
+        if (orthographic()) return {layerPoint(u, v), {0, 0, -1}, -INFINITY};
+        const glm::dvec3 c = position();
+        return {c, layerPoint(u, v) - c, 0};
+    }
     // World point to image (u, v); nothing for points not in front of the camera (P.z >= D).
     std::optional<glm::dvec2> project(const glm::dvec3& p) const;
     // Whether the camera is on the side `n` points to of the plane through `origin`: it sees that

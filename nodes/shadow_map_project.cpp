@@ -592,26 +592,33 @@ private:
     template <bool Extended>
     static double lookup(const ShadowMap& m, const Light& light, const glm::dvec3& g, int pcf, double bias, const Extras* extras = nullptr)
     {
+        // The paper's path has its map in the layer plane (z 0, scale 1) and keeps the plain
+        // arithmetic; the general path's maps may lie at any depth.
+        const double mz = Extended ? m.z : 0.0;
         glm::dvec3 q;
         double depth;
         if (light.directional) {
             if (light.omega.z == 0) return 0;
-            q = g - ((g.z - m.z) / light.omega.z) * light.omega;
+            q = g - ((g.z - mz) / light.omega.z) * light.omega;
             depth = glm::dot(light.omega, g);
         } else {
             const glm::dvec3 l = light.position;
             if (l.z == g.z) return 0;
-            const double s = (l.z - m.z) / (l.z - g.z);
+            const double s = (l.z - mz) / (l.z - g.z);
             if (!(s > 0)) return 0;  // the map's plane is behind the light
             q = l + s * (g - l);
             depth = glm::length(g - l);
         }
-        // The map's texel grid is the occluder's image grid: undo the layer's scale about the camera
-        // axis (none for the layer plane itself).
-        const double qu = m.scale == 1 ? q.x + m.halfW : q.x / m.scale + m.halfW;
-        const double qv = m.scale == 1 ? m.halfH - q.y : m.halfH - m.cy - (q.y - m.cy) / m.scale;
-        const double fa = (qu - m.u0) / m.texel - 0.5;
-        const double fb = (qv - m.v0) / m.texel - 0.5;
+        double fa, fb;
+        if (Extended && m.scale != 1) {
+            // The map's texel grid is the occluder's image grid: undo the layer's scale about the
+            // camera axis.
+            fa = (q.x / m.scale + m.halfW - m.u0) / m.texel - 0.5;
+            fb = (m.halfH - m.cy - (q.y - m.cy) / m.scale - m.v0) / m.texel - 0.5;
+        } else {
+            fa = (q.x + m.halfW - m.u0) / m.texel - 0.5;
+            fb = (m.halfH - q.y - m.v0) / m.texel - 0.5;
+        }
         const auto occluded = [&](int a, int b) -> double {
             if (a < 0 || b < 0 || a >= m.nx || b >= m.ny) return 0;
             const size_t k = size_t(b) * size_t(m.nx) + size_t(a);
