@@ -8,6 +8,7 @@ add_library(kage_nodes STATIC
   constant.cpp
   read.cpp
   shadow_geometry.cpp
+  shadow_map.cpp
   shadow_map_project.cpp
   shadow_receivers.cpp
   shuffle.cpp

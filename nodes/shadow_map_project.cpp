@@ -5,9 +5,8 @@
 // coverage matte (s in all four channels) over the part of the frame, plus the overscan asked for,
 // that the shadow can reach.
 //
-// The map's image plane is the layer plane itself (an off-axis projection from the light), so its
-// texels line up with the occluder's pixels and it needs to cover only the occluder's data window;
-// `map_resolution` texels span the layer's longer side.
+// The map (nodes/shadow_map.h) lies in the occluder's plane; `map_resolution` texels span the
+// layer's longer side.
 //
 // Past the paper (docs/shadow-extensions.md) the same maps serve other receivers and occluders: a
 // wall, a box, a step, a depth image and a second occluder layer at its own depth, with fade, range,
@@ -17,6 +16,7 @@
 #include "graph/registry.h"
 #include "nodes/occluder_shape.h"
 #include "nodes/shadow_geometry.h"
+#include "nodes/shadow_map.h"
 #include "nodes/shadow_receivers.h"
 
 #include <glm/geometric.hpp>
@@ -69,54 +69,6 @@ AlphaStats measure(const Image& img)
 
 // Input ports past the paper's two.
 constexpr int kReceiverDepth = 2, kOther = 3, kReceiverMatte = 4;
-
-struct ShadowMap {
-    double halfW = 0, halfH = 0;  // to turn world points into image coordinates
-    double z = 0, scale = 1, cy = 0;  // the occluder's plane z, its scale (D - z) / D, the camera axis
-    double u0 = 0, v0 = 0, texel = 1;
-    int nx = 0, ny = 0;
-    std::vector<float> depth, alpha;
-};
-
-// fade and range: an occluder point Q at distance t from its receiver point G casts with weight
-// max(0, 1 - t / fade), and not at all beyond range (either infinite when not set).
-struct Falloff {
-    double fade = INFINITY, range = INFINITY;
-    double weight(double t) const
-    {
-        if (t > range) return 0;
-        return std::isinf(fade) ? 1.0 : std::max(0.0, 1 - t / fade);
-    }
-};
-
-// What the general receiver path adds to a lookup.
-struct Extras {
-    Falloff falloff;
-    double contactSoftness = 0, softRadius = 0;  // the disc's radius: softRadius + contactSoftness |G - Q|
-    std::vector<glm::dvec2> disc;  // sample points in the unit disc
-};
-
-// n points spread evenly over the unit disc (Vogel's spiral: radius sqrt((k + 0.5) / n), the golden
-// angle apart): the samples of an area light and of the contact-hardening footprint.
-std::vector<glm::dvec2> vogelDisc(int n)
-{
-    const double golden = M_PI * (3 - std::sqrt(5.0));
-    std::vector<glm::dvec2> d;
-    for (int k = 0; k < n; ++k) {
-        const double r = std::sqrt((k + 0.5) / n), a = k * golden;
-        d.emplace_back(r * std::cos(a), r * std::sin(a));
-    }
-    return d;
-}
-
-double bilinear(const Image& img, double u, double v)
-{
-    const double x = u - 0.5, y = v - 0.5;
-    const int i = int(std::floor(x)), j = int(std::floor(y));
-    const double fx = x - i, fy = y - j;
-    const auto a = [&](int ii, int jj) { return img.frame().contains(ii, jj) ? double(img.at(ii, jj, 3)) : 0.0; };
-    return (1 - fy) * ((1 - fx) * a(i, j) + fx * a(i + 1, j)) + fy * ((1 - fx) * a(i, j + 1) + fx * a(i + 1, j + 1));
-}
 
 class ShadowMapProject final : public NodeType {
 public:
@@ -421,7 +373,7 @@ private:
         const std::string channelName = ctx.getString("depth_channel");
         const int depthChannel = int(std::string("rgba").find(channelName[0]));
         const ImagePtr matte = ctx.connected(kReceiverMatte) ? frameInput(ctx, kReceiverMatte, "receiver_matte", frame) : nullptr;
-        Extras extras;
+        LookupOptions extras;
         if (!ctx.isAuto("fade")) extras.falloff.fade = ctx.getFloat("fade");
         if (!ctx.isAuto("range")) extras.falloff.range = ctx.getFloat("range");
         extras.contactSoftness = ctx.getFloat("contact_softness");
@@ -547,140 +499,15 @@ private:
         return stats;
     }
 
-    // Renders the occluder from the light: for each texel of the layer plane, its depth from the
-    // light and its alpha.
+    // The occluder's map for a light, at map_resolution, refused when it would be too large.
     static ShadowMap render(const Context& ctx, const Image& occ, Box2i win, const Camera& cam, const Light& light, double z)
     {
-        ShadowMap m;
-        m.halfW = cam.W / 2;
-        m.halfH = cam.H / 2;
-        m.z = z;
-        m.scale = cam.scaleAt(z);
-        m.cy = cam.cy;
-        m.texel = std::max(cam.W, cam.H) / ctx.getInt("map_resolution");
-        // One pixel more on each side: bilinear sampling reaches half a pixel beyond the window.
-        m.u0 = win.x0 - 1;
-        m.v0 = win.y0 - 1;
-        m.nx = int(std::ceil((win.width() + 2) / m.texel));
-        m.ny = int(std::ceil((win.height() + 2) / m.texel));
-        if (double(m.nx) * m.ny > double(1 << 26))
+        ShadowMap m = ShadowMap::layout(cam, win, ctx.getInt("map_resolution"), z);
+        if (m.texels() > double(1 << 26))
             ctx.fail("parameter 'map_resolution' " + std::to_string(ctx.getInt("map_resolution")) + " makes a shadow map of " +
                      std::to_string(m.nx) + " x " + std::to_string(m.ny) + " texels for this occluder; lower it");
-        m.depth.resize(size_t(m.nx) * size_t(m.ny));
-        m.alpha.resize(m.depth.size());
-        tbb::parallel_for(0, m.ny, [&](int b) {
-            for (int a = 0; a < m.nx; ++a) {
-                const double u = m.u0 + (a + 0.5) * m.texel, v = m.v0 + (b + 0.5) * m.texel;
-                const glm::dvec3 q = cam.layerPointAt(u, v, z);
-                const size_t k = size_t(b) * size_t(m.nx) + size_t(a);
-                m.alpha[k] = float(bilinear(occ, u, v));
-                m.depth[k] = float(light.directional ? glm::dot(light.omega, q) : glm::length(light.position - q));
-            }
-        });
+        m.render(occ, cam, light);
         return m;
-    }
-
-    // The filtered shadow at receiver point g (already unshifted): g projected into the map along
-    // the light's ray, and each texel of the filter footprint that is nearer the light than g (by
-    // more than the bias) contributing its alpha.
-    //
-    // Extended (docs/shadow-extensions.md): each occluding texel's alpha is weighted by the falloff
-    // of its distance from g (fade and range; along the light's ray that distance is the difference
-    // of the depths), and with contact_softness or soft_radius the footprint is a disc of radius
-    // soft_radius + contact_softness |G - Q| about Q, sampled at the extras' disc points, instead of
-    // the PCF square.
-    template <bool Extended>
-    static double lookup(const ShadowMap& m, const Light& light, const glm::dvec3& g, int pcf, double bias, const Extras* extras = nullptr)
-    {
-        // The paper's path has its map in the layer plane (z 0, scale 1) and keeps the plain
-        // arithmetic; the general path's maps may lie at any depth.
-        const double mz = Extended ? m.z : 0.0;
-        glm::dvec3 q;
-        double depth;
-        if (light.directional) {
-            if (light.omega.z == 0) return 0;
-            q = g - ((g.z - mz) / light.omega.z) * light.omega;
-            depth = glm::dot(light.omega, g);
-        } else {
-            const glm::dvec3 l = light.position;
-            if (l.z == g.z) return 0;
-            const double s = (l.z - mz) / (l.z - g.z);
-            if (!(s > 0)) return 0;  // the map's plane is behind the light
-            q = l + s * (g - l);
-            depth = glm::length(g - l);
-        }
-        double fa, fb;
-        if (Extended && m.scale != 1) {
-            // The map's texel grid is the occluder's image grid: undo the layer's scale about the
-            // camera axis.
-            fa = (q.x / m.scale + m.halfW - m.u0) / m.texel - 0.5;
-            fb = (m.halfH - m.cy - (q.y - m.cy) / m.scale - m.v0) / m.texel - 0.5;
-        } else {
-            fa = (q.x + m.halfW - m.u0) / m.texel - 0.5;
-            fb = (m.halfH - q.y - m.v0) / m.texel - 0.5;
-        }
-        const auto occluded = [&](int a, int b) -> double {
-            if (a < 0 || b < 0 || a >= m.nx || b >= m.ny) return 0;
-            const size_t k = size_t(b) * size_t(m.nx) + size_t(a);
-            const bool nearer = light.directional ? m.depth[k] > depth + bias : m.depth[k] < depth - bias;
-            if constexpr (Extended) {
-                if (!nearer) return 0.0;
-                return m.alpha[k] * extras->falloff.weight(std::abs(double(m.depth[k]) - depth));
-            }
-            return nearer ? m.alpha[k] : 0.0;
-        };
-        if constexpr (Extended) {
-            if (extras->contactSoftness > 0 || extras->softRadius > 0) {
-                // The disc's radius in texels: world pixels on the occluder's plane, over its scale.
-                const double r = (extras->softRadius + extras->contactSoftness * glm::length(g - q)) / (m.scale * m.texel);
-                double sum = 0;
-                for (const glm::dvec2& o : extras->disc) {
-                    const double sa = fa + r * o.x, sb = fb - r * o.y;
-                    const int a = int(std::floor(sa)), b = int(std::floor(sb));
-                    const double wx = sa - a, wy = sb - b;
-                    sum += (1 - wy) * ((1 - wx) * occluded(a, b) + wx * occluded(a + 1, b)) +
-                           wy * ((1 - wx) * occluded(a, b + 1) + wx * occluded(a + 1, b + 1));
-                }
-                return sum / double(extras->disc.size());
-            }
-        }
-        const int a0 = int(std::floor(fa)), b0 = int(std::floor(fb));
-        if (a0 + pcf + 1 < 0 || b0 + pcf + 1 < 0 || a0 - pcf >= m.nx || b0 - pcf >= m.ny) return 0;
-        const double wx = fa - a0, wy = fb - b0;
-        double sum = 0;
-        for (int dy = -pcf; dy <= pcf; ++dy)
-            for (int dx = -pcf; dx <= pcf; ++dx) {
-                const int a = a0 + dx, b = b0 + dy;
-                sum += (1 - wy) * ((1 - wx) * occluded(a, b) + wx * occluded(a + 1, b)) +
-                       wy * ((1 - wx) * occluded(a, b + 1) + wx * occluded(a + 1, b + 1));
-            }
-        return sum / double((2 * pcf + 1) * (2 * pcf + 1));
-    }
-
-    // The part of the output the shadow can reach: the map's footprint (grown by the filter's
-    // reach) cast onto the ground and seen by the camera. Each step is a projective map whose
-    // denominator is positive at the four corners, so the convex footprint stays convex and its
-    // corners bound it; when a corner casts to no point on the ground (the shadow runs to the
-    // horizon), the whole request is the bound.
-    static Box2i shadowBounds(const ShadowMap& m, const Camera& cam, const Ground& ground, const Light& light, Box2i request, int pcf)
-    {
-        const double grow = (pcf + 1) * m.texel;
-        const double us[2] = {m.u0 - grow, m.u0 + m.nx * m.texel + grow};
-        const double vs[2] = {m.v0 - grow, m.v0 + m.ny * m.texel + grow};
-        double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
-        for (double u : us)
-            for (double v : vs) {
-                const auto g = castOnGround(light, ground, cam.layerPoint(u, v));
-                if (!g) return request;
-                const auto p = cam.project(ground.reshift(*g));
-                if (!p) return request;
-                x0 = std::min(x0, p->x);
-                x1 = std::max(x1, p->x);
-                y0 = std::min(y0, p->y);
-                y1 = std::max(y1, p->y);
-            }
-        const auto clampInt = [](double d) { return int(std::clamp(d, -1e8, 1e8)); };
-        return Box2i{clampInt(std::floor(x0)) - 1, clampInt(std::floor(y0)) - 1, clampInt(std::ceil(x1)) + 1, clampInt(std::ceil(y1)) + 1};
     }
 };
 
