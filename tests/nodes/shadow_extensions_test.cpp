@@ -646,6 +646,27 @@ TEST(ShadowExtensions, ExtendedPathWithNothingExtraIsThePapersCast)
         const ImagePtr a = plain.evaluate(), b = general.evaluate();
         EXPECT_LT(kage::testing::compare(*a, *b).maxAbs, 1e-6) << az;
         EXPECT_FALSE(allZero(*a));
+    }    // The overhead case (virtual lights, mean and union, point and directional) and a declined,
+    // shifted ground take the same path through the general code.
+    struct Variant {
+        std::string name;
+        std::function<void(NodeHarness&)> set;
+    };
+    const std::vector<Variant> variants{
+        {"overhead mean", [](NodeHarness& h) { h.set("light_elevation", 89); }},
+        {"overhead union 6", [](NodeHarness& h) { h.set("light_elevation", 89).set("overhead_combine", "union").set("overhead_lights", 6); }},
+        {"overhead directional", [](NodeHarness& h) { h.set("light_elevation", 89).set("light_type", "directional"); }},
+        {"declined and shifted", [](NodeHarness& h) { h.set("declination", 60).set("shift", "[10, 5]").set("light_azimuth", -30); }},
+    };
+    for (const Variant& v : variants) {
+        NodeHarness plain("ShadowMapProject"), general("ShadowMapProject");
+        plain.input("occluder", mainFigure());
+        general.input("occluder", mainFigure()).set("range", 1e9);
+        v.set(plain);
+        v.set(general);
+        const ImagePtr a = plain.evaluate(), b = general.evaluate();
+        EXPECT_LT(kage::testing::compare(*a, *b).maxAbs, 1e-6) << v.name;
+        EXPECT_FALSE(allZero(*a)) << v.name;
     }
 }
 
