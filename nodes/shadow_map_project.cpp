@@ -383,7 +383,15 @@ private:
 
         const int pcf = ctx.getInt("pcf_radius");
         const double bias = ctx.getFloat("bias");
-        // maps[l][k]: light l, layer k; a layer with nothing in the frame has no map.
+        // maps[l][k]: light l, layer k; a layer with nothing in the frame has no map. Every light
+        // sample has its own maps, so their total is bounded (a gibibyte of texels) before any is made.
+        double texels = 0;
+        for (const Layer& layer : layers)
+            if (!layer.win.empty()) texels += ShadowMap::layout(cam, layer.win, ctx.getInt("map_resolution"), layer.z).texels();
+        if (texels * double(lights.size()) > double(1 << 27))
+            ctx.fail("parameter 'soft_samples' " + std::to_string(ctx.getInt("soft_samples")) + " with " + std::to_string(lights.size()) +
+                     " light samples in all makes " + std::to_string(long(texels * double(lights.size()))) +
+                     " shadow map texels; lower soft_samples, overhead_lights or map_resolution");
         std::vector<std::vector<std::optional<ShadowMap>>> maps(lights.size());
         bool anything = false;
         for (size_t l = 0; l < lights.size(); ++l)

@@ -945,13 +945,18 @@ TEST(ShadowExtensions, DepthImageStairs)
     check(ortho);
 }
 
-TEST(ShadowExtensions, DepthImageMustHaveTheOccludersFrame)
+TEST(ShadowExtensions, ExtraInputsMustHaveTheOccludersFrame)
 {
     Image small(Box2i{0, 0, 100, 100}, Box2i{0, 0, 100, 100});
     NodeHarness h("ShadowMapProject");
     h.input("occluder", mainFigure()).input("receiver_depth", small);
     const std::string msg = kage::testing::errorMessage([&] { h.evaluate(); });
-    EXPECT_NE(msg.find("receiver_depth"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("receiver_depth"), std::string::npos) << msg;    for (const std::string port : {"other", "receiver_matte"}) {
+        NodeHarness g("ShadowMapProject");
+        g.input("occluder", mainFigure()).input(port, small);
+        const std::string m = kage::testing::errorMessage([&] { g.evaluate(); });
+        EXPECT_NE(m.find(port), std::string::npos) << m;
+    }
 }
 
 // ---- Two occluders ----------------------------------------------------------------------------------
@@ -1287,6 +1292,15 @@ TEST(ShadowExtensions, DeclinationAtTheEndsOfItsRange)
     steep.bias = 0.01;
     steep.name = "declination 2, bias 0.01";
     check(steep);
+}
+
+TEST(ShadowExtensions, TooManyLightSamplesIsAnErrorNamingThem)
+{
+    // 64 virtual lights, each a disc of 1024 samples, each with its own map: refused before any is made.
+    NodeHarness h("ShadowMapProject");
+    h.input("occluder", mainFigure()).set("light_elevation", 89).set("overhead_lights", 64).set("light_radius", 10).set("soft_samples", 1024);
+    const std::string msg = kage::testing::errorMessage([&] { h.evaluate(); });
+    EXPECT_NE(msg.find("soft_samples"), std::string::npos) << msg;
 }
 
 TEST(ShadowExtensions, BadParametersAreNamed)
