@@ -6,7 +6,11 @@
 // wall, the faces of a box and of a step (each face a bounded rectangle of its own), a depth
 // image's point, and the opaque pixels of the occluder layers; the nearest wins. From that point the
 // segment toward the light crosses each occluder layer's plane (the layer scaled by (D - z) / D about
-// the camera axis), sampling its alpha bilinearly; the layers combine as 1 - prod(1 - a). The node
+// the camera axis), sampling its alpha bilinearly; the layers combine as 1 - prod(1 - a). Walls,
+// boxes and steps (and the ground) between a receiver point and the light leave it unlit. Fade and
+// range weight each occluder point by its distance from the receiver; contact hardening averages the
+// alpha over a disc about Q (200 samples); an area light is 288 samples of its disc; the casting
+// shape (inflated, or the moment ellipse) is made by brute force. The node
 // computes the same with shadow maps and must agree at the model's thresholds: IoU >= 0.98 on the
 // masks s >= 0.5 and a mean absolute difference <= 0.02 over their union.
 #include "core/error.h"
