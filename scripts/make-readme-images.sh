@@ -14,6 +14,9 @@ out=render/figures
 [ -f examples/frames/far.0024.png ] || build/release/examples/make_character examples/frames --name far --feet 401 --size 84 --start 45 > /dev/null
 "$kage" render examples/two_characters.kage --frames 8 --output-dir "$out" > /dev/null
 "$kage" render examples/receivers.kage --frames 8 --output-dir "$out" > /dev/null
+cmake --build --preset release --target make_stairs > /dev/null
+[ -f examples/frames/stairs_depth.exr ] || build/release/examples/make_stairs examples/frames > /dev/null
+"$kage" render examples/stairs.kage --frames 8 --output-dir "$out" > /dev/null
 mkdir -p docs/images
 oiiotool render/example/preview.0001.png render/example/preview.0008.png render/example/preview.0016.png render/example/preview.0022.png \
   --mosaic:pad=4 2x2 --resize 960x0 -o docs/images/shot.png
@@ -30,4 +33,5 @@ oiiotool "$out"/fig9_overhead.0008.png --cut 240x120+240+380 "$out"/fig9_overhea
   --mosaic:pad=4 2x1 -o docs/images/fig9_overhead_detail.png
 cp "$out"/two_characters.0008.png docs/images/two_characters.png
 cp "$out"/receivers.0008.png docs/images/receivers.png
+cp "$out"/stairs.0008.png docs/images/stairs.png
 ls -l docs/images
