@@ -344,19 +344,21 @@ private:
         const Box2i frame = occ->frame();
         const Box2i request = frame.grown(ctx.overscan());
 
-        // The occluder layers: the character in the layer plane, and the other at its depth.
+        // The occluder layers: the character in the layer plane, and the other at its depth. Each
+        // casts with its shape (img) and receives where it is drawn (drawn: before shape and inflate).
         struct Layer {
-            ImagePtr img;
+            ImagePtr img, drawn;
             double z = 0;
             Box2i win;
         };
-        std::vector<Layer> layers{{occ, 0, intersect(occ->dataWindow(), frame)}};
+        std::vector<Layer> layers{{occ, ctx.inputImage(0), 0, intersect(occ->dataWindow(), frame)}};
         if (ctx.connected(kOther)) {
             const double z = ctx.getFloat("other_depth");
             if (!cam.orthographic() && !(z < cam.D))
                 ctx.fail("parameter 'other_depth' " + std::to_string(z) + " puts the other layer behind the camera (camera_distance " + std::to_string(cam.D) + ")");
-            ImagePtr other = shaped(ctx, frameInput(ctx, kOther, "other", frame));
-            layers.push_back({other, z, intersect(other->dataWindow(), frame)});
+            const ImagePtr drawn = frameInput(ctx, kOther, "other", frame);
+            const ImagePtr other = shaped(ctx, drawn);
+            layers.push_back({other, drawn, z, intersect(other->dataWindow(), frame)});
         }
         const bool layersReceive = layers.size() > 1;
 
@@ -438,7 +440,7 @@ private:
                 }
                 if (layersReceive)
                     for (size_t k = 0; k < layers.size(); ++k)
-                        if (layers[k].img->at(i, j, 3) >= 0.5f) offer(cam.layerPointAt(u, v, layers[k].z), int(k));
+                        if (layers[k].drawn->at(i, j, 3) >= 0.5f) offer(cam.layerPointAt(u, v, layers[k].z), int(k));
                 float s = 0;
                 if (hit && hit->receives) {
                     const glm::dvec3 g = hit->ground ? ground.unshift(hit->p) : hit->p;

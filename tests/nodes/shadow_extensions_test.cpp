@@ -276,12 +276,16 @@ struct Reference {
     double cy = 0, yg = 0;
     V3 O, ex{1, 0, 0}, d, n, L, omega;
     bool ortho = false;
-    Image castMain;  // the character's layer as it casts: its shape, ellipse and inflation applied
+    Image castMain, castOther;  // the layers as they cast: ellipse and inflation applied
 
     Reference(const Case& cs, const Image& o) : c(cs), occ(o)
     {
-        castMain = c.ellipse ? ellipseByHand(occ) : occ;
-        if (c.inflate != 0) castMain = inflateByHand(castMain, c.inflate);
+        const auto shape = [&](const Image& drawn) {
+            Image img = c.ellipse ? ellipseByHand(drawn) : drawn;
+            return c.inflate != 0 ? inflateByHand(img, c.inflate) : img;
+        };
+        castMain = shape(occ);
+        if (c.other) castOther = shape(*c.other);
         W = occ.frameWidth();
         H = occ.frameHeight();
         ortho = std::isinf(c.D);
@@ -484,7 +488,7 @@ struct Reference {
     // of 20 equal-area samples).
     double cast(int k, V3 Q, V3 g) const
     {
-        const Image* layers[2] = {&castMain, c.other};
+        const Image* layers[2] = {&castMain, &castOther};
         const double zs[2] = {0, c.otherDepth};
         const double sc = scale(zs[k]);
         const auto at = [&](V3 q) { return sample(*layers[k], q.x / sc + W / 2.0, H / 2.0 - cy - (q.y - cy) / sc); };
@@ -1031,6 +1035,11 @@ TEST(ShadowExtensions, TwoOccludersShadowTheGroundAndEachOther)
     ortho.otherDepth = -40;
     ortho.name = "two occluders, orthographic";
     check(ortho, main);
+    // Both layers inflated: each casts grown, and each still receives where it is drawn.
+    Case fat = c;
+    fat.inflate = 3;
+    fat.name = "two occluders, inflate 3";
+    check(fat, main);
 }
 
 TEST(ShadowExtensions, OtherDepthBehindTheCameraIsAnError)
