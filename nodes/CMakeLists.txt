@@ -1,5 +1,6 @@
 add_library(kage_nodes STATIC
   alpha_simplify.cpp
+  occluder_shape.cpp
   blur.cpp
   builtins.cpp
   checker.cpp
@@ -7,7 +8,9 @@ add_library(kage_nodes STATIC
   constant.cpp
   read.cpp
   shadow_geometry.cpp
+  shadow_map.cpp
   shadow_map_project.cpp
+  shadow_receivers.cpp
   shuffle.cpp
   tint.cpp
   write.cpp

@@ -3,10 +3,9 @@
 // A' = clamp(0.5 + (B - threshold) / |grad B|, 0, 1), whose 0.5 level set is the plain mask
 // B >= threshold. The result is an occluder matte: all four channels hold A'.
 #include "core/gaussian.h"
+#include "core/parallel.h"
 #include "graph/evaluator.h"
 #include "graph/registry.h"
-
-#include "core/parallel.h"
 
 #include <cmath>
 

@@ -1,8 +1,7 @@
 // Checker: an opaque checkerboard background, for judging transparency.
+#include "core/parallel.h"
 #include "graph/evaluator.h"
 #include "graph/registry.h"
-
-#include "core/parallel.h"
 
 namespace kage {
 namespace {

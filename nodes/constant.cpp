@@ -1,12 +1,10 @@
 // Constant: a background that fills a frame of the given size with one colour.
+#include "core/parallel.h"
 #include "graph/evaluator.h"
 #include "graph/registry.h"
 
-#include "core/parallel.h"
-
 namespace kage {
 namespace {
-
 
 class Constant final : public NodeType {
 public:

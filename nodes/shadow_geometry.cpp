@@ -7,8 +7,16 @@
 
 namespace kage::shadow {
 
+bool Camera::seesSide(const glm::dvec3& n, const glm::dvec3& origin) const
+{
+    // A level ground's normal has z = cos 90 degrees, 6e-17 in doubles: it is edge-on to parallel
+    // rays, not seen from a hair above.
+    return orthographic() ? n.z > 1e-12 : glm::dot(n, position() - origin) > 0;
+}
+
 std::optional<glm::dvec2> Camera::project(const glm::dvec3& p) const
 {
+    if (orthographic()) return glm::dvec2(W / 2 + p.x, H / 2 - p.y);
     const double w = D - p.z;
     if (!(w > 0)) return std::nullopt;
     return glm::dvec2(W / 2 + D * p.x / w, H / 2 - (cy + D * (p.y - cy) / w));
@@ -29,6 +37,13 @@ double Ground::side(const glm::dvec3& p) const { return glm::dot(n, p - origin()
 
 std::optional<glm::dvec3> Ground::receiver(const Camera& cam, double u, double v) const
 {
+    if (cam.orthographic()) {
+        // Parallel rays: every point of the ray is in front of the camera.
+        const Ray r = cam.ray(u, v);
+        const double denom = glm::dot(n, r.dir);
+        if (denom == 0) return std::nullopt;
+        return r.origin + (glm::dot(n, origin() - r.origin) / denom) * r.dir;
+    }
     const glm::dvec3 c = cam.position();
     const glm::dvec3 dir = cam.layerPoint(u, v) - c;
     const double denom = glm::dot(n, dir);

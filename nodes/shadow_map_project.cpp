@@ -5,16 +5,23 @@
 // coverage matte (s in all four channels) over the part of the frame, plus the overscan asked for,
 // that the shadow can reach.
 //
-// The map's image plane is the layer plane itself (an off-axis projection from the light), so its
-// texels line up with the occluder's pixels and it needs to cover only the occluder's data window;
-// `map_resolution` texels span the layer's longer side.
+// The map (nodes/shadow_map.h) lies in the occluder's plane; `map_resolution` texels span the
+// layer's longer side.
+//
+// Past the paper (docs/shadow-extensions.md) the same maps serve other receivers and occluders: a
+// wall, a box, a step, a depth image and a second occluder layer at its own depth, with fade, range,
+// contact hardening, an area light and a reshaped occluder. Those take a general path that finds
+// each pixel's nearest receiver; the paper's ground-only cast keeps its own, unchanged path.
+#include "core/parallel.h"
 #include "graph/evaluator.h"
 #include "graph/registry.h"
+#include "nodes/occluder_shape.h"
 #include "nodes/shadow_geometry.h"
+#include "nodes/shadow_map.h"
+#include "nodes/shadow_receivers.h"
 
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
-#include "core/parallel.h"
 
 #include <algorithm>
 #include <cmath>
@@ -60,21 +67,8 @@ AlphaStats measure(const Image& img)
     return s;
 }
 
-struct ShadowMap {
-    double halfW = 0, halfH = 0;  // to turn world points into image coordinates
-    double u0 = 0, v0 = 0, texel = 1;
-    int nx = 0, ny = 0;
-    std::vector<float> depth, alpha;
-};
-
-double bilinear(const Image& img, double u, double v)
-{
-    const double x = u - 0.5, y = v - 0.5;
-    const int i = int(std::floor(x)), j = int(std::floor(y));
-    const double fx = x - i, fy = y - j;
-    const auto a = [&](int ii, int jj) { return img.frame().contains(ii, jj) ? double(img.at(ii, jj, 3)) : 0.0; };
-    return (1 - fy) * ((1 - fx) * a(i, j) + fx * a(i + 1, j)) + fy * ((1 - fx) * a(i, j + 1) + fx * a(i + 1, j + 1));
-}
+// Input ports past the paper's two.
+constexpr int kReceiverDepth = 2, kOther = 3, kReceiverMatte = 4;
 
 class ShadowMapProject final : public NodeType {
 public:
@@ -82,8 +76,13 @@ public:
     {
         addInput({"occluder", imagePort, false, "the occluder matte in the layer plane (after simplification)"});
         addInput({"source", imagePort, true, "the raw character, whose alpha fixes the ground row and the pivot; unconnected: the occluder"});
+        addInput({"receiver_depth", imagePort, true, "a background's depth: world z (toward the viewer, the layer plane 0) in the channel depth_channel, per output pixel; unprojected through the camera into receiver points"});
+        addInput({"other", imagePort, true, "a second occluder layer (its alpha) at depth other_depth; with it both layers' opaque pixels receive shadow too"});
+        addInput({"receiver_matte", imagePort, true, "the shadow is multiplied by this image's alpha: where the background's floor really is"});
         addOutput({"out", imagePort, false, "shadow coverage s in all four channels"});
-        addParam(autoDefault(floatParam("camera_distance", 0, 1, std::nullopt, "distance D of the camera from the layer plane, pixels; auto: 3 H")));
+        ParamSpec distanceSpec = autoDefault(floatParam("camera_distance", 0, 1, std::nullopt, "distance D of the camera from the layer plane, pixels; inf: an orthographic camera (parallel rays along -z; a level ground is then edge-on and shows nothing); auto: 3 H"));
+        distanceSpec.allowInfinity = true;
+        addParam(distanceSpec);
         addParam(autoDefault(floatParam("horizon_row", 0, std::nullopt, std::nullopt, "output row of the horizon; auto: H / 2")));
         addParam(autoDefault(floatParam("ground_row", 0, std::nullopt, std::nullopt, "image row of the ground line; auto: below the lowest opaque row of the reference frame")));
         addParam(floatParam("declination", 90, 0, 180, "tilt of the ground in degrees, in (0, 180): 90 level, less rises toward a wall, more falls away"));
@@ -105,6 +104,7 @@ public:
         addParam(autoDefault(floatParam("overhead_spread", 0, 0, std::nullopt, "distance of the virtual lights from the light, pixels; auto: light_distance tan(overhead_threshold)")));
         addParam(enumParam("overhead_combine", {"mean", "union"}, "mean", "how the virtual lights' shadows combine: their mean, or their maximum"));
         addParam(enumParam("track", {"auto", "on", "off"}, "auto", "move the light with the character's median column; auto: when the overhead case is active"));
+        addExtensionParams();
     }
 
     void hash(const Context& ctx, int output, Hasher& h) const override
@@ -117,7 +117,7 @@ public:
 
     Result compute(const Context& ctx, int) const override
     {
-        const ImagePtr occ = ctx.inputImage(0);
+        const ImagePtr occ = shaped(ctx, ctx.inputImage(0));
         const double W = occ->frameWidth(), H = occ->frameHeight();
         const double declination = ctx.getFloat("declination");
         if (!(declination > 0 && declination < 180)) ctx.fail("parameter 'declination' must lie in (0, 180), not " + std::to_string(declination));
@@ -187,6 +187,7 @@ public:
         const Box2i frame = occ->frame();
         const Box2i request = frame.grown(ctx.overscan());
         const Box2i occWin = intersect(occ->dataWindow(), frame);
+        if (extended(ctx)) return extendedShadow(ctx, occ, cam, ground, areaSamples(ctx, lights, pivot, distance), overhead);
         // The lights that reach the ground's lit side; a single light must, virtual lights each count
         // only where they do.
         std::vector<Light> lit;
@@ -194,7 +195,7 @@ public:
             if (l.lights(ground)) lit.push_back(l);
         // No shadow at all: nothing to occlude, the camera sees the ground's underside, or no light
         // is above it.
-        if (occWin.empty() || ground.side(cam.position()) <= 0 || lit.empty())
+        if (occWin.empty() || !cam.seesSide(ground.n, ground.origin()) || lit.empty())
             return Result::image(Image(frame, Box2i{}));
 
         const int pcf = ctx.getInt("pcf_radius");
@@ -202,7 +203,7 @@ public:
         std::vector<ShadowMap> maps;
         Box2i reach;
         for (const Light& l : lit) {
-            maps.push_back(render(ctx, *occ, occWin, cam, l));
+            maps.push_back(render(ctx, *occ, occWin, cam, l, 0));
             reach = unite(reach, shadowBounds(maps.back(), cam, ground, l, request, pcf));
         }
         const Box2i region = intersect(request, reach);
@@ -216,7 +217,7 @@ public:
                 if (g) {
                     const glm::dvec3 q = ground.unshift(*g);
                     if (!overhead) {
-                        s = float(lookup(maps[0], lit[0], q, pcf, bias));
+                        s = float(lookup<false>(maps[0], lit[0], q, pcf, bias));
                     } else {
                         // A virtual light counts at G only from the other side of the layer plane.
                         double sum = 0, best = 0;
@@ -224,7 +225,7 @@ public:
                         for (size_t k = 0; k < lit.size(); ++k) {
                             const double side = lit[k].directional ? lit[k].omega.z : lit[k].position.z;
                             if (!(side * q.z < 0)) continue;
-                            const double v = lookup(maps[k], lit[k], q, pcf, bias);
+                            const double v = lookup<false>(maps[k], lit[k], q, pcf, bias);
                             ++counted;
                             sum += v;
                             best = std::max(best, v);
@@ -241,6 +242,246 @@ public:
 
 private:
     static int statsInput(const Context& ctx) { return ctx.connected(1) ? 1 : 0; }
+
+    // Past the paper (docs/shadow-extensions.md): receivers beside the ground, a second occluder at
+    // its own depth, a receiver matte, and the fade and range of the cast.
+    void addExtensionParams()
+    {
+        addParam(boolParam("ground", true, "the virtual ground receives the shadow; off: only the other receivers do"));
+        addParam(boolParam("wall", false, "a wall receives the shadow: perpendicular to the ground, standing on the line wall_distance along the receding direction, turned by wall_angle"));
+        addParam(floatParam("wall_distance", 60, std::nullopt, std::nullopt, "distance of the wall's foot from the ground line along the ground's receding direction, pixels (behind the layer when positive)"));
+        addParam(floatParam("wall_angle", 0, -89, 89, "degrees the wall's foot is turned in the ground plane from the layer's x axis toward the receding direction"));
+        addParam(autoDefault(floatParam("wall_height", 0, 0, std::nullopt, "height of the wall above the ground, pixels; auto: unbounded")));
+        addParam(boolParam("box", false, "a box standing on the ground receives the shadow"));
+        addParam(vec2Param("box_center", {0, 40}, "centre of the box's footprint in the ground: world x, and distance from the ground line along the receding direction, pixels"));
+        ParamSpec size = vec3Param("box_size", {60, 40, 30}, "the box's width (along x), depth (along the receding direction) and height (above the ground), pixels");
+        size.min = 0;
+        addParam(size);
+        addParam(boolParam("step", false, "a step receives the shadow: the ground raised by step_height beyond the line step_distance along the receding direction, with its riser"));
+        addParam(floatParam("step_distance", 30, std::nullopt, std::nullopt, "distance of the step's riser from the ground line along the receding direction, pixels"));
+        addParam(floatParam("step_height", 20, 0, std::nullopt, "height of the step above the ground, pixels"));
+        addParam(enumParam("depth_channel", {"r", "g", "b", "a"}, "r", "the channel of receiver_depth that holds world z"));
+        addParam(floatParam("other_depth", -60, std::nullopt, std::nullopt, "world z of the other occluder layer (negative: behind the character), pixels; the layer is scaled by (D - z) / D so it projects as drawn"));
+        addParam(autoDefault(floatParam("fade", 0, 0.001, std::nullopt, "the shadow thins linearly to nothing at this distance from the occluder point that casts it, pixels; auto: no fade")));
+        addParam(autoDefault(floatParam("range", 0, 0, std::nullopt, "occluder points further than this from the receiver point cast nothing, pixels; auto: unlimited")));
+        addParam(floatParam("contact_softness", 0, 0, 10, "contact hardening: the shadow at G is the occluder's alpha averaged over a disc of radius soft_radius + contact_softness |G - Q| about the point Q that casts it, so it is sharp at the contact and soft far from it; 0: off"));
+        addParam(floatParam("soft_radius", 0, 0, 1000, "the uniform part of that disc's radius, pixels in the occluder's plane: alone a uniform blur, with contact_softness a blend of the two; 0: none"));
+        addParam(floatParam("light_radius", 0, 0, std::nullopt, "an area light: a disc of this radius, pixels, facing the pivot, sampled at soft_samples points (a directional light: the same disc seen at light_distance); 0: a point"));
+        addParam(intParam("soft_samples", 32, 1, 1024, "samples of the area light's disc and of the contact-hardening disc"));
+        addParam(enumParam("shape", {"silhouette", "ellipse"}, "silhouette", "what casts: the occluder's silhouette, or the ellipse of its centroid and second moments (a stylised blob that follows the same light and ground)"));
+        addParam(floatParam("inflate", 0, -1000, 1000, "pixels by which the casting shape grows before it casts (negative: shrinks); 0 leaves it as it is"));
+    }
+
+    // Whether anything past the ground-only cast of the paper is asked for.
+    static bool extended(const Context& ctx)
+    {
+        return !ctx.getBool("ground") || ctx.getBool("wall") || ctx.getBool("box") || ctx.getBool("step") || ctx.connected(kReceiverDepth) ||
+               ctx.connected(kOther) || ctx.connected(kReceiverMatte) || !ctx.isAuto("fade") || !ctx.isAuto("range") ||
+               ctx.getFloat("contact_softness") > 0 || ctx.getFloat("soft_radius") > 0 || ctx.getFloat("light_radius") > 0;
+    }
+
+    // The occluder as it casts: as given, or its moment ellipse, inflated or deflated.
+    static ImagePtr shaped(const Context& ctx, ImagePtr occ)
+    {
+        if (ctx.getString("shape") == "ellipse") occ = std::make_shared<const Image>(momentEllipse(*occ));
+        const double grow = ctx.getFloat("inflate");
+        if (grow != 0) occ = std::make_shared<const Image>(inflated(*occ, grow));
+        return occ;
+    }
+
+    static ImagePtr frameInput(const Context& ctx, int input, const char* name, Box2i frame)
+    {
+        ImagePtr img = ctx.inputImage(input);
+        if (img->frame() != frame)
+            ctx.fail(std::string("input '") + name + "' must have the occluder's frame (" + std::to_string(frame.width()) + " x " +
+                     std::to_string(frame.height()) + "), not " + std::to_string(img->frameWidth()) + " x " + std::to_string(img->frameHeight()));
+        return img;
+    }
+
+    // The lights of the general path: each light (each virtual light in the overhead case) with
+    // the group it belongs to. An area light (light_radius > 0) is soft_samples points of a disc
+    // about the light, facing the pivot; a directional light's rays tilt to the same disc seen at
+    // light_distance.
+    struct LightSamples {
+        std::vector<Light> lights;
+        std::vector<int> group;
+        int groups = 0;
+    };
+
+    static LightSamples areaSamples(const Context& ctx, const std::vector<Light>& lights, const glm::dvec3& pivot, double distance)
+    {
+        LightSamples out;
+        out.groups = int(lights.size());
+        const double radius = ctx.getFloat("light_radius");
+        for (size_t i = 0; i < lights.size(); ++i) {
+            const Light& l = lights[i];
+            if (!(radius > 0)) {
+                out.lights.push_back(l);
+                out.group.push_back(int(i));
+                continue;
+            }
+            glm::dvec3 w = l.directional ? l.omega : l.position - pivot;
+            w = glm::length(w) > 0 ? glm::normalize(w) : l.omega;
+            glm::dvec3 e1 = glm::cross(glm::dvec3(0, 1, 0), w);
+            e1 = glm::length(e1) > 1e-9 ? glm::normalize(e1) : glm::dvec3(1, 0, 0);
+            const glm::dvec3 e2 = glm::cross(w, e1);
+            for (const glm::dvec2& o : vogelDisc(ctx.getInt("soft_samples"))) {
+                const glm::dvec3 offset = radius * (o.x * e1 + o.y * e2);
+                Light s = l;
+                if (l.directional) s.omega = glm::normalize(distance * l.omega + offset);
+                else s.position = l.position + offset;
+                out.lights.push_back(s);
+                out.group.push_back(int(i));
+            }
+        }
+        return out;
+    }
+
+    Result extendedShadow(const Context& ctx, const ImagePtr& occ, const Camera& cam, const Ground& ground, const LightSamples& sampled,
+                          bool overhead) const
+    {
+        const std::vector<Light>& lights = sampled.lights;
+        const Box2i frame = occ->frame();
+        const Box2i request = frame.grown(ctx.overscan());
+
+        // The occluder layers: the character in the layer plane, and the other at its depth. Each
+        // casts with its shape (img) and receives where it is drawn (drawn: before shape and inflate).
+        struct Layer {
+            ImagePtr img, drawn;
+            double z = 0;
+            Box2i win;
+        };
+        std::vector<Layer> layers{{occ, ctx.inputImage(0), 0, intersect(occ->dataWindow(), frame)}};
+        if (ctx.connected(kOther)) {
+            const double z = ctx.getFloat("other_depth");
+            if (!cam.orthographic() && !(z < cam.D))
+                ctx.fail("parameter 'other_depth' " + std::to_string(z) + " puts the other layer behind the camera (camera_distance " + std::to_string(cam.D) + ")");
+            const ImagePtr drawn = frameInput(ctx, kOther, "other", frame);
+            const ImagePtr other = shaped(ctx, drawn);
+            layers.push_back({other, drawn, z, intersect(other->dataWindow(), frame)});
+        }
+        const bool layersReceive = layers.size() > 1;
+
+        Primitives prims;
+        prims.ground = ctx.getBool("ground");
+        if (ctx.getBool("wall"))
+            prims.wall = Wall{ctx.getFloat("wall_distance"), ctx.getFloat("wall_angle"), ctx.isAuto("wall_height") ? INFINITY : ctx.getFloat("wall_height")};
+        if (ctx.getBool("box")) {
+            const Value c = ctx.param("box_center"), sz = ctx.param("box_size");
+            prims.blocks.push_back({c.v[0] - sz.v[0] / 2, c.v[0] + sz.v[0] / 2, c.v[1] - sz.v[1] / 2, c.v[1] + sz.v[1] / 2, 0, sz.v[2]});
+        }
+        if (ctx.getBool("step")) prims.blocks.push_back({-INFINITY, INFINITY, ctx.getFloat("step_distance"), INFINITY, 0, ctx.getFloat("step_height")});
+        const ImagePtr depthImg = ctx.connected(kReceiverDepth) ? frameInput(ctx, kReceiverDepth, "receiver_depth", frame) : nullptr;
+        const std::string channelName = ctx.getString("depth_channel");
+        const int depthChannel = int(std::string("rgba").find(channelName[0]));
+        const ImagePtr matte = ctx.connected(kReceiverMatte) ? frameInput(ctx, kReceiverMatte, "receiver_matte", frame) : nullptr;
+        LookupOptions extras;
+        if (!ctx.isAuto("fade")) extras.falloff.fade = ctx.getFloat("fade");
+        if (!ctx.isAuto("range")) extras.falloff.range = ctx.getFloat("range");
+        extras.contactSoftness = ctx.getFloat("contact_softness");
+        extras.softRadius = ctx.getFloat("soft_radius");
+        const int samples = ctx.getInt("soft_samples");
+        extras.disc = vogelDisc(samples);
+
+        const int pcf = ctx.getInt("pcf_radius");
+        const double bias = ctx.getFloat("bias");
+        // maps[l][k]: light l, layer k; a layer with nothing in the frame has no map. Every light
+        // sample has its own maps, so their total is bounded (a gibibyte of texels) before any is made.
+        double texels = 0;
+        for (const Layer& layer : layers)
+            if (!layer.win.empty()) texels += ShadowMap::layout(cam, layer.win, ctx.getInt("map_resolution"), layer.z).texels();
+        if (texels * double(lights.size()) > double(1 << 27))
+            ctx.fail("parameter 'soft_samples' " + std::to_string(ctx.getInt("soft_samples")) + " with " + std::to_string(lights.size()) +
+                     " light samples in all makes " + std::to_string(long(texels * double(lights.size()))) +
+                     " shadow map texels; lower soft_samples, overhead_lights or map_resolution");
+        std::vector<std::vector<std::optional<ShadowMap>>> maps(lights.size());
+        bool anything = false;
+        for (size_t l = 0; l < lights.size(); ++l)
+            for (const Layer& layer : layers) {
+                if (layer.win.empty()) {
+                    maps[l].emplace_back();
+                    continue;
+                }
+                maps[l].push_back(render(ctx, *layer.img, layer.win, cam, lights[l], layer.z));
+                anything = true;
+            }
+        if (!anything) return Result::image(Image(frame, Box2i{}));
+
+        // The ground alone is bounded by the cast of the maps' footprints, as in the paper's case;
+        // other receivers may be anywhere in the request.
+        Box2i region = request;
+        // A soft shadow reaches past the hard one's footprint.
+        const bool soft = extras.contactSoftness > 0 || extras.softRadius > 0 || ctx.getFloat("light_radius") > 0;
+        if (prims.ground && !prims.wall && prims.blocks.empty() && !depthImg && !layersReceive && !soft) {
+            Box2i reach;
+            for (size_t l = 0; l < lights.size(); ++l)
+                if (maps[l][0]) reach = unite(reach, shadowBounds(*maps[l][0], cam, ground, lights[l], request, pcf));
+            region = intersect(request, reach);
+        }
+
+        const bool unionCombine = ctx.getString("overhead_combine") == "union";
+        // The ground alone shades nothing it receives on; a wall, box or step can.
+        const bool occluding = prims.wall || !prims.blocks.empty();
+        Image out(frame, region);
+        kage::parallelFor(region.y0, region.y1, [&](int j) {
+            float* o = out.row(j);
+            std::vector<double> groupSum(size_t(sampled.groups));
+            std::vector<int> groupCount(size_t(sampled.groups));
+            for (int i = region.x0; i < region.x1; ++i, o += 4) {
+                const double u = i + 0.5, v = j + 0.5;
+                // The nearest receiver: the primitives, the depth image's point, the opaque layers.
+                std::optional<ReceiverHit> hit = prims.nearest(cam.ray(u, v), cam, ground);
+                const auto offer = [&](const glm::dvec3& p, int layer) {
+                    if (!hit || p.z > hit->p.z) hit = ReceiverHit{p, glm::dvec3(0), true, false, layer};
+                };
+                if (depthImg && depthImg->dataWindow().contains(i, j)) {
+                    const double z = depthImg->at(i, j, depthChannel);
+                    if (std::isfinite(z) && (cam.orthographic() || z < cam.D)) offer(cam.layerPointAt(u, v, z), -1);
+                }
+                if (layersReceive)
+                    for (size_t k = 0; k < layers.size(); ++k)
+                        if (layers[k].drawn->at(i, j, 3) >= 0.5f) offer(cam.layerPointAt(u, v, layers[k].z), int(k));
+                float s = 0;
+                if (hit && hit->receives) {
+                    const glm::dvec3 g = hit->ground ? ground.unshift(hit->p) : hit->p;
+                    // Per group (a light, or a virtual light): the mean of its samples that count.
+                    std::fill(groupSum.begin(), groupSum.end(), 0.0);
+                    std::fill(groupCount.begin(), groupCount.end(), 0);
+                    for (size_t l = 0; l < lights.size(); ++l) {
+                        const Light& light = lights[l];
+                        if (!lightsFace(light, *hit) || (occluding && prims.shades(hit->p, light, cam, ground))) continue;
+                        // Light passes each layer in turn; a layer casts nothing on itself.
+                        double through = 1;
+                        bool across = false;
+                        for (size_t k = 0; k < layers.size(); ++k) {
+                            if (int(k) == hit->layer || !maps[l][k]) continue;
+                            const double side = light.directional ? light.omega.z : light.position.z - layers[k].z;
+                            across = across || side * (g.z - layers[k].z) < 0;
+                            through *= 1 - lookup<true>(*maps[l][k], light, g, pcf, bias, &extras);
+                        }
+                        // A virtual light counts only from the other side of an occluder's plane.
+                        if (overhead && !across) continue;
+                        groupSum[size_t(sampled.group[l])] += 1 - through;
+                        ++groupCount[size_t(sampled.group[l])];
+                    }
+                    double sum = 0, best = 0;
+                    int counted = 0;
+                    for (int k = 0; k < sampled.groups; ++k) {
+                        if (!groupCount[size_t(k)]) continue;
+                        const double v = groupSum[size_t(k)] / groupCount[size_t(k)];
+                        ++counted;
+                        sum += v;
+                        best = std::max(best, v);
+                    }
+                    if (counted) s = float(overhead && unionCombine ? best : sum / counted);
+                }
+                if (matte) s *= std::clamp(matte->at(i, j, 3), 0.0f, 1.0f);
+                o[0] = o[1] = o[2] = o[3] = s;
+            }
+        });
+        const Box2i bounds = out.nonZeroBounds();
+        return Result::image(bounds == region ? std::move(out) : out.windowed(bounds));
+    }
 
     static double referenceFrame(const Context& ctx)
     {
@@ -268,100 +509,15 @@ private:
         return stats;
     }
 
-    // Renders the occluder from the light: for each texel of the layer plane, its depth from the
-    // light and its alpha.
-    static ShadowMap render(const Context& ctx, const Image& occ, Box2i win, const Camera& cam, const Light& light)
+    // The occluder's map for a light, at map_resolution, refused when it would be too large.
+    static ShadowMap render(const Context& ctx, const Image& occ, Box2i win, const Camera& cam, const Light& light, double z)
     {
-        ShadowMap m;
-        m.halfW = cam.W / 2;
-        m.halfH = cam.H / 2;
-        m.texel = std::max(cam.W, cam.H) / ctx.getInt("map_resolution");
-        // One pixel more on each side: bilinear sampling reaches half a pixel beyond the window.
-        m.u0 = win.x0 - 1;
-        m.v0 = win.y0 - 1;
-        m.nx = int(std::ceil((win.width() + 2) / m.texel));
-        m.ny = int(std::ceil((win.height() + 2) / m.texel));
-        if (double(m.nx) * m.ny > double(1 << 26))
+        ShadowMap m = ShadowMap::layout(cam, win, ctx.getInt("map_resolution"), z);
+        if (m.texels() > double(1 << 26))
             ctx.fail("parameter 'map_resolution' " + std::to_string(ctx.getInt("map_resolution")) + " makes a shadow map of " +
                      std::to_string(m.nx) + " x " + std::to_string(m.ny) + " texels for this occluder; lower it");
-        m.depth.resize(size_t(m.nx) * size_t(m.ny));
-        m.alpha.resize(m.depth.size());
-        kage::parallelFor(0, m.ny, [&](int b) {
-            for (int a = 0; a < m.nx; ++a) {
-                const double u = m.u0 + (a + 0.5) * m.texel, v = m.v0 + (b + 0.5) * m.texel;
-                const glm::dvec3 q = cam.layerPoint(u, v);
-                const size_t k = size_t(b) * size_t(m.nx) + size_t(a);
-                m.alpha[k] = float(bilinear(occ, u, v));
-                m.depth[k] = float(light.directional ? glm::dot(light.omega, q) : glm::length(light.position - q));
-            }
-        });
+        m.render(occ, cam, light);
         return m;
-    }
-
-    // The filtered shadow at receiver point g (already unshifted): g projected into the map along
-    // the light's ray, and each texel of the filter footprint that is nearer the light than g (by
-    // more than the bias) contributing its alpha.
-    static double lookup(const ShadowMap& m, const Light& light, const glm::dvec3& g, int pcf, double bias)
-    {
-        glm::dvec3 q;
-        double depth;
-        if (light.directional) {
-            if (light.omega.z == 0) return 0;
-            q = g - (g.z / light.omega.z) * light.omega;
-            depth = glm::dot(light.omega, g);
-        } else {
-            const glm::dvec3 l = light.position;
-            if (l.z == g.z) return 0;
-            const double s = l.z / (l.z - g.z);
-            if (!(s > 0)) return 0;  // the map's plane is behind the light
-            q = l + s * (g - l);
-            depth = glm::length(g - l);
-        }
-        const double fa = (q.x + m.halfW - m.u0) / m.texel - 0.5;
-        const double fb = (m.halfH - q.y - m.v0) / m.texel - 0.5;
-        const int a0 = int(std::floor(fa)), b0 = int(std::floor(fb));
-        if (a0 + pcf + 1 < 0 || b0 + pcf + 1 < 0 || a0 - pcf >= m.nx || b0 - pcf >= m.ny) return 0;
-        const double wx = fa - a0, wy = fb - b0;
-        const auto occluded = [&](int a, int b) -> double {
-            if (a < 0 || b < 0 || a >= m.nx || b >= m.ny) return 0;
-            const size_t k = size_t(b) * size_t(m.nx) + size_t(a);
-            const bool nearer = light.directional ? m.depth[k] > depth + bias : m.depth[k] < depth - bias;
-            return nearer ? m.alpha[k] : 0.0;
-        };
-        double sum = 0;
-        for (int dy = -pcf; dy <= pcf; ++dy)
-            for (int dx = -pcf; dx <= pcf; ++dx) {
-                const int a = a0 + dx, b = b0 + dy;
-                sum += (1 - wy) * ((1 - wx) * occluded(a, b) + wx * occluded(a + 1, b)) +
-                       wy * ((1 - wx) * occluded(a, b + 1) + wx * occluded(a + 1, b + 1));
-            }
-        return sum / double((2 * pcf + 1) * (2 * pcf + 1));
-    }
-
-    // The part of the output the shadow can reach: the map's footprint (grown by the filter's
-    // reach) cast onto the ground and seen by the camera. Each step is a projective map whose
-    // denominator is positive at the four corners, so the convex footprint stays convex and its
-    // corners bound it; when a corner casts to no point on the ground (the shadow runs to the
-    // horizon), the whole request is the bound.
-    static Box2i shadowBounds(const ShadowMap& m, const Camera& cam, const Ground& ground, const Light& light, Box2i request, int pcf)
-    {
-        const double grow = (pcf + 1) * m.texel;
-        const double us[2] = {m.u0 - grow, m.u0 + m.nx * m.texel + grow};
-        const double vs[2] = {m.v0 - grow, m.v0 + m.ny * m.texel + grow};
-        double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
-        for (double u : us)
-            for (double v : vs) {
-                const auto g = castOnGround(light, ground, cam.layerPoint(u, v));
-                if (!g) return request;
-                const auto p = cam.project(ground.reshift(*g));
-                if (!p) return request;
-                x0 = std::min(x0, p->x);
-                x1 = std::max(x1, p->x);
-                y0 = std::min(y0, p->y);
-                y1 = std::max(y1, p->y);
-            }
-        const auto clampInt = [](double d) { return int(std::clamp(d, -1e8, 1e8)); };
-        return Box2i{clampInt(std::floor(x0)) - 1, clampInt(std::floor(y0)) - 1, clampInt(std::ceil(x1)) + 1, clampInt(std::ceil(y1)) + 1};
     }
 };
 

@@ -1,9 +1,8 @@
 // Shuffle: picks each output channel from an input channel or a constant, as Nuke's Shuffle does
 // within RGBA (alpha to all channels to view a matte, say).
+#include "core/parallel.h"
 #include "graph/evaluator.h"
 #include "graph/registry.h"
-
-#include "core/parallel.h"
 
 namespace kage {
 namespace {

@@ -1,9 +1,8 @@
 // Tint: multiplies a premultiplied image by a colour and an opacity, (rgb * color * opacity,
 // alpha * opacity). The shadow group gives a coverage matte its colour and opacity with it.
+#include "core/parallel.h"
 #include "graph/evaluator.h"
 #include "graph/registry.h"
-
-#include "core/parallel.h"
 
 namespace kage {
 namespace {
