@@ -1,1 +1,2 @@
 add_subdirectory(kage)
+add_subdirectory(kage-view)

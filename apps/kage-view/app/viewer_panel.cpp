@@ -1,0 +1,273 @@
+// The viewer panel: the viewed node's picture at the current frame (the last finished render),
+// fit, zoom and pan, RGB or one channel, a checkerboard under transparency, the pixel under the
+// cursor, the frame and the data window outlined; and, when a shadow node is selected, the
+// paper's controls drawn over it: the light disc with a distance slider, the ground line, the
+// shift handle, the declination, and the shadow's tip to drag.
+#include "apps/kage-view/app/view_app.h"
+
+#include "core/colour.h"
+
+#include <GL/gl.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace kage::view {
+
+namespace {
+
+constexpr int checkerSize = 8;
+
+void uploadTexture(ViewerState& v)
+{
+    const Image& img = *v.shown;
+    const Box2i box = unite(img.frame(), img.dataWindow());
+    const int w = std::max(1, box.width()), h = std::max(1, box.height());
+    std::vector<float> rgba(size_t(w) * size_t(h) * 4);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const int ix = box.x0 + x, iy = box.y0 + y;
+            float p[4] = {img.at(ix, iy, 0), img.at(ix, iy, 1), img.at(ix, iy, 2), img.at(ix, iy, 3)};
+            float* o = &rgba[(size_t(y) * size_t(w) + size_t(x)) * 4];
+            // Premultiplied over the checkerboard (or black): one addition, in scene-linear.
+            const float bg = !v.checker ? 0.0f : (((ix / checkerSize) + (iy / checkerSize)) & 1) ? 0.18f : 0.08f;
+            if (v.channel == 0) {
+                for (int c = 0; c < 3; ++c) o[c] = p[c] + (1 - p[3]) * bg;
+            } else {
+                const float s = p[v.channel == 4 ? 3 : v.channel - 1];
+                o[0] = o[1] = o[2] = s;
+            }
+            o[3] = 1;
+        }
+    // The view transform: scene-linear to the display's sRGB, with OpenColorIO. Alpha shown as
+    // data, untransformed.
+    if (v.channel != 4 && colour::hasSpace("sRGB")) colour::convert(rgba.data(), size_t(w) * size_t(h), colour::sceneLinear(), "sRGB");
+    std::vector<unsigned char> bytes(rgba.size());
+    for (size_t i = 0; i < rgba.size(); ++i) bytes[i] = (unsigned char)std::lround(std::clamp(rgba[i], 0.0f, 1.0f) * 255);
+    if (!v.texture) glGenTextures(1, &v.texture);
+    glBindTexture(GL_TEXTURE_2D, v.texture);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, bytes.data());
+    v.texW = w;
+    v.texH = h;
+    v.texBox = box;
+    v.textureStale = false;
+}
+
+// A round handle the mouse can grab; true while it is dragged.
+bool handle(const char* id, ImVec2 at, float radius, ImU32 colour, ImDrawList* dl, Document& doc, const std::string& label)
+{
+    ImGui::SetCursorScreenPos({at.x - radius, at.y - radius});
+    ImGui::InvisibleButton(id, {2 * radius, 2 * radius});
+    const bool hot = ImGui::IsItemHovered() || ImGui::IsItemActive();
+    dl->AddCircleFilled(at, radius * (hot ? 0.8f : 0.6f), colour);
+    dl->AddCircle(at, radius * 0.8f, IM_COL32(0, 0, 0, 200), 0, 1.5f);
+    if (ImGui::IsItemActivated()) doc.beginGesture(label);
+    if (ImGui::IsItemDeactivated()) doc.endGesture();
+    return ImGui::IsItemActive();
+}
+
+void drawShadowControls(ViewApp& app, const std::string& node, ImVec2 canvasPos, ImVec2 canvasSize, ImDrawList* dl)
+{
+    Document& doc = app.doc();
+    ViewerState& v = app.viewer();
+    if (!v.stats || v.statsFor != shadowSourceLink(doc, node) || v.stats->count == 0) {
+        ImGui::SetCursorScreenPos({canvasPos.x + 8, canvasPos.y + canvasSize.y - 24});
+        ImGui::TextDisabled(v.stats && v.stats->count == 0 ? "shadow controls: the reference frame has no opaque pixel"
+                                                           : "shadow controls: measuring the reference frame...");
+        return;
+    }
+    const ShadowParams p = readShadowParams(doc, node, doc.frame());
+    const double W = v.statsFrame.width(), H = v.statsFrame.height();
+    const ShadowRig rig = makeRig(p, W, H, *v.stats);
+    const ImGuiIO& io = ImGui::GetIO();
+    const auto toScreen = [&](glm::dvec2 q) { return ImVec2{v.origin.x + float(q.x) * v.zoom, v.origin.y + float(q.y) * v.zoom}; };
+    const auto toImage = [&](ImVec2 s) { return glm::dvec2((s.x - v.origin.x) / v.zoom, (s.y - v.origin.y) / v.zoom); };
+    const auto set2 = [&](const char* a, double x, const char* b, double y) {
+        app.tryEdit([&] {
+            doc.setParam(node, a, numberValue(x));
+            doc.setParam(node, b, numberValue(y));
+        });
+    };
+
+    // The ground line and the horizon.
+    const float gy = toScreen({0, H / 2 - rig.ground.yg}).y;
+    const float x0 = toScreen({0, 0}).x, x1 = toScreen({W, 0}).x;
+    dl->AddLine({x0, gy}, {x1, gy}, IM_COL32(80, 220, 255, 220), 2);
+    dl->AddText({x0 + 4, gy - 16}, IM_COL32(80, 220, 255, 255), p.groundRow ? "ground_row" : "ground_row (auto)");
+    const float hy = toScreen({0, H / 2 - rig.camera.cy}).y;
+    dl->AddLine({x0, hy}, {x1, hy}, IM_COL32(255, 255, 255, 60), 1);
+
+    // Handles, smallest first so they win over the line and the canvas beneath.
+    if (const auto tip = tipPoint(rig); tip && !p.placed) {
+        const ImVec2 s = toScreen(*tip);
+        app.anchors["shadow-tip"] = s;
+        if (handle("##tip", s, 9, IM_COL32(255, 120, 60, 255), dl, doc, "drag " + node + " shadow tip")) {
+            std::string why;
+            if (const auto a = solveTip(rig, toImage(io.MousePos), &why)) set2("light_azimuth", a->azimuth, "light_elevation", a->elevation);
+            else dl->AddText({io.MousePos.x + 14, io.MousePos.y + 10}, IM_COL32(255, 120, 120, 255), why.c_str());
+        }
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("shadow tip: drag to place the shadow (solves light_azimuth, light_elevation)");
+    }
+    if (const auto foot = footPoint(rig)) {
+        const ImVec2 s = toScreen(*foot);
+        app.anchors["shift-handle"] = s;
+        if (handle("##shift", s, 8, IM_COL32(120, 255, 120, 255), dl, doc, "drag " + node + " shift")) {
+            if (const auto sh = shiftForFoot(rig, toImage(io.MousePos)))
+                app.tryEdit([&] { doc.setParam(node, "shift", numberValue(sh->x, sh->y)); });
+        }
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("shift: drag the shadow along the ground");
+    }
+
+    // The light controller: a disc seen from above in the corner, the viewer's side down.
+    const float R = std::min(60.0f, canvasSize.y * 0.22f);
+    const ImVec2 c{canvasPos.x + canvasSize.x - R - 24, canvasPos.y + canvasSize.y - R - 70};
+    app.discCentre = c;
+    app.discRadius = R;
+    dl->AddCircleFilled(c, R + 6, IM_COL32(20, 20, 24, 200));
+    dl->AddCircle(c, R, IM_COL32(200, 200, 200, 200), 48, 1.5f);
+    dl->AddCircle(c, R * 0.5f, IM_COL32(200, 200, 200, 80), 48, 1);
+    dl->AddLine({c.x - R, c.y}, {c.x + R, c.y}, IM_COL32(255, 255, 255, 140), 2);  // the layer plane
+    dl->AddText({c.x - R, c.y + R + 2}, IM_COL32(200, 200, 200, 255), "viewer");
+    dl->AddText({c.x - R - 4, c.y - R - 14}, IM_COL32(200, 200, 200, 255), "light");
+    if (!p.placed) {
+        const glm::dvec2 d = discFromLight(p.azimuth, p.elevation);
+        const ImVec2 hp{c.x + float(d.x) * R, c.y + float(d.y) * R};
+        dl->AddLine(c, hp, IM_COL32(255, 230, 120, 160), 1);
+        app.anchors["light-handle"] = hp;
+        if (handle("##light", hp, 8, IM_COL32(255, 230, 120, 255), dl, doc, "drag " + node + " light")) {
+            const LightAngles a = lightFromDisc({(io.MousePos.x - c.x) / R, (io.MousePos.y - c.y) / R});
+            set2("light_azimuth", a.azimuth, "light_elevation", a.elevation);
+        }
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("light: angle is light_azimuth, distance from the centre is 90 - light_elevation");
+    } else {
+        dl->AddText({c.x - R, c.y - 7}, IM_COL32(255, 160, 120, 255), "light_position set");
+    }
+    char text[64];
+    std::snprintf(text, sizeof text, "az %.1f  el %.1f", p.azimuth, p.elevation);
+    dl->AddText({c.x - R, c.y + R + 16}, IM_COL32(255, 230, 120, 255), text);
+    // Distance and declination sliders under the disc.
+    ImGui::SetCursorScreenPos({c.x - R - 6, c.y + R + 32});
+    ImGui::PushItemWidth(2 * R + 12);
+    float dist = float(rig.distance);
+    if (ImGui::SliderFloat("##distance", &dist, float(H) * 0.25f, float(H) * 8, "distance %.0f", ImGuiSliderFlags_Logarithmic))
+        app.tryEdit([&] { doc.setParam(node, "light_distance", numberValue(dist)); });
+    if (ImGui::IsItemActivated()) doc.beginGesture("edit " + node + ".light_distance");
+    if (ImGui::IsItemDeactivated()) doc.endGesture();
+    ImGui::SetCursorScreenPos({c.x - R - 6, c.y + R + 52});
+    float decl = float(p.declination);
+    if (ImGui::SliderFloat("##declination", &decl, 1, 179, "declination %.1f"))
+        app.tryEdit([&] { doc.setParam(node, "declination", numberValue(decl)); });
+    if (ImGui::IsItemActivated()) doc.beginGesture("edit " + node + ".declination");
+    if (ImGui::IsItemDeactivated()) doc.endGesture();
+    ImGui::PopItemWidth();
+
+    // The ground line itself, grabbed anywhere along it.
+    const float grip = x0 + (x1 - x0) * 0.1f;
+    app.anchors["ground-line"] = {grip, gy};
+    ImGui::SetCursorScreenPos({x0, gy - 5});
+    ImGui::InvisibleButton("##ground", {std::max(1.0f, x1 - x0), 10});
+    if (ImGui::IsItemHovered() || ImGui::IsItemActive()) dl->AddLine({x0, gy}, {x1, gy}, IM_COL32(160, 240, 255, 255), 4);
+    if (ImGui::IsItemActivated()) doc.beginGesture("drag " + node + " ground line");
+    if (ImGui::IsItemDeactivated()) doc.endGesture();
+    if (ImGui::IsItemActive()) {
+        const double row = std::clamp(toImage(io.MousePos).y, 0.0, H);
+        app.tryEdit([&] { doc.setParam(node, "ground_row", numberValue(std::round(row * 2) / 2)); });
+    }
+}
+
+} // namespace
+
+void releaseViewer(ViewerState& v)
+{
+    if (v.texture) glDeleteTextures(1, &v.texture);
+    v.texture = 0;
+}
+
+void drawViewerPanel(ViewApp& app, const Rect& r)
+{
+    Document& doc = app.doc();
+    ViewerState& v = app.viewer();
+    app.anchors.clear();
+    ImGui::SetNextWindowPos({r.x, r.y});
+    ImGui::SetNextWindowSize({r.w, r.h});
+    ImGui::Begin("Viewer", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                                        ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse);
+    if (ImGui::Button("Fit")) v.zoom = 0;
+    ImGui::SameLine();
+    if (ImGui::Button("1:1") && v.shown) {
+        const ImVec2 avail = ImGui::GetContentRegionAvail();
+        v.zoom = 1;
+        v.pan = {(avail.x - float(v.shown->frameWidth())) / 2, (avail.y - float(v.shown->frameHeight())) / 2};
+    }
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(80);
+    const char* channels[] = {"RGB", "R", "G", "B", "alpha"};
+    if (ImGui::Combo("##channel", &v.channel, channels, 5)) v.textureStale = true;
+    ImGui::SameLine();
+    if (ImGui::Checkbox("checker", &v.checker)) v.textureStale = true;
+    ImGui::SameLine();
+    ImGui::Checkbox("controls", &v.overlays);
+    ImGui::SameLine();
+    ImGui::TextDisabled("| %s @ %d%s", doc.viewed().c_str(), int(doc.frame()), app.renderUpToDate() ? "" : "  rendering...");
+    if (!v.error.empty()) {
+        ImGui::SameLine();
+        ImGui::TextColored({1, 0.4f, 0.4f, 1}, "render failed (hover)");
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", v.error.c_str());
+    }
+    const ImVec2 canvasPos = ImGui::GetCursorScreenPos();
+    const ImVec2 canvasSize{ImGui::GetContentRegionAvail().x, std::max(1.0f, ImGui::GetContentRegionAvail().y - 18)};
+    ImDrawList* dl = ImGui::GetWindowDrawList();
+    dl->AddRectFilled(canvasPos, {canvasPos.x + canvasSize.x, canvasPos.y + canvasSize.y}, IM_COL32(24, 24, 26, 255));
+    dl->PushClipRect(canvasPos, {canvasPos.x + canvasSize.x, canvasPos.y + canvasSize.y}, true);
+    if (v.shown) {
+        if (v.textureStale) uploadTexture(v);
+        const float W = float(v.shown->frameWidth()), H = float(v.shown->frameHeight());
+        if (v.zoom <= 0) {
+            v.zoom = std::min(canvasSize.x / W, canvasSize.y / H) * 0.96f;
+            v.pan = {(canvasSize.x - W * v.zoom) / 2, (canvasSize.y - H * v.zoom) / 2};
+        }
+        v.origin = {canvasPos.x + v.pan.x, canvasPos.y + v.pan.y};
+        const auto toScreen = [&](float u, float vv) { return ImVec2{v.origin.x + u * v.zoom, v.origin.y + vv * v.zoom}; };
+        dl->AddImage((ImTextureID)(intptr_t)v.texture, toScreen(float(v.texBox.x0), float(v.texBox.y0)), toScreen(float(v.texBox.x1), float(v.texBox.y1)));
+        const Box2i f = v.shown->frame(), d = v.shown->dataWindow();
+        dl->AddRect(toScreen(float(f.x0), float(f.y0)), toScreen(float(f.x1), float(f.y1)), IM_COL32(230, 230, 230, 160));
+        if (!d.empty()) dl->AddRect(toScreen(float(d.x0), float(d.y0)), toScreen(float(d.x1), float(d.y1)), IM_COL32(240, 200, 60, 200));
+    } else {
+        dl->AddText({canvasPos.x + 12, canvasPos.y + 12}, IM_COL32(200, 200, 200, 255), v.error.empty() ? "rendering..." : v.error.c_str());
+    }
+    const std::string shadow = app.shadowNode();
+    if (v.shown && v.overlays && !shadow.empty()) drawShadowControls(app, shadow, canvasPos, canvasSize, dl);
+    dl->PopClipRect();
+
+    // The canvas: pan with the middle or right button, zoom with the wheel about the mouse.
+    ImGui::SetCursorScreenPos(canvasPos);
+    ImGui::InvisibleButton("##image", canvasSize, ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight | ImGuiButtonFlags_MouseButtonMiddle);
+    ImGuiIO& io = ImGui::GetIO();
+    if (ImGui::IsItemActive() && (ImGui::IsMouseDragging(ImGuiMouseButton_Middle) || ImGui::IsMouseDragging(ImGuiMouseButton_Right))) {
+        v.pan.x += io.MouseDelta.x;
+        v.pan.y += io.MouseDelta.y;
+    }
+    if (ImGui::IsItemHovered() && io.MouseWheel != 0 && v.zoom > 0) {
+        const float old = v.zoom;
+        v.zoom = std::clamp(v.zoom * std::pow(1.2f, io.MouseWheel), 0.02f, 64.0f);
+        const ImVec2 m{io.MousePos.x - canvasPos.x, io.MousePos.y - canvasPos.y};
+        v.pan = {m.x - (m.x - v.pan.x) * v.zoom / old, m.y - (m.y - v.pan.y) * v.zoom / old};
+    }
+    // The pixel under the cursor, as the engine holds it: scene-linear, premultiplied.
+    if (v.shown && ImGui::IsWindowHovered()) {
+        const int x = int(std::floor((io.MousePos.x - v.origin.x) / v.zoom)), y = int(std::floor((io.MousePos.y - v.origin.y) / v.zoom));
+        ImGui::Text("%d, %d   R %.4f  G %.4f  B %.4f  A %.4f   (scene-linear, premultiplied)   frame %dx%d  data window %d,%d-%d,%d", x, y,
+                    v.shown->at(x, y, 0), v.shown->at(x, y, 1), v.shown->at(x, y, 2), v.shown->at(x, y, 3), v.shown->frameWidth(),
+                    v.shown->frameHeight(), v.shown->dataWindow().x0, v.shown->dataWindow().y0, v.shown->dataWindow().x1, v.shown->dataWindow().y1);
+    } else if (v.shown) {
+        ImGui::TextDisabled("render %.0f ms", v.shownInfo.seconds * 1000);
+    }
+    ImGui::End();
+}
+
+} // namespace kage::view

@@ -1,0 +1,132 @@
+#include "apps/kage-view/model/script.h"
+
+#include "core/error.h"
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace kage::view {
+
+std::string ScriptAction::where() const { return file + ":" + std::to_string(line); }
+
+namespace {
+
+struct Verb {
+    int minArgs, maxArgs;
+    bool numeric;  // every argument is a number
+    const char* usage;
+};
+
+const std::map<std::string, Verb>& verbs()
+{
+    static const std::map<std::string, Verb> v{
+        {"select", {1, 1, false, "select NODE"}},
+        {"view", {1, 1, false, "view NODE"}},
+        {"frame", {1, 1, true, "frame N"}},
+        {"set", {2, -1, false, "set NODE.PARAM VALUE"}},
+        {"key", {1, 1, false, "key NODE.PARAM"}},
+        {"unkey", {1, 1, false, "unkey NODE.PARAM"}},
+        {"undo", {0, 0, false, "undo"}},
+        {"redo", {0, 0, false, "redo"}},
+        {"enter", {1, 1, false, "enter GROUPNODE"}},
+        {"leave", {0, 0, false, "leave"}},
+        {"drag", {2, 4, false, "drag light-handle X Y | ground-line ROW | shadow-tip U V | shift-handle U V [STEPS]"}},
+        {"mouse-drag", {4, 5, true, "mouse-drag X0 Y0 X1 Y1 [STEPS]"}},
+        {"click", {2, 2, true, "click X Y"}},
+        {"wait-render", {0, 0, false, "wait-render"}},
+        {"wait", {1, 1, true, "wait FRAMES"}},
+        {"save", {0, 1, false, "save [PATH]"}},
+        {"screenshot", {1, 1, false, "screenshot PATH"}},
+    };
+    return v;
+}
+
+const std::map<std::string, int> dragTargets{{"light-handle", 2}, {"ground-line", 1}, {"shadow-tip", 2}, {"shift-handle", 2}};
+
+bool toNumber(const std::string& s, double& out)
+{
+    std::istringstream is(s);
+    is >> out;
+    return is && is.peek() == EOF && std::isfinite(out);
+}
+
+} // namespace
+
+std::vector<ScriptAction> parseScript(const std::string& text, const std::string& file)
+{
+    std::vector<ScriptAction> out;
+    std::istringstream in(text);
+    std::string line;
+    for (int n = 1; std::getline(in, line); ++n) {
+        // `set` values may hold '#' inside quotes ("frames/walk.####.png"); a comment starts
+        // only at a '#' that begins the line or follows a space outside quotes.
+        std::string body;
+        bool quoted = false;
+        for (size_t i = 0; i < line.size(); ++i) {
+            const char c = line[i];
+            if (c == '"') quoted = !quoted;
+            if (c == '#' && !quoted && (i == 0 || line[i - 1] == ' ' || line[i - 1] == '\t')) break;
+            body += c;
+        }
+        std::istringstream words(body);
+        ScriptAction a;
+        a.file = file;
+        a.line = n;
+        if (!(words >> a.verb)) continue;
+        std::string w;
+        if (a.verb == "set") {
+            // NODE.PARAM, then the rest of the line is the value as text.
+            if (words >> w) a.args.push_back(w);
+            std::string rest;
+            std::getline(words, rest);
+            const size_t b = rest.find_first_not_of(" \t"), e = rest.find_last_not_of(" \t\r");
+            if (b != std::string::npos) a.args.push_back(rest.substr(b, e - b + 1));
+        } else {
+            while (words >> w) a.args.push_back(w);
+        }
+        const auto it = verbs().find(a.verb);
+        if (it == verbs().end()) {
+            std::string known;
+            for (const auto& [k, v] : verbs()) known += (known.empty() ? "" : ", ") + k;
+            throw Error(a.where() + ": unknown action '" + a.verb + "' (known: " + known + ")");
+        }
+        const Verb& v = it->second;
+        const int count = int(a.args.size());
+        if (count < v.minArgs || (v.maxArgs >= 0 && count > v.maxArgs))
+            throw Error(a.where() + ": '" + a.verb + "' takes: " + v.usage);
+        size_t firstNumber = v.numeric ? 0 : a.args.size();
+        if (a.verb == "drag") {
+            const auto t = dragTargets.find(a.args[0]);
+            if (t == dragTargets.end())
+                throw Error(a.where() + ": drag: unknown control '" + a.args[0] + "' (light-handle, ground-line, shadow-tip, shift-handle)");
+            if (count - 1 != t->second && count - 1 != t->second + 1)
+                throw Error(a.where() + ": drag " + a.args[0] + " takes " + std::to_string(t->second) + " coordinates and optionally STEPS");
+            firstNumber = 1;
+        }
+        for (size_t i = firstNumber; i < a.args.size(); ++i) {
+            double d;
+            if (!toNumber(a.args[i], d)) throw Error(a.where() + ": '" + a.verb + "': '" + a.args[i] + "' is not a number");
+            a.numbers.push_back(d);
+        }
+        if (a.verb == "wait" && a.numbers[0] < 0) throw Error(a.where() + ": wait: a number of frames, not " + a.args[0]);
+        if ((a.verb == "select" || a.verb == "view" || a.verb == "enter") && a.args[0].find('.') != std::string::npos)
+            throw Error(a.where() + ": " + a.verb + ": '" + a.args[0] + "' is a node name, not NODE.PARAM");
+        if ((a.verb == "set" || a.verb == "key" || a.verb == "unkey") && a.args[0].find('.') == std::string::npos)
+            throw Error(a.where() + ": " + a.verb + ": '" + a.args[0] + "' is NODE.PARAM");
+        out.push_back(std::move(a));
+    }
+    return out;
+}
+
+std::vector<ScriptAction> loadScript(const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error(path + ": cannot open script");
+    std::ostringstream os;
+    os << in.rdbuf();
+    return parseScript(os.str(), path);
+}
+
+} // namespace kage::view

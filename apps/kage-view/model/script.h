@@ -1,0 +1,42 @@
+#pragma once
+// kage-view's scripted mode: a list of actions, one a line, that drive the real UI (tests, and
+// the README's screenshot). The format is in README.md ("kage-view"), in short:
+//
+//   # a comment
+//   select shadow                 # select a node, as a click in the node editor would
+//   view preview                  # show a node in the viewer
+//   frame 12                      # set the current frame
+//   set shadow.opacity 0.8        # set a parameter (text as in a graph file)
+//   key shadow.light_azimuth      # key a parameter at the current frame; unkey removes it
+//   undo / redo
+//   enter shadow / leave          # look into a group, come back out
+//   drag light-handle 0.4 0.3     # drag a control with the mouse, through the widget itself:
+//   drag ground-line 400          #   light-handle to a point of the disc (radius 1, x right,
+//   drag shadow-tip 700 460       #   y toward the viewer), ground-line to an image row,
+//   drag shift-handle 500 470     #   shadow-tip and shift-handle to an image point (u v)
+//   mouse-drag 10 10 200 200      # a raw drag between window pixels (optionally: STEPS)
+//   click 120 40                  # a click at a window pixel
+//   wait-render                   # until the viewer shows the render of what is current
+//   wait 5                        # UI frames
+//   save out.kage                 # save (no path: the graph's own file)
+//   screenshot out.png            # the window as it is now
+//
+// Parsing checks every line before anything runs; errors name the file and line.
+#include <string>
+#include <vector>
+
+namespace kage::view {
+
+struct ScriptAction {
+    int line = 0;
+    std::string verb;
+    std::vector<std::string> args;
+    std::vector<double> numbers;  // the numeric arguments, for the verbs that take them
+    std::string where() const;    // "file:line"
+    std::string file;
+};
+
+std::vector<ScriptAction> parseScript(const std::string& text, const std::string& file);
+std::vector<ScriptAction> loadScript(const std::string& path);
+
+} // namespace kage::view

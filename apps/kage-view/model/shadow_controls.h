@@ -1,0 +1,89 @@
+#pragma once
+// The math behind the viewer's shadow controls (the paper's "intuitive editing"), on the geometry
+// of nodes/shadow_geometry.h and the parameter names of shared/shadow-model.md:
+// - the light controller: a disc seen from above, the layer plane its horizontal diameter, the
+//   viewer's side down; the handle's angle is light_azimuth and its distance from the centre
+//   (90 - light_elevation) / 90, so straight overhead is the centre and the horizon the rim;
+// - the ground line at image row ground_row;
+// - the lateral shift, dragged as the shadow's foot point on the ground;
+// - the shadow's tip: where the top of the character casts, and the inverse, the light (azimuth
+//   and elevation at the current distance) that puts the tip at a wanted image point.
+// No window here: the app draws these, the tests check them.
+#include "nodes/shadow_geometry.h"
+
+#include <glm/vec2.hpp>
+
+#include <optional>
+#include <string>
+
+namespace kage {
+class Image;
+}
+
+namespace kage::view {
+
+class Document;
+
+// Measurements of the raw alpha of the reference frame, as the shadow model defines them
+// ("Ground", "Light"): the lowest and highest rows holding alpha >= 0.5 and the median
+// pixel-centre u of those pixels.
+struct AlphaStats {
+    int count = 0;
+    int topRow = -1, lowestRow = -1;
+    double medianU = 0;
+};
+AlphaStats measureAlpha(const Image& image);
+
+// The parameters the controls read, at one frame.
+struct ShadowParams {
+    double azimuth = 30, elevation = 45;
+    std::optional<double> distance;       // light_distance; nothing for auto (2 H)
+    std::optional<double> groundRow;      // nothing for auto (from the reference frame)
+    double declination = 90;
+    glm::dvec2 shift{0, 0};
+    std::optional<double> cameraDistance;  // nothing for auto (3 H)
+    std::optional<double> horizonRow;      // nothing for auto (H / 2)
+    bool directional = false;
+    bool placed = false;  // light_position set: azimuth and elevation do nothing
+};
+
+// Whether a node of the document is one the controls drive: a ShadowMapProject, or a group that
+// promotes light_azimuth and light_elevation (the shadow group).
+bool isShadowNode(const Document& doc, const std::string& node);
+ShadowParams readShadowParams(const Document& doc, const std::string& node, double frame);
+// The top-level link feeding the character into a shadow node (its "source" input, else its
+// "occluder"): what the reference frame's statistics are measured on. "" when unconnected.
+std::string shadowSourceLink(const Document& doc, const std::string& node);
+
+// The scene the controls edit, at one frame of a W x H layer.
+struct ShadowRig {
+    shadow::Camera camera;
+    shadow::Ground ground;
+    shadow::Light light;
+    glm::dvec3 pivot{0};
+    glm::dvec3 top{0};  // the occluder point whose shadow is the tip: the pivot column, on the top row
+    double distance = 0;
+    bool directional = false;
+};
+ShadowRig makeRig(const ShadowParams& p, double W, double H, const AlphaStats& ref);
+
+// The light controller disc, in disc units (radius 1, x right, y down toward the viewer).
+glm::dvec2 discFromLight(double azimuthDeg, double elevationDeg);
+struct LightAngles {
+    double azimuth = 0, elevation = 0;
+};
+LightAngles lightFromDisc(glm::dvec2 disc);  // clamped to the disc
+
+// Image points of the shadow's tip (the cast of `top`) and foot (the pivot, shifted), or nothing
+// when they do not land on the ground in view.
+std::optional<glm::dvec2> tipPoint(const ShadowRig& rig);
+std::optional<glm::dvec2> footPoint(const ShadowRig& rig);
+
+// The light that casts the tip onto image point `wanted`, at the rig's distance (a point light)
+// or as a direction (a directional one). Nothing, with `why`, when no light of that distance can:
+// the point is not on the ground, or too far for the light to reach.
+std::optional<LightAngles> solveTip(const ShadowRig& rig, glm::dvec2 wanted, std::string* why = nullptr);
+// The shift that puts the foot point at image point `wanted`.
+std::optional<glm::dvec2> shiftForFoot(const ShadowRig& rig, glm::dvec2 wanted);
+
+} // namespace kage::view

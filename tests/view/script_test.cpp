@@ -1,0 +1,38 @@
+// The scripted mode's action list: what parses, and the errors that name the line.
+#include "apps/kage-view/model/script.h"
+#include "graph/testing.h"
+
+#include <gtest/gtest.h>
+
+using namespace kage;
+using namespace kage::view;
+
+TEST(Script, ParsesActionsCommentsAndNumbers)
+{
+    const auto a = parseScript("# set up\nselect shadow\n\nframe 12  # the jump\ndrag light-handle 0.4 -0.3 20\n"
+                               "set character.file \"frames/walk.####.png\"\nmouse-drag 1 2 3 4\nsave out.kage\n",
+                               "s.txt");
+    ASSERT_EQ(a.size(), 6u);
+    EXPECT_EQ(a[0].verb, "select");
+    EXPECT_EQ(a[0].args[0], "shadow");
+    EXPECT_EQ(a[1].numbers[0], 12);
+    EXPECT_EQ(a[1].line, 4);
+    EXPECT_EQ(a[2].args[0], "light-handle");
+    EXPECT_EQ(a[2].numbers, (std::vector<double>{0.4, -0.3, 20}));
+    EXPECT_EQ(a[3].args[1], "\"frames/walk.####.png\"") << "a '#' inside quotes is not a comment";
+    EXPECT_EQ(a[4].numbers.size(), 4u);
+    EXPECT_EQ(a[5].args[0], "out.kage");
+}
+
+TEST(Script, ErrorsNameFileAndLine)
+{
+    const auto msg = [](const std::string& text) { return testing::errorMessage([&] { parseScript(text, "s.txt"); }); };
+    EXPECT_NE(msg("select a\nslect b\n").find("s.txt:2: unknown action 'slect'"), std::string::npos);
+    EXPECT_NE(msg("frame twelve\n").find("s.txt:1: 'frame': 'twelve' is not a number"), std::string::npos);
+    EXPECT_NE(msg("drag light 1 2\n").find("unknown control 'light'"), std::string::npos);
+    EXPECT_NE(msg("drag ground-line\n").find("takes"), std::string::npos);
+    EXPECT_NE(msg("drag shadow-tip 1\n").find("takes 2 coordinates"), std::string::npos);
+    EXPECT_NE(msg("select\n").find("s.txt:1: 'select' takes: select NODE"), std::string::npos);
+    EXPECT_NE(msg("set shadow 3\n").find("NODE.PARAM"), std::string::npos);
+    EXPECT_NE(testing::errorMessage([] { loadScript("/nonexistent/script.txt"); }).find("cannot open script"), std::string::npos);
+}

@@ -1,0 +1,154 @@
+// The shadow controls' math: the light disc, the tip and its inverse, the shift handle, checked
+// against each other and against what ShadowMapProject actually renders.
+#include "apps/kage-view/model/document.h"
+#include "apps/kage-view/model/shadow_controls.h"
+#include "graph/registry.h"
+#include "graph/testing.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace kage;
+using namespace kage::view;
+
+namespace {
+
+// A standing figure: a bar 10 wide, rows 40..99 of a 200 x 150 layer.
+Image figure()
+{
+    return testing::filled(200, 150, {95, 40, 105, 100}, 1, 1, 1, 1);
+}
+
+} // namespace
+
+TEST(ShadowControls, MeasureFollowsTheModel)
+{
+    const AlphaStats s = measureAlpha(figure());
+    EXPECT_EQ(s.count, 600);
+    EXPECT_EQ(s.topRow, 40);
+    EXPECT_EQ(s.lowestRow, 99);
+    EXPECT_DOUBLE_EQ(s.medianU, 100);  // columns 95..104: the mean of the middle centres 99.5, 100.5
+    const AlphaStats empty = measureAlpha(testing::filled(10, 10, {0, 0, 10, 10}, 0, 0, 0, 0.4f));
+    EXPECT_EQ(empty.count, 0);
+}
+
+TEST(ShadowControls, DiscRoundTripsAzimuthAndElevation)
+{
+    for (double az : {-170.0, -40.0, 0.0, 30.0, 90.0, 179.0})
+        for (double el : {5.0, 45.0, 80.0}) {
+            const LightAngles a = lightFromDisc(discFromLight(az, el));
+            EXPECT_NEAR(a.azimuth, az, 1e-9);
+            EXPECT_NEAR(a.elevation, el, 1e-9);
+        }
+    // The viewer's side is down on the disc, the right is right, overhead the centre.
+    EXPECT_NEAR(discFromLight(0, 0).y, 1, 1e-12);
+    EXPECT_NEAR(discFromLight(90, 0).x, 1, 1e-12);
+    EXPECT_NEAR(glm::length(discFromLight(10, 90)), 0, 1e-12);
+    // Outside the disc clamps to the horizon.
+    EXPECT_NEAR(lightFromDisc({3, 0}).elevation, 0, 1e-12);
+}
+
+TEST(ShadowControls, TipSolveRoundTripsForPointAndDirectionalLights)
+{
+    const AlphaStats ref = measureAlpha(figure());
+    for (bool directional : {false, true}) {
+        ShadowParams p;
+        p.directional = directional;
+        p.azimuth = 20;
+        p.elevation = 40;
+        p.shift = {7, -3};
+        const ShadowRig rig = makeRig(p, 200, 150, ref);
+        const auto tip = tipPoint(rig);
+        ASSERT_TRUE(tip);
+        // Ask for a tip somewhat to the left and further away, then check the light does it.
+        const glm::dvec2 wanted = *tip + glm::dvec2(-15, -6);
+        std::string why;
+        const auto solved = solveTip(rig, wanted, &why);
+        ASSERT_TRUE(solved) << why;
+        p.azimuth = solved->azimuth;
+        p.elevation = solved->elevation;
+        const auto again = tipPoint(makeRig(p, 200, 150, ref));
+        ASSERT_TRUE(again);
+        EXPECT_NEAR(again->x, wanted.x, 1e-6) << directional;
+        EXPECT_NEAR(again->y, wanted.y, 1e-6) << directional;
+        EXPECT_NE(solved->azimuth, 20);
+    }
+}
+
+TEST(ShadowControls, TipSolveRefusesPointsOffTheGroundOrOutOfReach)
+{
+    const AlphaStats ref = measureAlpha(figure());
+    ShadowParams p;
+    const ShadowRig rig = makeRig(p, 200, 150, ref);
+    std::string why;
+    EXPECT_FALSE(solveTip(rig, {100, 10}, &why)) << "above the horizon";
+    EXPECT_NE(why.find("not on the ground"), std::string::npos) << why;
+    // A tip just beyond the foot needs a light far higher than a short distance allows.
+    p.distance = 62;
+    const ShadowRig near = makeRig(p, 200, 150, ref);
+    why.clear();
+    EXPECT_FALSE(solveTip(near, {100, 99}, &why));
+    EXPECT_NE(why.find("light_distance"), std::string::npos) << why;
+}
+
+TEST(ShadowControls, ShiftHandleRoundTrips)
+{
+    const AlphaStats ref = measureAlpha(figure());
+    for (double declination : {90.0, 60.0, 120.0}) {
+        ShadowParams p;
+        p.declination = declination;
+        const ShadowRig rig = makeRig(p, 200, 150, ref);
+        const auto foot = footPoint(rig);
+        ASSERT_TRUE(foot);
+        EXPECT_NEAR(foot->y, 100, 1e-9) << "the pivot sits on the ground line";
+        const auto shift = shiftForFoot(rig, *foot + glm::dvec2(12, 8));
+        ASSERT_TRUE(shift);
+        p.shift = *shift;
+        const auto moved = footPoint(makeRig(p, 200, 150, ref));
+        EXPECT_NEAR(moved->x, foot->x + 12, 1e-6);
+        EXPECT_NEAR(moved->y, foot->y + 8, 1e-6);
+    }
+}
+
+// The predicted tip is where ShadowMapProject's rendered shadow ends: shadow just before it along
+// the shadow's direction, none just beyond.
+TEST(ShadowControls, PredictedTipMatchesTheRenderedShadow)
+{
+    const Image fig = figure();
+    const AlphaStats ref = measureAlpha(fig);
+    ShadowParams p;
+    p.azimuth = 25;
+    p.elevation = 35;
+    const ShadowRig rig = makeRig(p, 200, 150, ref);
+    const auto tip = tipPoint(rig);
+    const auto foot = footPoint(rig);
+    ASSERT_TRUE(tip && foot);
+    testing::NodeHarness n("ShadowMapProject");
+    n.input("occluder", fig).set("light_azimuth", 25).set("light_elevation", 35).set("pcf_radius", "0");
+    const ImagePtr out = n.evaluate();
+    const glm::dvec2 along = glm::normalize(*tip - *foot);
+    const auto coverage = [&](glm::dvec2 q) { return out->at(int(std::floor(q.x)), int(std::floor(q.y)), 3); };
+    EXPECT_GT(coverage(*tip - 3.0 * along), 0.5f) << "inside the shadow, short of the tip";
+    EXPECT_LT(coverage(*tip + 3.0 * along), 0.5f) << "beyond the tip";
+}
+
+TEST(ShadowControls, ReadsTheShadowGroupsParameters)
+{
+    testing::TempDir tmp("view_shadow");
+    const std::string path = tmp.write("g.kage", R"({"kage": 1, "nodes": {
+      "bg": {"type": "Constant", "params": {"width": 32, "height": 32}},
+      "shadow": {"type": "Group", "file": "shadow.kage", "inputs": {"source": "bg"},
+                 "params": {"light_azimuth": 12, "ground_row": 20, "shift": [3, 4]}}}})");
+    Document doc(Registry::global());
+    doc.open(path);
+    EXPECT_TRUE(isShadowNode(doc, "shadow"));
+    EXPECT_FALSE(isShadowNode(doc, "bg"));
+    EXPECT_EQ(shadowSourceLink(doc, "shadow"), "bg");
+    const ShadowParams p = readShadowParams(doc, "shadow", 1);
+    EXPECT_EQ(p.azimuth, 12);
+    EXPECT_EQ(p.elevation, 45);  // the model's default, through the group
+    EXPECT_EQ(p.groundRow, 20);
+    EXPECT_FALSE(p.distance);  // auto
+    EXPECT_EQ(p.shift, glm::dvec2(3, 4));
+}
