@@ -48,7 +48,7 @@ public:
 };
 
 struct DocumentTest : ::testing::Test {
-    testing::TempDir tmp{"view_document"};
+    kage::testing::TempDir tmp{"view_document"};
     std::string path = tmp.write("small.kage", smallGraph);
     Document doc{Registry::global()};
     void SetUp() override { doc.open(path); }
@@ -70,7 +70,7 @@ TEST_F(DocumentTest, OpensWithTheGraphsFramesAndIsClean)
 TEST_F(DocumentTest, MissingGraphFileNamesIt)
 {
     Document d(Registry::global());
-    const std::string msg = testing::errorMessage([&] { d.open(tmp.file("nope.kage")); });
+    const std::string msg = kage::testing::errorMessage([&] { d.open(tmp.file("nope.kage")); });
     EXPECT_NE(msg.find("nope.kage"), std::string::npos) << msg;
 }
 
@@ -95,9 +95,9 @@ TEST_F(DocumentTest, SetParamThenUndoRedoRestoresEachState)
 
 TEST_F(DocumentTest, OutOfRangeAndUnknownParametersAreRefusedAndChangeNothing)
 {
-    std::string msg = testing::errorMessage([&] { doc.setParam("blur", "sigma", numberValue(-1)); });
+    std::string msg = kage::testing::errorMessage([&] { doc.setParam("blur", "sigma", numberValue(-1)); });
     EXPECT_NE(msg.find("sigma"), std::string::npos) << msg;
-    msg = testing::errorMessage([&] { doc.setParam("blur", "sigmaa", numberValue(1)); });
+    msg = kage::testing::errorMessage([&] { doc.setParam("blur", "sigmaa", numberValue(1)); });
     EXPECT_NE(msg.find("no parameter 'sigmaa'"), std::string::npos) << msg;
     EXPECT_FALSE(doc.canUndo());
     EXPECT_FALSE(doc.dirty());
@@ -133,7 +133,7 @@ TEST_F(DocumentTest, KeysAtTheCurrentFrameAnimateAndEditsOfAnAnimatedParameterSe
     doc.removeKey("tint", "opacity");
     EXPECT_FALSE(doc.animated("tint", "opacity"));
     EXPECT_NEAR(doc.paramAt("tint", "opacity", 9).x(), 0.2, 1e-9) << "the last key's value stays as the constant";
-    EXPECT_NE(testing::errorMessage([&] { doc.removeKey("tint", "opacity"); }).find("no key at frame 5"), std::string::npos);
+    EXPECT_NE(kage::testing::errorMessage([&] { doc.removeKey("tint", "opacity"); }).find("no key at frame 5"), std::string::npos);
     // Undo walks back through the key edits.
     doc.undo();
     doc.undo();
@@ -155,15 +155,18 @@ TEST_F(DocumentTest, AddConnectDisconnectDelete)
     EXPECT_FALSE(doc.graph().find("blur"));
     EXPECT_FALSE(doc.graph().find(n)->inputs.count("in")) << "links from a deleted node go with it";
     for (int i = 0; i < 4; ++i) doc.undo();
+    EXPECT_TRUE(doc.graph().find(n)) << "four undos leave the node added";
+    doc.undo();
     EXPECT_FALSE(doc.graph().find(n));
+    EXPECT_FALSE(doc.canUndo());
     EXPECT_EQ(doc.graph().find("out")->inputs.at("in").node, "blur");
 }
 
 TEST_F(DocumentTest, CyclesAreRefusedWithAMessage)
 {
-    const std::string msg = testing::errorMessage([&] { doc.connect("blur", "", "tint", "in"); });
+    const std::string msg = kage::testing::errorMessage([&] { doc.connect("blur", "", "tint", "in"); });
     EXPECT_NE(msg.find("cycle"), std::string::npos) << msg;
-    EXPECT_NE(testing::errorMessage([&] { doc.connect("tint", "", "tint", "in"); }).find("cycle"), std::string::npos);
+    EXPECT_NE(kage::testing::errorMessage([&] { doc.connect("tint", "", "tint", "in"); }).find("cycle"), std::string::npos);
     EXPECT_EQ(doc.graph().find("tint")->inputs.at("in").node, "bg");
     EXPECT_FALSE(doc.canUndo());
 }
@@ -175,18 +178,18 @@ TEST_F(DocumentTest, PortTypeMismatchIsRefused)
     Document d(local);
     d.open(path);
     const std::string num = d.addNode("NumberSource");
-    const std::string msg = testing::errorMessage([&] { d.connect(num, "", "blur", "in"); });
+    const std::string msg = kage::testing::errorMessage([&] { d.connect(num, "", "blur", "in"); });
     EXPECT_NE(msg.find("gives number"), std::string::npos) << msg;
     EXPECT_NE(msg.find("takes image"), std::string::npos) << msg;
-    EXPECT_NE(testing::errorMessage([&] { d.connect("bg", "", "blur", "nope"); }).find("no input 'nope'"), std::string::npos);
+    EXPECT_NE(kage::testing::errorMessage([&] { d.connect("bg", "", "blur", "nope"); }).find("no input 'nope'"), std::string::npos);
 }
 
 TEST_F(DocumentTest, RenameUpdatesLinksAndRefusesTakenOrBadNames)
 {
     doc.renameNode("tint", "grade");
     EXPECT_EQ(doc.graph().find("blur")->inputs.at("in").node, "grade");
-    EXPECT_NE(testing::errorMessage([&] { doc.renameNode("grade", "bg"); }).find("exists"), std::string::npos);
-    EXPECT_NE(testing::errorMessage([&] { doc.renameNode("grade", "a b"); }).find("letters"), std::string::npos);
+    EXPECT_NE(kage::testing::errorMessage([&] { doc.renameNode("grade", "bg"); }).find("exists"), std::string::npos);
+    EXPECT_NE(kage::testing::errorMessage([&] { doc.renameNode("grade", "a b"); }).find("letters"), std::string::npos);
     doc.undo();
     EXPECT_TRUE(doc.graph().find("tint"));
     EXPECT_EQ(doc.graph().find("blur")->inputs.at("in").node, "tint");
@@ -221,7 +224,7 @@ TEST_F(DocumentTest, UnchangedGraphSavesByteIdentically)
 
 TEST(DocumentGroups, EnterAndLeaveTheShadowGroupReadOnly)
 {
-    testing::TempDir tmp("view_groups");
+    kage::testing::TempDir tmp("view_groups");
     const std::string path = tmp.write("g.kage", R"({"kage": 1, "nodes": {
       "bg": {"type": "Constant", "params": {"width": 32, "height": 32}},
       "shadow": {"type": "Group", "file": "shadow.kage", "inputs": {"source": "bg"}}}})");
@@ -235,11 +238,11 @@ TEST(DocumentGroups, EnterAndLeaveTheShadowGroupReadOnly)
     EXPECT_TRUE(doc.shownGraph().find("project"));
     EXPECT_FALSE(doc.shownGraph().find("bg"));
     doc.select("project");
-    EXPECT_NE(testing::errorMessage([&] { doc.addNode("Blur"); }).find("read-only"), std::string::npos);
+    EXPECT_NE(kage::testing::errorMessage([&] { doc.addNode("Blur"); }).find("read-only"), std::string::npos);
     doc.leaveGroup();
     EXPECT_FALSE(doc.insideGroup());
     EXPECT_EQ(doc.selected(), "shadow");
-    EXPECT_NE(testing::errorMessage([&] { doc.enterGroup("bg"); }).find("not a group"), std::string::npos);
+    EXPECT_NE(kage::testing::errorMessage([&] { doc.enterGroup("bg"); }).find("not a group"), std::string::npos);
     // A group from the library is added as a graph file names it.
     const std::string added = doc.addNode("shadow.kage");
     EXPECT_EQ(added, "shadow2");

@@ -26,7 +26,7 @@ TEST(Script, ParsesActionsCommentsAndNumbers)
 
 TEST(Script, ErrorsNameFileAndLine)
 {
-    const auto msg = [](const std::string& text) { return testing::errorMessage([&] { parseScript(text, "s.txt"); }); };
+    const auto msg = [](const std::string& text) { return kage::testing::errorMessage([&] { parseScript(text, "s.txt"); }); };
     EXPECT_NE(msg("select a\nslect b\n").find("s.txt:2: unknown action 'slect'"), std::string::npos);
     EXPECT_NE(msg("frame twelve\n").find("s.txt:1: 'frame': 'twelve' is not a number"), std::string::npos);
     EXPECT_NE(msg("drag light 1 2\n").find("unknown control 'light'"), std::string::npos);
@@ -34,5 +34,5 @@ TEST(Script, ErrorsNameFileAndLine)
     EXPECT_NE(msg("drag shadow-tip 1\n").find("takes 2 coordinates"), std::string::npos);
     EXPECT_NE(msg("select\n").find("s.txt:1: 'select' takes: select NODE"), std::string::npos);
     EXPECT_NE(msg("set shadow 3\n").find("NODE.PARAM"), std::string::npos);
-    EXPECT_NE(testing::errorMessage([] { loadScript("/nonexistent/script.txt"); }).find("cannot open script"), std::string::npos);
+    EXPECT_NE(kage::testing::errorMessage([] { loadScript("/nonexistent/script.txt"); }).find("cannot open script"), std::string::npos);
 }

@@ -5,6 +5,7 @@
 #include "graph/registry.h"
 #include "graph/testing.h"
 
+#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -17,7 +18,7 @@ namespace {
 // A standing figure: a bar 10 wide, rows 40..99 of a 200 x 150 layer.
 Image figure()
 {
-    return testing::filled(200, 150, {95, 40, 105, 100}, 1, 1, 1, 1);
+    return kage::testing::filled(200, 150, {95, 40, 105, 100}, 1, 1, 1, 1);
 }
 
 } // namespace
@@ -29,7 +30,7 @@ TEST(ShadowControls, MeasureFollowsTheModel)
     EXPECT_EQ(s.topRow, 40);
     EXPECT_EQ(s.lowestRow, 99);
     EXPECT_DOUBLE_EQ(s.medianU, 100);  // columns 95..104: the mean of the middle centres 99.5, 100.5
-    const AlphaStats empty = measureAlpha(testing::filled(10, 10, {0, 0, 10, 10}, 0, 0, 0, 0.4f));
+    const AlphaStats empty = measureAlpha(kage::testing::filled(10, 10, {0, 0, 10, 10}, 0, 0, 0, 0.4f));
     EXPECT_EQ(empty.count, 0);
 }
 
@@ -84,11 +85,12 @@ TEST(ShadowControls, TipSolveRefusesPointsOffTheGroundOrOutOfReach)
     std::string why;
     EXPECT_FALSE(solveTip(rig, {100, 10}, &why)) << "above the horizon";
     EXPECT_NE(why.find("not on the ground"), std::string::npos) << why;
-    // A tip just beyond the foot needs a light far higher than a short distance allows.
-    p.distance = 62;
+    // A light closer to the pivot than the character's top is tall never casts the top onto
+    // the ground (the top stands 59.5 px above the ground line).
+    p.distance = 50;
     const ShadowRig near = makeRig(p, 200, 150, ref);
     why.clear();
-    EXPECT_FALSE(solveTip(near, {100, 99}, &why));
+    EXPECT_FALSE(solveTip(near, {120, 110}, &why));
     EXPECT_NE(why.find("light_distance"), std::string::npos) << why;
 }
 
@@ -124,7 +126,7 @@ TEST(ShadowControls, PredictedTipMatchesTheRenderedShadow)
     const auto tip = tipPoint(rig);
     const auto foot = footPoint(rig);
     ASSERT_TRUE(tip && foot);
-    testing::NodeHarness n("ShadowMapProject");
+    kage::testing::NodeHarness n("ShadowMapProject");
     n.input("occluder", fig).set("light_azimuth", 25).set("light_elevation", 35).set("pcf_radius", "0");
     const ImagePtr out = n.evaluate();
     const glm::dvec2 along = glm::normalize(*tip - *foot);
@@ -135,7 +137,7 @@ TEST(ShadowControls, PredictedTipMatchesTheRenderedShadow)
 
 TEST(ShadowControls, ReadsTheShadowGroupsParameters)
 {
-    testing::TempDir tmp("view_shadow");
+    kage::testing::TempDir tmp("view_shadow");
     const std::string path = tmp.write("g.kage", R"({"kage": 1, "nodes": {
       "bg": {"type": "Constant", "params": {"width": 32, "height": 32}},
       "shadow": {"type": "Group", "file": "shadow.kage", "inputs": {"source": "bg"},
