@@ -30,6 +30,11 @@ foreach(source ${KAGE_TEST_SOURCES})
   if(target IN_LIST KAGE_ONE_PROCESS_TESTS)
     add_test(NAME ${area}.${name} COMMAND ${target})
     set_tests_properties(${area}.${name} PROPERTIES ENVIRONMENT "KAGE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp" TIMEOUT 600)
+  elseif(target STREQUAL "view_gui_test")
+    # Each case starts its own Xvfb with `xvfb-run -a`, whose choice of a free display races
+    # with another starting at the same moment: one at a time.
+    gtest_discover_tests(${target} TEST_PREFIX "${area}." DISCOVERY_TIMEOUT 30
+      PROPERTIES ENVIRONMENT "KAGE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp" RESOURCE_LOCK xvfb TIMEOUT 600)
   else()
     gtest_discover_tests(${target} TEST_PREFIX "${area}." DISCOVERY_TIMEOUT 30
       PROPERTIES ENVIRONMENT "KAGE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")

@@ -1,0 +1,195 @@
+// kage-view's scripted mode, in a real window: each test starts Xvfb with xvfb-run (Mesa's
+// software OpenGL draws), runs a list of UI actions on the example shot, and checks the graph
+// the app saved and the screenshot it wrote.
+#include "apps/kage-view/app/layout.h"
+#include "graph/format.h"
+#include "graph/registry.h"
+#include "tests/apps/kage_process.h"
+
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+using namespace kage;
+using kage_test::contains;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int screenW = 1600, screenH = 1000;
+
+struct ViewRun {
+    int code = -1;
+    std::string err;
+};
+
+// The example shot in a folder of its own, with its drawings.
+class ViewerGui : public ::testing::Test {
+protected:
+    static void SetUpTestSuite()
+    {
+        dir_ = new fs::path(kage_test::scratch("view_gui"));
+        fs::copy_file(fs::path(KAGE_SOURCE_DIR) / "examples/shot.kage", *dir_ / "shot.kage");
+        const std::string cmd = std::string(KAGE_MAKE_CHARACTER) + " '" + (*dir_ / "frames").string() + "' > /dev/null";
+        ASSERT_EQ(std::system(cmd.c_str()), 0);
+    }
+    static void TearDownTestSuite()
+    {
+        fs::remove_all(*dir_);
+        delete dir_;
+    }
+    static fs::path dir() { return *dir_; }
+
+    // Runs kage-view under a fresh Xvfb with the script; --screenshot and --save into the folder.
+    ViewRun view(const std::string& name, const std::string& script, bool withOutputs = true)
+    {
+        std::ofstream(dir() / (name + ".txt")) << script;
+        const std::string out = (dir() / name).string();
+        const std::string cmd = "cd '" + dir().string() + "' && xvfb-run -a -s '-screen 0 " + std::to_string(screenW) + "x" +
+                                std::to_string(screenH) + "x24' " + KAGE_VIEW_BINARY + " shot.kage --script " + name + ".txt" +
+                                (withOutputs ? " --screenshot '" + out + ".png' --save '" + out + ".kage'" : "") + " > '" + out +
+                                ".log' 2>&1";
+        const int status = std::system(cmd.c_str());
+        ViewRun r;
+        r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+        r.err = kage_test::slurp(out + ".log");
+        return r;
+    }
+
+    const NodeDesc& shadowIn(const Graph& g) { return *g.find("shadow"); }
+
+private:
+    static fs::path* dir_;
+};
+fs::path* ViewerGui::dir_ = nullptr;
+
+bool haveXvfb() { return std::system("command -v xvfb-run > /dev/null 2>&1") == 0; }
+
+struct Pixels {
+    int w = 0, h = 0;
+    std::vector<unsigned char> rgb;
+    const unsigned char* at(int x, int y) const { return &rgb[(size_t(y) * size_t(w) + size_t(x)) * 3]; }
+};
+
+Pixels readPng(const fs::path& p)
+{
+    Pixels px;
+    auto in = OIIO::ImageInput::open(p.string());
+    if (!in) return px;
+    px.w = in->spec().width;
+    px.h = in->spec().height;
+    px.rgb.resize(size_t(px.w) * size_t(px.h) * 3);
+    in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.rgb.data());
+    return px;
+}
+
+// How many pixels of a region satisfy `f(r, g, b)`.
+template <class F>
+int count(const Pixels& px, const view::Rect& r, F f)
+{
+    int n = 0;
+    for (int y = int(r.y); y < int(r.y + r.h) && y < px.h; ++y)
+        for (int x = int(r.x); x < int(r.x + r.w) && x < px.w; ++x) {
+            const unsigned char* p = px.at(x, y);
+            n += f(int(p[0]), int(p[1]), int(p[2])) ? 1 : 0;
+        }
+    return n;
+}
+
+} // namespace
+
+TEST_F(ViewerGui, DraggingTheLightHandleSetsAzimuthAndElevation)
+{
+    ASSERT_TRUE(haveXvfb()) << "xvfb-run is missing: scripts/setup.sh installs xvfb";
+    // The handle goes to disc point (0.5, 0.3): azimuth atan2(0.5, 0.3) = 59.04 degrees, elevation
+    // 90 (1 - |(0.5, 0.3)|) = 37.52 degrees, within a pixel of the 60-pixel disc.
+    const ViewRun r = view("light", "select shadow\nwait-render\ndrag light-handle 0.5 0.3 16\nwait-render\n");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Graph g = loadGraph((dir() / "light.kage").string(), Registry::global());
+    const NodeDesc& s = shadowIn(g);
+    ASSERT_TRUE(s.params.count("light_elevation")) << "the elevation was not set";
+    EXPECT_NEAR(s.params.at("light_elevation").constant().x(), 37.52, 1.0);
+    // The azimuth is keyed in the shot: the drag keys it at the current frame (1), and the key at
+    // 24 stays.
+    const ParamValue& az = s.params.at("light_azimuth");
+    ASSERT_TRUE(az.animated());
+    EXPECT_NEAR(az.at(1).x(), 59.04, 1.5);
+    EXPECT_DOUBLE_EQ(az.at(24).x(), 40);
+    // Everything else is as it was.
+    const Graph before = loadGraph((dir() / "shot.kage").string(), Registry::global());
+    EXPECT_EQ(s.params.at("opacity"), shadowIn(before).params.at("opacity"));
+    EXPECT_EQ(g.nodes.size(), before.nodes.size());
+
+    // The screenshot shows the node editor and the picture, not a blank window.
+    const Pixels px = readPng(dir() / "light.png");
+    ASSERT_EQ(px.w, screenW);
+    ASSERT_EQ(px.h, screenH);
+    const view::Layout l = view::layoutFor(float(screenW), float(screenH));
+    // Node boxes (their body colour) and links (yellowish) in the node editor.
+    const int boxes = count(px, l.nodes, [](int r, int g, int b) { return r == 58 && g == 62 && b == 70; });
+    const int links = count(px, l.nodes, [](int r, int g, int b) { return r > 150 && g > 150 && b < 140 && std::abs(r - g) < 30; });
+    EXPECT_GT(boxes, 20000) << "node boxes";
+    EXPECT_GT(links, 300) << "links";
+    // The preview: its background (linear 0.5 grey, sRGB 188), the character's blue body, and
+    // the shadow, darker grey than the background.
+    const int background = count(px, l.viewer, [](int r, int g, int b) { return std::abs(r - 188) <= 2 && std::abs(g - 188) <= 2 && std::abs(b - 188) <= 2; });
+    const int blue = count(px, l.viewer, [](int r, int, int b) { return b > r + 80; });
+    const int shadow = count(px, l.viewer, [](int r, int g, int b) { return r == g && g == b && r > 100 && r < 180; });
+    EXPECT_GT(background, 100000) << "the preview's background";
+    EXPECT_GT(blue, 2000) << "the character";
+    EXPECT_GT(shadow, 200) << "the shadow";
+    // None of that is in the parameters panel's place, so the regions really differ.
+    EXPECT_LT(count(px, l.params, [](int r, int g, int b) { return std::abs(r - 188) <= 2 && std::abs(g - 188) <= 2 && std::abs(b - 188) <= 2; }),
+              background / 10);
+}
+
+TEST_F(ViewerGui, GroundLineShiftAndTipDrags)
+{
+    ASSERT_TRUE(haveXvfb()) << "xvfb-run is missing: scripts/setup.sh installs xvfb";
+    const ViewRun r = view("ground", "select shadow\nwait-render\ndrag ground-line 470\nwait-render\n"
+                                 "drag shift-handle 500 490\nwait-render\ndrag shadow-tip 700 480\nwait-render\n");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Graph g = loadGraph((dir() / "ground.kage").string(), Registry::global());
+    const NodeDesc& s = shadowIn(g);
+    ASSERT_TRUE(s.params.count("ground_row"));
+    // The viewer shows the 960-pixel frame at under one screen pixel a pixel: within 1.5 rows.
+    EXPECT_NEAR(s.params.at("ground_row").constant().x(), 470, 1.5);
+    ASSERT_TRUE(s.params.count("shift"));
+    const Value shift = s.params.at("shift").constant();
+    EXPECT_GT(std::abs(shift.v[0]) + std::abs(shift.v[1]), 5) << "the shift moved";
+    // The tip drag solved for a light: elevation set, azimuth keyed at frame 1 away from -40.
+    ASSERT_TRUE(s.params.count("light_elevation"));
+    EXPECT_NE(s.params.at("light_elevation").constant().x(), 45);
+    EXPECT_GT(std::abs(s.params.at("light_azimuth").at(1).x() + 40), 1);
+}
+
+TEST_F(ViewerGui, UndoInTheScriptRevertsTheDrag)
+{
+    ASSERT_TRUE(haveXvfb()) << "xvfb-run is missing: scripts/setup.sh installs xvfb";
+    const ViewRun r = view("undo", "select shadow\nwait-render\ndrag light-handle -0.2 0.6\nundo\nwait-render\n");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Graph g = loadGraph((dir() / "undo.kage").string(), Registry::global());
+    const Graph before = loadGraph((dir() / "shot.kage").string(), Registry::global());
+    EXPECT_EQ(shadowIn(g).params, shadowIn(before).params) << "one drag is one undo step";
+}
+
+TEST_F(ViewerGui, BadScriptsAndGraphsExit2WithTheLine)
+{
+    ASSERT_TRUE(haveXvfb()) << "xvfb-run is missing: scripts/setup.sh installs xvfb";
+    ViewRun r = view("bad", "select shadow\nslect shadow\n", false);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_TRUE(contains(r.err, "bad.txt:2: unknown action 'slect'")) << r.err;
+    r = view("bad_node", "select nobody\n", false);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_TRUE(contains(r.err, "bad_node.txt:1: no node 'nobody'")) << r.err;
+    r = view("bad_drag", "select background\nwait-render\ndrag light-handle 0 0\n", false);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_TRUE(contains(r.err, "bad_drag.txt:3: drag light-handle: the control is not on screen")) << r.err;
+    const fs::path tmp = dir();
+    const std::string cmd = std::string(KAGE_VIEW_BINARY) + " '" + (tmp / "missing.kage").string() + "' > '" + (tmp / "m.log").string() + "' 2>&1";
+    const int status = std::system(cmd.c_str());
+    EXPECT_EQ(WEXITSTATUS(status), 2);
+    EXPECT_TRUE(contains(kage_test::slurp(tmp / "m.log"), "missing.kage: cannot open graph file")) << kage_test::slurp(tmp / "m.log");
+}
