@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Renders the README's pictures into docs/images/: the example shot, Fig. 6 (light, ground and
-# declination edits) and Fig. 11 (detailed against simplified and blurred), as contact sheets.
+# declination edits) and Fig. 11 (detailed against simplified and blurred), as contact sheets;
+# and kage-view editing the example shot.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/render-example.sh --frames 1,8,16,22 > /dev/null
@@ -23,4 +24,9 @@ for kind in overhead wall; do
 done
 oiiotool "$out"/fig9_overhead.0008.png --cut 240x120+240+380 "$out"/fig9_overhead.0018.png --cut 360x120+380+400 \
   --mosaic:pad=4 2x1 -o docs/images/fig9_overhead_detail.png
+# kage-view editing the example shot, drawn by its scripted mode in a virtual X server.
+cmake --build --preset release --target kage-view > /dev/null
+xvfb-run -a -s "-screen 0 1600x1000x24" build/release/apps/kage-view/kage-view examples/shot.kage \
+  --script examples/kage-view-demo.txt --screenshot "$out"/kage-view.png
+oiiotool "$out"/kage-view.png --resize 1200x0 -o docs/images/kage-view.png
 ls -l docs/images

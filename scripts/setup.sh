@@ -15,6 +15,10 @@ packages=(
   libgtest-dev libgmock-dev
   libbenchmark-dev
   clang libclang-rt-14-dev llvm
+  # kage-view: Dear ImGui (its GLFW and OpenGL 3 backends ship as source in the package's
+  # examples), GLFW and OpenGL; Xvfb, xauth and Mesa's software OpenGL for its tests.
+  libimgui-dev libglfw3-dev libgl-dev
+  xvfb xauth libgl1-mesa-dri
 )
 
 missing=()
