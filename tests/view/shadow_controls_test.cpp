@@ -154,3 +154,14 @@ TEST(ShadowControls, ReadsTheShadowGroupsParameters)
     EXPECT_FALSE(p.distance);  // auto
     EXPECT_EQ(p.shift, glm::dvec2(3, 4));
 }
+
+TEST(ShadowControls, EffectiveValuesOfAutoParameters)
+{
+    const AlphaStats ref = measureAlpha(figure());
+    const ShadowRig rig = makeRig(ShadowParams{}, 200, 150, ref);
+    EXPECT_EQ(effectiveValue(rig, "ground_row"), 100);  // below the lowest opaque row, 99
+    EXPECT_EQ(effectiveValue(rig, "light_distance"), 300);  // 2 H
+    EXPECT_EQ(effectiveValue(rig, "camera_distance"), 450);  // 3 H
+    EXPECT_EQ(effectiveValue(rig, "horizon_row"), 75);  // H / 2
+    EXPECT_FALSE(effectiveValue(rig, "opacity"));
+}

@@ -25,6 +25,14 @@ std::string valueText(const ParamSpec& spec, const Value& v)
     return os.str();
 }
 
+std::optional<double> effectiveAuto(ViewApp& app, const std::string& node, const std::string& param)
+{
+    const ViewerState& v = app.viewer();
+    if (!isShadowNode(app.doc(), node) || !v.stats || v.stats->count == 0 || v.statsFor != shadowSourceLink(app.doc(), node)) return std::nullopt;
+    const ShadowRig rig = makeRig(readShadowParams(app.doc(), node, app.doc().frame()), v.statsFrame.width(), v.statsFrame.height(), *v.stats);
+    return effectiveValue(rig, param);
+}
+
 // Edits are one undo step from the widget's activation to its release.
 void trackGesture(Document& doc, const std::string& label)
 {
@@ -59,7 +67,12 @@ void paramRow(ViewApp& app, const std::string& node, const ParamSpec& spec)
         if (ImGui::Checkbox("##auto", &isAuto)) {
             Value nv = v;
             nv.automatic = isAuto;
-            if (!isAuto) nv = Value{spec.defaultValue.v, spec.defaultValue.s, false};
+            if (!isAuto) {
+                // Off auto, a parameter starts from what auto gave (the shadow's ground row,
+                // light distance, ...), so the picture does not jump.
+                nv = Value{spec.defaultValue.v, spec.defaultValue.s, false};
+                if (const auto e = effectiveAuto(app, node, spec.name)) nv.v[0] = *e;
+            }
             app.tryEdit([&] { isAuto ? doc.setParamText(node, spec.name, "\"auto\"") : doc.setParam(node, spec.name, nv); });
             v = doc.paramAt(node, spec.name);
         }

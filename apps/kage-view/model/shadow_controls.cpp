@@ -113,6 +113,16 @@ ShadowRig makeRig(const ShadowParams& p, double W, double H, const AlphaStats& r
     return rig;
 }
 
+std::optional<double> effectiveValue(const ShadowRig& rig, const std::string& param)
+{
+    const double H = rig.camera.H;
+    if (param == "ground_row") return H / 2 - rig.ground.yg;
+    if (param == "light_distance") return rig.distance;
+    if (param == "camera_distance") return rig.camera.D;
+    if (param == "horizon_row") return H / 2 - rig.camera.cy;
+    return std::nullopt;
+}
+
 glm::dvec2 discFromLight(double azimuthDeg, double elevationDeg)
 {
     const double rho = std::clamp((90 - elevationDeg) / 90, 0.0, 1.0);

@@ -67,6 +67,11 @@ struct ShadowRig {
 };
 ShadowRig makeRig(const ShadowParams& p, double W, double H, const AlphaStats& ref);
 
+// The value an "auto" parameter of the rig stands for (ground_row, light_distance,
+// camera_distance, horizon_row), for turning auto off without the shadow jumping; nothing for
+// other parameters.
+std::optional<double> effectiveValue(const ShadowRig& rig, const std::string& param);
+
 // The light controller disc, in disc units (radius 1, x right, y down toward the viewer).
 glm::dvec2 discFromLight(double azimuthDeg, double elevationDeg);
 struct LightAngles {
