@@ -30,6 +30,12 @@ add_library(kage_imgui_backends STATIC
 )
 target_include_directories(kage_imgui_backends PUBLIC /usr/include/imgui/backends)
 target_link_libraries(kage_imgui_backends PUBLIC PkgConfig::imgui PkgConfig::glfw3 OpenGL::GL ${CMAKE_DL_LIBS})
+if(KAGE_SANITIZE)
+  # Dear ImGui 1.86's OpenGL loader fills its 54 function pointers through a 53-element array in
+  # a union (imgui_impl_opengl3_loader.h, load_procs): within the union's storage, but out of the
+  # array's bounds, which UBSan stops at. Third-party code; the rest of its checks stay on.
+  target_compile_options(kage_imgui_backends PRIVATE -fno-sanitize=bounds)
+endif()
 
 add_executable(kage-view
   app/main.cpp

@@ -248,3 +248,17 @@ TEST(DocumentGroups, EnterAndLeaveTheShadowGroupReadOnly)
     EXPECT_EQ(added, "shadow2");
     EXPECT_TRUE(doc.graph().find(added)->group);
 }
+
+TEST(DocumentViewed, StartsOnTheWrittenNodeThatGathersMost)
+{
+    kage::testing::TempDir tmp("view_viewed");
+    const std::string path = tmp.write("g.kage", R"({"kage": 1, "nodes": {
+      "bg": {"type": "Constant", "params": {"width": 16, "height": 16}},
+      "fg": {"type": "Constant", "params": {"width": 16, "height": 16, "alpha": 0.5}},
+      "comp": {"type": "Composite", "inputs": {"A": "fg", "B": "bg"}},
+      "a_layer": {"type": "Write", "inputs": {"in": "fg"}, "params": {"file": "fg.png"}},
+      "z_comp": {"type": "Write", "inputs": {"in": "comp"}, "params": {"file": "comp.png"}}}})");
+    Document doc(Registry::global());
+    doc.open(path);
+    EXPECT_EQ(doc.viewed(), "comp");
+}

@@ -32,8 +32,21 @@ protected:
     {
         dir_ = new fs::path(kage_test::scratch("view_gui"));
         fs::copy_file(fs::path(KAGE_SOURCE_DIR) / "examples/shot.kage", *dir_ / "shot.kage");
-        const std::string cmd = std::string(KAGE_MAKE_CHARACTER) + " '" + (*dir_ / "frames").string() + "' > /dev/null";
-        ASSERT_EQ(std::system(cmd.c_str()), 0);
+        // The drawings are made once for every case (CTest runs each in its own process, and
+        // under the sanitizers drawing them takes a while), into a folder renamed into place
+        // whole, so a case never sees half of them.
+        const char* env = std::getenv("KAGE_TEST_TMP");
+        const fs::path base = env && *env ? fs::path(env) : fs::temp_directory_path();
+        const fs::path frames = base / "view_gui_frames";
+        if (!fs::exists(frames / "walk.0024.png")) {
+            const fs::path part = base / ("view_gui_frames." + std::to_string(::getpid()));
+            const std::string cmd = std::string(KAGE_MAKE_CHARACTER) + " '" + part.string() + "' > /dev/null";
+            ASSERT_EQ(std::system(cmd.c_str()), 0);
+            std::error_code ec;
+            fs::rename(part, frames, ec);  // another process may have won: its frames are the same
+            fs::remove_all(part);
+        }
+        fs::create_directory_symlink(frames, *dir_ / "frames");
     }
     static void TearDownTestSuite()
     {

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <thread>
 
 using namespace kage;
@@ -60,14 +62,47 @@ TEST(RenderWorker, ErrorsComeBackAsMessages)
     EXPECT_NE(res->error.find("no node 'nope'"), std::string::npos) << res->error;
 }
 
-TEST(RenderWorker, LatestRequestWinsAndStaleOnesAreDropped)
+// A node whose compute waits until the test opens the gate: holds the worker busy for exactly as
+// long as a test needs, whatever the machine's speed.
+std::atomic<bool> gateOpen{false}, gateEntered{false};
+
+class Gate final : public NodeType {
+public:
+    Gate() : NodeType("Gate", 1, "waits for the test") { addOutput({"out", imagePort, false, "a small image"}); }
+    Result compute(const Context&, int) const override
+    {
+        gateEntered = true;
+        while (!gateOpen.load()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        return Result::image(kage::testing::filled(4, 4, {0, 0, 4, 4}, 0, 0, 0, 1));
+    }
+};
+
+struct GatedWorker : ::testing::Test {
+    Registry registry{&Registry::global()};
+    std::shared_ptr<const Graph> gated;
+    void SetUp() override
+    {
+        gateOpen = false;
+        gateEntered = false;
+        registry.add(std::make_unique<Gate>());
+        gated = std::make_shared<const Graph>(parseGraph(R"({"kage": 1, "nodes": {"gate": {"type": "Gate"}}})", "mem.kage", registry));
+    }
+    void TearDown() override { gateOpen = true; }
+    RenderRequest gateRequest() const
+    {
+        RenderRequest r;
+        r.graph = gated;
+        r.node = "gate";
+        return r;
+    }
+};
+
+TEST_F(GatedWorker, LatestRequestWinsAndStaleOnesAreDropped)
 {
-    RenderWorker w(Registry::global());
-    // A slow first render keeps the worker busy while more requests arrive.
-    RenderRequest slow;
-    slow.graph = graphWith(1, 4000);
-    slow.node = "tint";
-    w.request(slow);
+    RenderWorker w(registry);
+    w.request(gateRequest());
+    // The worker is inside the gated render before the others arrive.
+    while (!gateEntered) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     uint64_t last = 0;
     for (int i = 1; i <= 20; ++i) {
         RenderRequest r;
@@ -75,30 +110,38 @@ TEST(RenderWorker, LatestRequestWinsAndStaleOnesAreDropped)
         r.node = "tint";
         last = w.request(r);
     }
+    gateOpen = true;
     ASSERT_TRUE(w.waitIdle(60));
     const auto res = w.take();
     ASSERT_TRUE(res);
     EXPECT_EQ(res->id, last);
-    EXPECT_NEAR(res->image->at(0, 0, 3), 1.0, 1e-6);
+    ASSERT_TRUE(res->image) << res->error;
+    EXPECT_NEAR(res->image->at(0, 0, 3), 1.0, 1e-6) << "the last request's opacity, 20 / 20";
     const RenderWorker::Counts c = w.counts();
     EXPECT_EQ(c.requested, 21u);
-    EXPECT_EQ(c.rendered + c.dropped, 21u);
-    EXPECT_GE(c.dropped, 1u) << "requests posted while one renders replace each other";
-    EXPECT_LE(c.rendered, 3u);
+    EXPECT_EQ(c.rendered, 2u) << "the gated request and the last one";
+    EXPECT_EQ(c.dropped, 19u) << "every request that waited behind another";
 }
 
-TEST(RenderWorker, DoesNotBlockTheCaller)
+TEST_F(GatedWorker, DoesNotBlockTheCallerAndKeepsTheLastPicture)
 {
-    RenderWorker w(Registry::global());
-    RenderRequest r;
-    r.graph = graphWith(1, 4000);
-    r.node = "tint";
-    const auto t0 = std::chrono::steady_clock::now();
-    w.request(r);
-    const double posted = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    EXPECT_TRUE(w.busy());
+    RenderWorker w(registry);
+    RenderRequest first;
+    first.graph = graphWith(0.25);
+    first.node = "tint";
+    w.request(first);
     ASSERT_TRUE(w.waitIdle(60));
-    const auto res = w.take();
-    ASSERT_TRUE(res && res->image);
-    EXPECT_LT(posted, res->seconds) << "posting returns before the render is done";
+    const auto shown = w.take();
+    ASSERT_TRUE(shown && shown->image);
+    // A render that cannot finish until the gate opens: posting it returns at once, the worker
+    // is busy, and nothing newer than the shown picture is offered meanwhile.
+    w.request(gateRequest());
+    EXPECT_TRUE(w.busy());
+    EXPECT_FALSE(w.take());
+    EXPECT_FALSE(w.waitIdle(0.05));
+    gateOpen = true;
+    ASSERT_TRUE(w.waitIdle(60));
+    const auto next = w.take();
+    ASSERT_TRUE(next && next->image);
+    EXPECT_EQ(next->image->frameWidth(), 4);
 }

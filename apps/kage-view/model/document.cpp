@@ -50,14 +50,18 @@ void Document::open(const std::string& path)
     snapshot_.reset();
     range_.reset();
     rangeRevision_ = ~uint64_t(0);
-    // View the node a user most likely wants: the last compositing step before the writes.
+    // View what a user most likely wants: of the nodes the Write nodes write, the one that
+    // gathers the most of the graph (the preview composite, rather than one of its layers).
     viewed_.clear();
+    size_t most = 0;
     for (const auto& [name, n] : graph_.nodes) {
         const NodeType* t = typeOf(n);
-        if (t && t->isOutput()) {
-            auto it = n.inputs.find(t->inputs().empty() ? "" : t->inputs().front().name);
-            if (it != n.inputs.end() && (viewed_.empty() || name.find("preview") != std::string::npos)) viewed_ = it->second.node;
-        }
+        if (!t || !t->isOutput() || t->inputs().empty()) continue;
+        auto it = n.inputs.find(t->inputs().front().name);
+        if (it == n.inputs.end() || it->second.isGroupInput()) continue;
+        size_t count = 0;
+        for (const auto& [other, d] : graph_.nodes) count += upstream(it->second.node, other) ? 1 : 0;
+        if (count > most) most = count, viewed_ = it->second.node;
     }
     if (viewed_.empty() && !graph_.nodes.empty()) viewed_ = graph_.nodes.begin()->first;
     frame_ = frameRange().first;
