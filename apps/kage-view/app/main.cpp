@@ -15,6 +15,11 @@
 
 #include <GL/gl.h>
 
+#ifdef KAGE_SANITIZE
+#include <dlfcn.h>
+#include <link.h>
+#endif
+
 #include <cfloat>
 #include <cstdio>
 #include <filesystem>
@@ -42,6 +47,23 @@ void writeScreenshot(GLFWwindow* window, const std::string& path)
     const bool ok = out->write_image(OIIO::TypeDesc::UINT8, pixels.data() + size_t(h - 1) * size_t(row), OIIO::AutoStride, -row);
     if (!ok || !out->close()) throw Error(path + ": cannot write a screenshot: " + out->geterror());
 }
+
+#ifdef KAGE_SANITIZE
+// Mesa unloads its driver (dri/*_dri.so, and LLVM with it) when the window goes, and
+// LeakSanitizer, which checks at exit, can then name neither the driver's frames nor its module
+// (it reports them as kage-view's). Held loaded, its allocations are attributed to it and
+// tests/lsan.supp can name it.
+void pinGlDriver()
+{
+    dl_iterate_phdr(
+        [](dl_phdr_info* info, size_t, void*) {
+            const std::string name = info->dlpi_name ? info->dlpi_name : "";
+            if (name.find("/dri/") != std::string::npos) dlopen(name.c_str(), RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
+            return 0;
+        },
+        nullptr);
+}
+#endif
 
 } // namespace
 
@@ -93,6 +115,9 @@ int main(int argc, char** argv)
         return 2;
     }
     glfwMakeContextCurrent(window);
+#ifdef KAGE_SANITIZE
+    pinGlDriver();
+#endif
     glfwSwapInterval(script.empty() ? 1 : 0);
     IMGUI_CHECKVERSION();
     ImGui::CreateContext();

@@ -202,7 +202,9 @@ void drawParamsPanel(ViewApp& app, const Rect& r)
         app.tryEdit([&] { doc.enterGroup(node); });
         app.editor().frameRequested = 2;
     }
-    ImGui::Text("frame %d   (K: key at this frame; ~: animated; right-click a name to reset)", int(doc.frame()));
+    ImGui::Text("frame %d", int(doc.frame()));
+    ImGui::SameLine();
+    ImGui::TextDisabled("k: key here, ~: animated, right-click: reset");
     ImGui::Separator();
     ImGui::BeginChild("params");
     for (const ParamSpec* spec : doc.paramSpecs(node)) paramRow(app, node, *spec);
