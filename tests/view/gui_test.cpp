@@ -206,3 +206,16 @@ TEST_F(ViewerGui, BadScriptsAndGraphsExit2WithTheLine)
     EXPECT_EQ(WEXITSTATUS(status), 2);
     EXPECT_TRUE(contains(kage_test::slurp(tmp / "m.log"), "missing.kage: cannot open graph file")) << kage_test::slurp(tmp / "m.log");
 }
+
+TEST_F(ViewerGui, ConnectingByDraggingPortToPortAndACycleRefused)
+{
+    ASSERT_TRUE(haveXvfb()) << "xvfb-run is missing: scripts/setup.sh installs xvfb";
+    // background -> preview.A replaces the character there; preview -> shadow.source would make a
+    // cycle (the shadow feeds the preview) and is refused, leaving the shadow's source as it was.
+    const ViewRun r = view("link", "wait-render\ndrag-link background preview.A\nwait-render\ndrag-link preview shadow.source\nwait 2\n");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Graph g = loadGraph((dir() / "link.kage").string(), Registry::global());
+    EXPECT_EQ(g.find("preview")->inputs.at("A").node, "background");
+    EXPECT_EQ(g.find("preview")->inputs.at("B").node, "shadow_over_background");
+    EXPECT_EQ(g.find("shadow")->inputs.at("source").node, "character");
+}

@@ -34,5 +34,7 @@ TEST(Script, ErrorsNameFileAndLine)
     EXPECT_NE(msg("drag shadow-tip 1\n").find("takes 2 coordinates"), std::string::npos);
     EXPECT_NE(msg("select\n").find("s.txt:1: 'select' takes: select NODE"), std::string::npos);
     EXPECT_NE(msg("set shadow 3\n").find("NODE.PARAM"), std::string::npos);
+    EXPECT_NE(msg("drag-link a b\n").find("s.txt:1: drag-link: 'b' is NODE.INPUT"), std::string::npos);
+    EXPECT_EQ(parseScript("drag-link a b.in 5\n", "s.txt")[0].numbers, std::vector<double>{5});
     EXPECT_NE(kage::testing::errorMessage([] { loadScript("/nonexistent/script.txt"); }).find("cannot open script"), std::string::npos);
 }

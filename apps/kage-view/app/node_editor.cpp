@@ -159,6 +159,12 @@ void drawNodeEditor(ViewApp& app, const Rect& r)
         st.frameRequested = 0;
     }
 
+    // The ports, for the script's drag-link.
+    for (const Box& b : boxes) {
+        for (size_t i = 0; i < b.ins.size(); ++i) app.anchors["in:" + b.name + "." + b.ins[i].name] = inPort(b, i);
+        for (size_t i = 0; i < b.outs.size(); ++i) app.anchors["out:" + b.name + "." + b.outs[i].name] = outPort(b, i);
+    }
+
     // Links.
     const ImU32 linkCol = IM_COL32(200, 200, 120, 255);
     for (const Box& b : boxes) {
@@ -185,7 +191,8 @@ void drawNodeEditor(ViewApp& app, const Rect& r)
 
     // Nodes.
     ImGuiIO& io = ImGui::GetIO();
-    const bool canvasHovered = ImGui::IsWindowHovered() && io.MousePos.y >= canvasPos.y;
+    // Also while the canvas itself is held: a link is dropped on a port with the button still down.
+    const bool canvasHovered = ImGui::IsWindowHovered(ImGuiHoveredFlags_AllowWhenBlockedByActiveItem) && io.MousePos.y >= canvasPos.y;
     std::string hoveredNode, hoveredPort;
     bool hoveredOutput = false;
     for (const Box& b : boxes) {

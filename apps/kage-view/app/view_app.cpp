@@ -276,6 +276,24 @@ void ViewApp::startDrag(const ScriptAction& a)
         if (a.numbers.size() > 4) drag_.steps = int(a.numbers[4]);
         return;
     }
+    if (a.verb == "drag-link") {
+        // From the output port (the node's first unless named) to the input port, as drawn now.
+        std::string from = a.args[0];
+        if (from.find('.') == std::string::npos) {
+            const NodeDesc* n = doc_.shownGraph().find(from);
+            if (!n) throw Error(a.where() + ": drag-link: no node '" + from + "'");
+            const auto& outs = doc_.outputs(from);
+            if (outs.empty()) throw Error(a.where() + ": drag-link: node '" + from + "' has no output");
+            from += "." + outs.front().name;
+        }
+        const auto out = anchors.find("out:" + from), in = anchors.find("in:" + a.args[1]);
+        if (out == anchors.end()) throw Error(a.where() + ": drag-link: no output port " + from + " in the node editor");
+        if (in == anchors.end()) throw Error(a.where() + ": drag-link: no input port " + a.args[1] + " in the node editor");
+        drag_.from = out->second;
+        drag_.to = in->second;
+        if (a.numbers.size() > 0) drag_.steps = std::max(1, int(a.numbers[0]));
+        return;
+    }
     // drag CONTROL ...: from where the control is drawn now to its target.
     const std::string& control = a.args[0];
     const auto anchor = anchors.find(control);
@@ -350,7 +368,7 @@ bool ViewApp::advanceScript()
         else if (a.verb == "redo") doc_.redo();
         else if (a.verb == "enter") doc_.enterGroup(a.args[0]);
         else if (a.verb == "leave") doc_.leaveGroup();
-        else if (a.verb == "drag" || a.verb == "mouse-drag" || a.verb == "click") startDrag(a);
+        else if (a.verb == "drag" || a.verb == "drag-link" || a.verb == "mouse-drag" || a.verb == "click") startDrag(a);
         else if (a.verb == "wait") waitFrames_ = int(a.numbers[0]);
         else if (a.verb == "wait-render") {
             waitingRender_ = true;

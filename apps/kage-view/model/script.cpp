@@ -33,6 +33,7 @@ const std::map<std::string, Verb>& verbs()
         {"enter", {1, 1, false, "enter GROUPNODE"}},
         {"leave", {0, 0, false, "leave"}},
         {"drag", {2, 4, false, "drag light-handle X Y | ground-line ROW | shadow-tip U V | shift-handle U V [STEPS]"}},
+        {"drag-link", {2, 3, false, "drag-link NODE[.OUTPUT] NODE.INPUT [STEPS]"}},
         {"mouse-drag", {4, 5, true, "mouse-drag X0 Y0 X1 Y1 [STEPS]"}},
         {"click", {2, 2, true, "click X Y"}},
         {"wait-render", {0, 0, false, "wait-render"}},
@@ -104,6 +105,10 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::string
             if (count - 1 != t->second && count - 1 != t->second + 1)
                 throw Error(a.where() + ": drag " + a.args[0] + " takes " + std::to_string(t->second) + " coordinates and optionally STEPS");
             firstNumber = 1;
+        }
+        if (a.verb == "drag-link") {
+            if (a.args[1].find('.') == std::string::npos) throw Error(a.where() + ": drag-link: '" + a.args[1] + "' is NODE.INPUT");
+            firstNumber = 2;
         }
         for (size_t i = firstNumber; i < a.args.size(); ++i) {
             double d;

@@ -14,6 +14,7 @@
 //   drag ground-line 400          #   light-handle to a point of the disc (radius 1, x right,
 //   drag shadow-tip 700 460       #   y toward the viewer), ground-line to an image row,
 //   drag shift-handle 500 470     #   shadow-tip and shift-handle to an image point (u v)
+//   drag-link background preview.A  # drag in the node editor from an output port to an input
 //   mouse-drag 10 10 200 200      # a raw drag between window pixels (optionally: STEPS)
 //   click 120 40                  # a click at a window pixel
 //   wait-render                   # until the viewer shows the render of what is current
