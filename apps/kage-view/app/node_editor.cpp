@@ -262,6 +262,8 @@ void drawNodeEditor(ViewApp& app, const Rect& r)
             doc.setViewed(hoveredBox);
         }
     }
+    // A link from a node no longer shown (undone, or the group left) is dropped.
+    if (st.linking && !byName.count(st.linkNode)) st.linking = false;
     if (st.linking) {
         const ImVec2 from = [&] {
             const Box& b = *byName[st.linkNode];
