@@ -6,6 +6,7 @@
 #include "graph/registry.h"
 #include "graph/testing.h"
 
+#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -261,4 +262,23 @@ TEST(DocumentViewed, StartsOnTheWrittenNodeThatGathersMost)
     Document doc(Registry::global());
     doc.open(path);
     EXPECT_EQ(doc.viewed(), "comp");
+}
+
+TEST(DocumentFrames, WithoutSettingsTheRangeIsTheInputs)
+{
+    kage::testing::TempDir tmp("view_frames");
+    for (int f = 3; f <= 5; ++f) {
+        const std::string file = tmp.file("f.000" + std::to_string(f) + ".png");
+        auto out = OIIO::ImageOutput::create(file);
+        ASSERT_TRUE(out);
+        const unsigned char px[4 * 4 * 4] = {};
+        ASSERT_TRUE(out->open(file, OIIO::ImageSpec(4, 4, 4, OIIO::TypeDesc::UINT8)));
+        ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, px));
+        out->close();
+    }
+    const std::string path = tmp.write("g.kage", R"({"kage": 1, "nodes": {"r": {"type": "Read", "params": {"file": "f.####.png"}}}})");
+    Document doc(Registry::global());
+    doc.open(path);
+    EXPECT_EQ(doc.frameRange(), (FrameRange{3, 5}));
+    EXPECT_EQ(doc.frame(), 3) << "it opens on the first frame";
 }
