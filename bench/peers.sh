@@ -9,25 +9,27 @@
 # sigma S = 3, then a threshold at 0.5); cast it from a point light onto a level floor (declination
 # 90); blur the shadow (sigma B = 4); composite a uniform 0.5 linear grey background, the black shadow
 # at 50 % opacity over it, and the character over that; write a half-float, ZIP-compressed RGBA
-# OpenEXR (G'MIC writes 32-bit float, see below). For a level floor the cast shadow is exactly a planar
-# homography of the alpha; bench/peers_homography.py computes it from shared/shadow-model.md's
-# formulas for the light, camera and ground used here, and the peers apply it:
+# OpenEXR (ImageMagick and G'MIC write RGB without the, here opaque, alpha; G'MIC's writer knows
+# only half PIZ). For a level floor the cast shadow is exactly a planar homography of the alpha;
+# bench/peers_homography.py computes it from shared/shadow-model.md's formulas for the light, camera
+# and ground used here, and the peers apply it:
 #   kage      the shadow group (nodes/shadow.kage) with light_position, ground_row, camera_distance
 #             and horizon_row given explicitly; AlphaSimplify's anti-aliased threshold
 #             clamp(0.5 + (B - 0.5) / |grad B|); a shadow map; one `kage render` over all frames.
 #   oiiotool  --convolve with separable, sampled Gaussian kernel images (truncated at ceil(4 sigma),
-#             made by the helper), levels as --mulc/--addc/--clamp, --warp:filter=triangle with the
-#             3 x 3 matrix, --over twice.
+#             made by the helper: --kernel gaussian WxH is a Gaussian of sigma W/4 cut at 2 sigma),
+#             levels as --mulc/--addc/--clamp, --warp:filter=triangle with the 3 x 3 matrix, --over
+#             twice.
 #   magick    ImageMagick 6 convert: -blur RxS on the extracted alpha (R = ceil(4 sigma)), -level,
 #             -distort Perspective with four point pairs (-filter point -interpolate bilinear: a
 #             bilinear lookup, not the default EWA), -blur, CopyOpacity, -compose over twice.
-#   gmic      G'MIC: blur S,0,1 (a true Gaussian, zero boundary), levels as mul/add/cut, warp by the
+#   gmic      G'MIC: blur S,0,1 (its recursive Gaussian, zero boundary), levels as mul/add/cut, warp by the
 #             inverse homography as a backward-absolute field built from a per-pixel expression
 #             (linear interpolation, zero outside), blur B,0,1, then "over" written as arithmetic.
 # The peers' threshold is a steep levels: clamp(0.5 + k (B - 0.5)) with k = sqrt(2 pi) S, which is
 # kage's 1 / |grad B| on a straight edge. Colour: kage reads the sRGB PNG into linear premultiplied
-# float; oiiotool reads it premultiplied and --colorconvert sRGB linear; ImageMagick -colorspace RGB;
-# G'MIC srgb2rgb on the colour; all composite in linear light.
+# float; oiiotool reads it premultiplied and --colorconvert:unpremult=1 sRGB linear; ImageMagick
+# -colorspace RGB; G'MIC srgb2rgb on the colour; all composite in linear light.
 #
 # Before timing, frame 1 of each peer is checked against kage: the IoU of the shadow masks (coverage
 # >= 0.5) and the mean |difference| of the coverage over their union, and the mean |difference| of the
@@ -38,13 +40,18 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 frames=${1:-24} width=${2:-1920} height=${3:-1080}
 simplify_sigma=3 blur_sigma=4 opacity=0.5
-min_iou=0.95 max_mad=0.05 max_image_diff=0.01   # agreement tolerances (see the report lines)
+# agreement tolerances: shared/shadow-model.md's own for the shadow (IoU, mean |ds| over the union),
+# and a mean |difference| of the linear composites
+min_iou=0.98 max_mad=0.02 max_image_diff=0.005
 jobs=${PEERS_JOBS:-$(nproc)}
 
-scripts/setup.sh
+# PEERS_SKIP_BUILD=1 skips scripts/setup.sh and the build (when they are known done, or while another
+# build must not be disturbed)
+[ -n "${PEERS_SKIP_BUILD:-}" ] || scripts/setup.sh
 # the peers and the helper's Python modules, installed when missing (like scripts/setup.sh)
 missing=()
-for p in openimageio-tools imagemagick gmic python3 python3-numpy python3-openimageio; do
+# (libmagickcore-6.q16-6-extra holds ImageMagick 6's OpenEXR coder, only recommended by imagemagick)
+for p in openimageio-tools imagemagick libmagickcore-6.q16-6-extra gmic python3 python3-numpy python3-openimageio; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if [ ${#missing[@]} -gt 0 ]; then
@@ -55,8 +62,10 @@ if [ ${#missing[@]} -gt 0 ]; then
   "${sudo_cmd[@]}" apt-get update -q
   "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
-cmake --preset release > /dev/null
-cmake --build --preset release --target kage make_character > /dev/null
+if [ -z "${PEERS_SKIP_BUILD:-}" ]; then
+  cmake --preset release > /dev/null
+  cmake --build --preset release --target kage make_character > /dev/null
+fi
 bin=build/release
 py=/usr/bin/python3   # Debian's, which has python3-numpy and python3-openimageio
 helper=bench/peers_homography.py
@@ -68,6 +77,7 @@ work=$(cd "$work" && pwd)
   "$bin/examples/make_character" "$work/frames" --frames "$frames" --width "$width" --height "$height" > /dev/null
 
 # the geometry and its homography, from frame 1 (ground_row is frame 1's automatic one, made explicit)
+ground_row="" camera_distance="" horizon_row="" light_position="" oiio_warp="" im_points="" gmic_field="" homography="" shadow_box=""
 eval "$("$py" "$helper" setup "$width" "$height" "$work/frames/walk.0001.png")"
 rs=$("$py" "$helper" kernel "$simplify_sigma" "$work/ks_h.exr" "$work/ks_v.exr")
 rb=$("$py" "$helper" kernel "$blur_sigma" "$work/kb_h.exr" "$work/kb_v.exr")
@@ -99,7 +109,7 @@ graph "$work/check.kage" shadow
 # one frame of each peer: frame_TOOL F OUT [SHADOW_OUT]
 frame_oiiotool() {
   local in; in=$(printf '%s/frames/walk.%04d.png' "$work" "$1")
-  oiiotool "$in" --colorconvert sRGB linear --label character \
+  oiiotool "$in" --colorconvert:unpremult=1 sRGB linear --label character \
     --ch A "$work/ks_h.exr" --convolve "$work/ks_v.exr" --convolve \
     --mulc "$slope" --addc "$offset" --clamp:min=0:max=1 \
     --warp:filter=triangle "$oiio_warp" \
@@ -111,15 +121,16 @@ frame_oiiotool() {
 }
 frame_magick() {
   local in; in=$(printf '%s/frames/walk.%04d.png' "$work" "$1")
-  "$magick" "$in" -colorspace RGB \
-    \( +clone -alpha extract -blur "${rs}x${simplify_sigma}" -level "$(awk -v a="$lo" -v b="$hi" 'BEGIN { printf "%.4f%%,%.4f%%", 100 * a, 100 * b }')" \
-       -virtual-pixel black -filter point -interpolate bilinear -distort Perspective "$im_points" \
-       -blur "${rb}x${blur_sigma}" -evaluate multiply "$opacity" \
-       \( -size "${width}x${height}" xc:black \) +swap -alpha off -compose CopyOpacity -composite \
-       ${3:+-write "$3"} \) \
+  # (-composite takes exactly two images here: with a third it would be a mask)
+  "$magick" "$in" -colorspace RGB -write mpr:character \
+    -alpha extract -blur "${rs}x${simplify_sigma}" -level "$(awk -v a="$lo" -v b="$hi" 'BEGIN { printf "%.4f%%,%.4f%%", 100 * a, 100 * b }')" \
+    -virtual-pixel black -filter point -interpolate bilinear -distort Perspective "$im_points" \
+    -blur "${rb}x${blur_sigma}" -evaluate multiply "$opacity" \
+    \( -size "${width}x${height}" xc:black \) +swap -alpha off -compose CopyOpacity -composite \
+    ${3:+-write "$3"} \
     \( -size "${width}x${height}" xc:"gray(50%)" -set colorspace RGB \) +swap -compose over -composite \
-    +swap -compose over -composite \
-    -compress Zip -depth 16 "$2"
+    mpr:character -compose over -composite \
+    -compress Zip "$2"
 }
 frame_gmic() {
   local in; in=$(printf '%s/frames/walk.%04d.png' "$work" "$1")
@@ -129,11 +140,10 @@ frame_gmic() {
     "$width,$height,1,2,$gmic_field" warp[2] [3],0,1,0 rm[3] \
     blur[2] "$blur_sigma,0,1" \
     ${3:++mul[2] $opacity o[3] $3 rm[3]} \
-    mul[2] "-0.5*$opacity" add[2] 0.5 \
+    mul[2] "$(awk -v o="$opacity" 'BEGIN { print -0.5 * o }')" add[2] 0.5 \
     mul[0] [1] mul[1] -1 add[1] 1 mul[1] [2] rm[2] add[0] [1] rm[1] \
     o "$2"
 }
-# -alpha of the result: G'MIC's "over" gives the colour only (the background is opaque)
 
 exr_in() { printf '%s' "$1" | sed 's/####/%04d/'; }
 seconds() { local t0 t1; t0=$(date +%s.%N); "$@" > /dev/null; t1=$(date +%s.%N); awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", b - a }'; }
@@ -152,6 +162,7 @@ echo "peers: $frames frames of $width x $height on $(nproc) cores ($(date -u '+%
 echo "  job: simplify sigma $simplify_sigma (peers: levels slope $slope), point light $light_position, ground_row $ground_row,"
 echo "       camera_distance $camera_distance, horizon_row $horizon_row, declination 90, blur sigma $blur_sigma, shadow opacity $opacity"
 echo "  homography (layer image -> shadow, row-major): $homography"
+echo "  frame 1's shadow of the character's box: $shadow_box"
 echo "  agreement with kage on frame 1 (shadow masks at coverage 0.5; tolerance IoU >= $min_iou, mean |ds| over the union <= $max_mad,"
 echo "  composite mean |d| <= $max_image_diff):"
 agreed=()
@@ -181,7 +192,7 @@ done
 per_frame() { awk -v s="$1" -v n="$frames" 'BEGIN { printf "%.3f", s / n }'; }
 fps() { awk -v s="$1" -v n="$frames" 'BEGIN { printf "%.2f", n / s }'; }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", a / b }'; }
-echo "  time, $frames frames (EXR RGBA: kage, oiiotool, ImageMagick half ZIP; G'MIC float):"
+echo "  time, $frames frames, EXR out: kage, oiiotool RGBA half ZIP; ImageMagick RGB half ZIP; G'MIC RGB half PIZ (its only choice):"
 printf '    %-34s %8s s  %7s s/frame  %6s frames/s\n' "kage render (1 process, $(nproc) threads)" "$kage_s" "$(per_frame "$kage_s")" "$(fps "$kage_s")"
 fastest=""
 for tool in "${agreed[@]}"; do

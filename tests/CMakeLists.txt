@@ -21,9 +21,20 @@ foreach(source ${KAGE_TEST_SOURCES})
     KAGE_MAKE_CHARACTER="$<TARGET_FILE:make_character>")
   target_compile_options(${target} PRIVATE -Wall -Wextra)
   add_dependencies(${target} kage make_character)
+  # The viewer's tests: its view-model, and the app itself for the tests that run it under Xvfb.
+  if(area STREQUAL "view")
+    target_link_libraries(${target} PRIVATE kage_viewmodel)
+    target_compile_definitions(${target} PRIVATE KAGE_VIEW_BINARY="$<TARGET_FILE:kage-view>")
+    add_dependencies(${target} kage-view)
+  endif()
   if(target IN_LIST KAGE_ONE_PROCESS_TESTS)
     add_test(NAME ${area}.${name} COMMAND ${target})
     set_tests_properties(${area}.${name} PROPERTIES ENVIRONMENT "KAGE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp" TIMEOUT 600)
+  elseif(target STREQUAL "view_gui_test")
+    # Each case starts its own Xvfb with `xvfb-run -a`, whose choice of a free display races
+    # with another starting at the same moment: one at a time.
+    gtest_discover_tests(${target} TEST_PREFIX "${area}." DISCOVERY_TIMEOUT 30
+      PROPERTIES ENVIRONMENT "KAGE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp" RESOURCE_LOCK xvfb TIMEOUT 600)
   else()
     gtest_discover_tests(${target} TEST_PREFIX "${area}." DISCOVERY_TIMEOUT 30
       PROPERTIES ENVIRONMENT "KAGE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
