@@ -1,11 +1,45 @@
 #include "nodes/shadow_geometry.h"
 
+#include "core/image.h"
+
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace kage::shadow {
+
+AlphaStats measureAlpha(const Image& img)
+{
+    const Box2i win = intersect(img.dataWindow(), img.frame());
+    std::vector<int> perColumn(size_t(std::max(0, win.width())), 0);
+    AlphaStats s;
+    for (int y = win.y0; y < win.y1; ++y) {
+        const float* p = img.pixel(win.x0, y);
+        for (int x = win.x0; x < win.x1; ++x, p += 4)
+            if (p[3] >= 0.5f) {
+                ++perColumn[size_t(x - win.x0)];
+                ++s.count;
+                if (s.topRow < 0) s.topRow = y;
+                s.lowestRow = y;
+            }
+    }
+    if (s.count == 0) return s;
+    // The median of the sorted u values, counted per column; for an even count the mean of the
+    // two middle ones.
+    const auto uAt = [&](long rank) {
+        long seen = 0;
+        for (size_t i = 0; i < perColumn.size(); ++i) {
+            seen += perColumn[i];
+            if (seen > rank) return double(win.x0 + int(i)) + 0.5;
+        }
+        return double(win.x1) - 0.5;
+    };
+    s.medianU = 0.5 * (uAt((s.count - 1) / 2) + uAt(s.count / 2));
+    return s;
+}
 
 bool Camera::seesSide(const glm::dvec3& n, const glm::dvec3& origin) const
 {

@@ -9,9 +9,27 @@
 #include <glm/vec3.hpp>
 
 #include <cmath>
+#include <cstddef>
 #include <optional>
 
+namespace kage {
+class Image;
+}
+
 namespace kage::shadow {
+
+// Measurements of the raw alpha of a frame, as the model defines them ("Ground", "Light"): the
+// pixels of the frame with alpha >= 0.5, the highest and lowest rows holding one, and the median
+// of their centres' u (the mean of the two middle ones for an even count). They fix the automatic
+// ground row (lowestRow + 1), the light's pivot and the tracked median.
+struct AlphaStats {
+    int count = 0;       // pixels with alpha >= 0.5
+    int topRow = -1;     // j_min
+    int lowestRow = -1;  // j_max
+    double medianU = 0;  // median pixel-centre u
+    size_t bytes() const { return 0; }  // as a cached side result
+};
+AlphaStats measureAlpha(const Image& image);
 
 // A camera ray: the points origin + t dir for t > tmin. A pinhole's rays leave C (tmin 0); an
 // orthographic camera's come from z = +inf along -z, so every t is in front of it (tmin -inf).

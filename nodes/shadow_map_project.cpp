@@ -31,42 +31,6 @@ namespace {
 
 using namespace shadow;
 
-// Measurements of the raw alpha of a frame: what fixes the ground row and the light's pivot.
-struct AlphaStats {
-    int count = 0;         // pixels with alpha >= 0.5
-    int lowestRow = -1;    // j_max
-    double medianU = 0;    // median pixel-centre u
-    size_t bytes() const { return 0; }
-};
-
-AlphaStats measure(const Image& img)
-{
-    const Box2i win = intersect(img.dataWindow(), img.frame());
-    std::vector<int> perColumn(size_t(std::max(0, win.width())), 0);
-    AlphaStats s;
-    for (int y = win.y0; y < win.y1; ++y) {
-        const float* p = img.pixel(win.x0, y);
-        for (int x = win.x0; x < win.x1; ++x, p += 4)
-            if (p[3] >= 0.5f) {
-                ++perColumn[size_t(x - win.x0)];
-                ++s.count;
-                s.lowestRow = std::max(s.lowestRow, y);
-            }
-    }
-    if (s.count == 0) return s;
-    // The median of the sorted u values; for an even count the mean of the two middle ones.
-    const auto uAt = [&](long rank) {
-        long seen = 0;
-        for (size_t i = 0; i < perColumn.size(); ++i) {
-            seen += perColumn[i];
-            if (seen > rank) return double(win.x0 + int(i)) + 0.5;
-        }
-        return double(win.x1) - 0.5;
-    };
-    s.medianU = 0.5 * (uAt((s.count - 1) / 2) + uAt(s.count / 2));
-    return s;
-}
-
 // Input ports past the paper's two.
 constexpr int kReceiverDepth = 2, kOther = 3, kReceiverMatte = 4;
 
@@ -495,7 +459,7 @@ private:
     {
         const int input = statsInput(ctx);
         const Hash key = Hasher().append("AlphaStats").append(ctx.inputHash(input, ctx.frame(), 0)).finish();
-        return ctx.memo<AlphaStats>(key, [&] { return measure(*ctx.inputImage(input, ctx.frame(), 0)); });
+        return ctx.memo<AlphaStats>(key, [&] { return measureAlpha(*ctx.inputImage(input, ctx.frame(), 0)); });
     }
 
     static std::shared_ptr<const AlphaStats> referenceStats(const Context& ctx)
@@ -503,7 +467,7 @@ private:
         const int input = statsInput(ctx);
         const double f = referenceFrame(ctx);
         const Hash key = Hasher().append("AlphaStats").append(ctx.inputHash(input, f, 0)).finish();
-        auto stats = ctx.memo<AlphaStats>(key, [&] { return measure(*ctx.inputImage(input, f, 0)); });
+        auto stats = ctx.memo<AlphaStats>(key, [&] { return measureAlpha(*ctx.inputImage(input, f, 0)); });
         if (stats->count == 0)
             ctx.fail("reference frame " + std::to_string(int(f)) + " has no pixel with alpha >= 0.5: nothing fixes the ground and the pivot (set reference_frame to a frame that shows the character)");
         return stats;

@@ -24,15 +24,9 @@ namespace kage::view {
 
 class Document;
 
-// Measurements of the raw alpha of the reference frame, as the shadow model defines them
-// ("Ground", "Light"): the lowest and highest rows holding alpha >= 0.5 and the median
-// pixel-centre u of those pixels.
-struct AlphaStats {
-    int count = 0;
-    int topRow = -1, lowestRow = -1;
-    double medianU = 0;
-};
-AlphaStats measureAlpha(const Image& image);
+// The reference frame's alpha measured as ShadowMapProject measures it (nodes/shadow_geometry.h).
+using shadow::AlphaStats;
+using shadow::measureAlpha;
 
 // The parameters the controls read, at one frame.
 struct ShadowParams {
