@@ -1,9 +1,13 @@
 // interactive: the example shot's graph, cache warm; each iteration edits one shadow parameter
 // (light azimuth, ground row or blur sigma) to a value not seen before and pulls the preview, as a
 // drag in the viewer does. Reports the time per edit and how many nodes were recomputed.
+// coverage: the shadow group alone after a light edit, for an occluder whose data window covers
+// a tenth of the 1920 x 1080 frame and one that covers all of it: the work follows the window.
 //
 //   build/release/bench/kage_bench --benchmark_filter=interactive
+//   build/release/bench/kage_bench --benchmark_filter=coverage
 #include "core/cache.h"
+#include "core/image_io.h"
 #include "graph/evaluator.h"
 #include "graph/format.h"
 #include "graph/registry.h"
@@ -92,8 +96,65 @@ void sizes(benchmark::internal::Benchmark* b)
     });
 }
 
+// An opaque ellipse filling a centred box of `percent` of the frame's area, anti-aliased by
+// 4 x 4 supersampling, written once as a PNG sequence of one frame.
+std::string ellipseFrames(int w, int h, int percent)
+{
+    const fs::path dir = fs::temp_directory_path() / ("kage_bench_cover" + std::to_string(percent));
+    if (!fs::exists(dir / "walk.0001.png")) {
+        fs::create_directories(dir);
+        const double f = std::sqrt(percent / 100.0);
+        const int bw = std::max(2, int(w * f)), bh = std::max(2, int(h * f));
+        const Box2i box{(w - bw) / 2, (h - bh) / 2, (w - bw) / 2 + bw, (h - bh) / 2 + bh};
+        Image img(Box2i{0, 0, w, h}, box);
+        const double cx = (box.x0 + box.x1) / 2.0, cy = (box.y0 + box.y1) / 2.0, rx = bw / 2.0, ry = bh / 2.0;
+        for (int y = box.y0; y < box.y1; ++y)
+            for (int x = box.x0; x < box.x1; ++x) {
+                int in = 0;
+                for (int sy = 0; sy < 4; ++sy)
+                    for (int sx = 0; sx < 4; ++sx) {
+                        const double dx = (x + (sx + 0.5) / 4 - cx) / rx, dy = (y + (sy + 0.5) / 4 - cy) / ry;
+                        in += dx * dx + dy * dy <= 1;
+                    }
+                float* p = img.pixel(x, y);
+                p[0] = p[1] = p[2] = p[3] = in / 16.0f;
+            }
+        writeImage((dir / "walk.0001.png").string(), {{"", &img}});
+    }
+    return dir.string();
+}
+
+void coverage(benchmark::State& state)
+{
+    const int w = 1920, h = 1080, percent = int(state.range(0));
+    const std::string text = R"({"kage": 1, "nodes": {
+  "character": {"type": "Read", "params": {"file": ")" + ellipseFrames(w, h, percent) + R"(/walk.####.png"}},
+  "shadow": {"type": "Group", "file": "shadow.kage", "inputs": {"source": "character"},
+             "params": {"blur_sigma": 2.0, "simplify_sigma": 1.5, "light_elevation": 60}}
+}})";
+    Graph graph = parseGraph(text, "bench.kage", Registry::global());
+    Cache cache;
+    ExecGraph exec = compile(graph, Registry::global());
+    const Source shadow = *exec.resolve("shadow");
+    Evaluator(exec, cache).pullImage(shadow, 1, 0);
+    double value = 0;
+    for (auto _ : state) {
+        state.PauseTiming();
+        value += 1;
+        applySet(graph, Registry::global(), "shadow.light_azimuth=" + std::to_string(20 + std::fmod(value, 40.0) + value * 1e-6));
+        exec = compile(graph, Registry::global());
+        state.ResumeTiming();
+        Evaluator eval(exec, cache);
+        benchmark::DoNotOptimize(eval.pullImage(shadow, 1, 0));
+    }
+    const ImagePtr out = Evaluator(exec, cache).pullImage(shadow, 1, 0);
+    state.counters["coverage_percent"] = percent;
+    state.counters["shadow_window_percent"] = 100.0 * double(out->dataWindow().area()) / (double(w) * h);
+}
+
 } // namespace
 
+BENCHMARK(coverage)->Arg(10)->Arg(100)->Unit(benchmark::kMillisecond)->UseRealTime()->Repetitions(3)->ReportAggregatesOnly(true);
 BENCHMARK_CAPTURE(interactive, light_azimuth, std::string("light_azimuth"))->Apply(sizes);
 BENCHMARK_CAPTURE(interactive, ground_row, std::string("ground_row"))->Apply(sizes);
 BENCHMARK_CAPTURE(interactive, blur_sigma, std::string("blur_sigma"))->Apply(sizes);

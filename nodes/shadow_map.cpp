@@ -62,8 +62,16 @@ void ShadowMap::render(const Image& occ, const Camera& cam, const Light& light)
 Box2i shadowBounds(const ShadowMap& m, const Camera& cam, const Ground& ground, const Light& light, Box2i request, int pcf)
 {
     const double grow = (pcf + 1) * m.texel;
+    // Only layer points above the ground line can shade the ground: the segment from a receiver
+    // point to a light on the ground's lit side meets the layer plane on that side, which for the
+    // layer is y > y_g. So the footprint is cut at the ground line (a hair above it, where the cast
+    // still lands beyond the point); a footprint reaching below it, as the map's padding does
+    // under a character standing on the ground, would otherwise cast to no point and leave the
+    // whole request as the bound.
+    const double groundV = cam.H / 2 - ground.yg - 1e-3;
     const double us[2] = {m.u0 - grow, m.u0 + m.nx * m.texel + grow};
-    const double vs[2] = {m.v0 - grow, m.v0 + m.ny * m.texel + grow};
+    const double vs[2] = {m.v0 - grow, std::min(m.v0 + m.ny * m.texel + grow, groundV)};
+    if (vs[0] >= vs[1]) return Box2i{};
     double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
     for (double u : us)
         for (double v : vs) {
