@@ -20,11 +20,15 @@ class EvaluatorTest : public ::testing::Test {
 protected:
     void SetUp() override
     {
-        for (int f = 1; f <= 3; ++f) {
+        const auto file = [&](int f) { return dir / ("walk." + std::to_string(1000 + f).substr(1) + ".exr"); };
+        for (int f : {1, 3}) {
             const int x = f == 3 ? 40 : 30;
             Image img = kage::testing::filled(96, 64, Box2i{x, 20, x + 12, 50}, 0.8f, 0.2f, 0.1f, 1.0f);
-            writeImage((dir / ("walk." + std::to_string(1000 + f).substr(1) + ".exr")).string(), {{"", &img}});
+            writeImage(file(f).string(), {{"", &img}});
         }
+        // The held drawing is the same file again, as an exported sequence on twos has it. (Written
+        // a second time it would differ: OpenEXR stamps the time of writing into the header.)
+        fs::copy_file(file(1), file(2));
         const std::string text = R"({
   "kage": 1,
   "nodes": {
