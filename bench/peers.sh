@@ -45,23 +45,11 @@ simplify_sigma=3 blur_sigma=4 opacity=0.5
 min_iou=0.98 max_mad=0.02 max_image_diff=0.005
 jobs=${PEERS_JOBS:-$(nproc)}
 
-# PEERS_SKIP_BUILD=1 skips scripts/setup.sh and the build (when they are known done, or while another
-# build must not be disturbed)
-[ -n "${PEERS_SKIP_BUILD:-}" ] || scripts/setup.sh
-# the peers and the helper's Python modules, installed when missing (like scripts/setup.sh)
-missing=()
+# kage's packages, the peers and the helper's Python modules, installed when missing
 # (libmagickcore-6.q16-6-extra holds ImageMagick 6's OpenEXR coder, only recommended by imagemagick)
-for p in openimageio-tools imagemagick libmagickcore-6.q16-6-extra gmic python3 python3-numpy python3-openimageio; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "peers: installing ${missing[*]}"
-  sudo_cmd=()
-  [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
-  export DEBIAN_FRONTEND=noninteractive
-  "${sudo_cmd[@]}" apt-get update -q
-  "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
-fi
+scripts/setup.sh openimageio-tools imagemagick libmagickcore-6.q16-6-extra gmic python3 python3-numpy python3-openimageio
+# PEERS_SKIP_BUILD=1 skips the build (when it is known done, or while another build must not be
+# disturbed)
 if [ -z "${PEERS_SKIP_BUILD:-}" ]; then
   cmake --preset release > /dev/null
   cmake --build --preset release --target kage make_character > /dev/null

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs, with apt-get, every Debian 12 package kage needs to build, test and render.
-# Idempotent: it asks dpkg first and only calls apt-get for what is missing.
+# Idempotent: it asks dpkg first and only calls apt-get for what is missing. Arguments name more
+# packages to install the same way.
 set -euo pipefail
 
 packages=(
@@ -20,6 +21,9 @@ packages=(
   libimgui-dev libglfw3-dev libgl-dev
   xvfb xauth libgl1-mesa-dri
 )
+
+# Extra packages a caller needs beside kage's own (bench/peers.sh passes the peer tools).
+packages+=("$@")
 
 missing=()
 for p in "${packages[@]}"; do
