@@ -1,6 +1,7 @@
 // interactive: the example shot's graph, cache warm; each iteration edits one shadow parameter
 // (light azimuth, ground row or blur sigma) to a value not seen before and pulls the preview, as a
-// drag in the viewer does. Reports the time per edit and how many nodes were recomputed.
+// drag in the viewer does. Reports the median time per edit (edit_median_ms) and how many nodes
+// were recomputed per edit.
 // coverage: the shadow group alone after a light edit, for an occluder whose data window covers
 // a tenth of the 1920 x 1080 frame and one that covers all of it: the work follows the window.
 //
@@ -15,11 +16,13 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <numeric>
+#include <vector>
 
 namespace fs = std::filesystem;
 using namespace kage;
@@ -54,7 +57,7 @@ void interactive(benchmark::State& state, const std::string& param)
 {
     const int w = int(state.range(0)), h = int(state.range(1));
     Graph graph = parseGraph(shotText(characterFrames(w, h), w, h), "bench.kage", Registry::global());
-    Cache cache;
+    Cache cache(size_t(1) << 30);  // the viewer's budget (RenderWorker)
     double value = 0;
     auto edit = [&]() {
         value += 1;
@@ -70,30 +73,40 @@ void interactive(benchmark::State& state, const std::string& param)
         Evaluator warm(exec, cache);
         warm.pullImage(preview, 1, 0);  // cache warm: Read, AlphaSimplify, background
     }
-    double recomputed = 0;
-    for (auto _ : state) {
-        state.PauseTiming();
+    // A drag's steady state: the cache is full of earlier edits' results and evicts the oldest,
+    // whose blocks the pixel pool hands to the next edit. Until then every result takes fresh
+    // memory from the kernel (first_write shows what that costs), as in a drag's first second.
+    for (int i = 0; i < 400 && cache.stats().evictions < 20; ++i) {
         edit();
         exec = compile(graph, Registry::global());
-        state.ResumeTiming();
+        Evaluator(exec, cache).pullImage(preview, 1, 0);
+    }
+    double recomputed = 0;
+    std::vector<double> ms;
+    for (auto _ : state) {
+        edit();
+        exec = compile(graph, Registry::global());
+        const auto start = std::chrono::steady_clock::now();
         Evaluator eval(exec, cache);
         benchmark::DoNotOptimize(eval.pullImage(preview, 1, 0));
-        state.PauseTiming();
+        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        state.SetIterationTime(s);
+        ms.push_back(s * 1e3);
         for (const auto& [path, n] : eval.computeCounts()) recomputed += n;
-        state.ResumeTiming();
     }
+    std::sort(ms.begin(), ms.end());
+    state.counters["edit_median_ms"] = ms[ms.size() / 2];
+    state.counters["edit_p90_ms"] = ms[ms.size() * 9 / 10];
     state.counters["nodes_recomputed"] = benchmark::Counter(recomputed, benchmark::Counter::kAvgIterations);
     state.counters["pixels"] = double(w) * h;
 }
 
+// A fixed number of edits per size (a drag of a second or so), timed one by one: the median and
+// the 90th percentile of the edits are the figures; Time is their mean.
 void sizes(benchmark::internal::Benchmark* b)
 {
-    b->Args({1000, 600})->Args({1920, 1080})->Args({3840, 2160});
-    b->Unit(benchmark::kMillisecond)->UseRealTime()->Repetitions(3)->ReportAggregatesOnly(true)->ComputeStatistics("median", [](const std::vector<double>& v) {
-        std::vector<double> s = v;
-        std::sort(s.begin(), s.end());
-        return s[s.size() / 2];
-    });
+    b->Args({1000, 600})->Args({1920, 1080})->Args({3840, 2160})->Iterations(40);
+    b->Unit(benchmark::kMillisecond)->UseManualTime();
 }
 
 // An opaque ellipse filling a centred box of `percent` of the frame's area, anti-aliased by

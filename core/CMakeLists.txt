@@ -7,6 +7,7 @@ add_library(kage_core STATIC
   image.cpp
   image_io.cpp
   parallel.cpp
+  pixel_memory.cpp
 )
 target_include_directories(kage_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(kage_core

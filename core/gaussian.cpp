@@ -31,7 +31,7 @@ template <int C>
 void convolve(const float* src, Box2i s, const std::vector<float>& k, int r, float* dst, Box2i d)
 {
     const size_t tmpRow = size_t(d.width()) * C;
-    std::vector<float> tmp(tmpRow * size_t(s.height()), 0.0f);
+    PixelVector tmp(tmpRow * size_t(s.height()), 0.0f);
     kage::parallelFor(s.y0, s.y1, [&](int y) {
         const float* row = src + size_t(y - s.y0) * size_t(s.width()) * C;
         float* t = tmp.data() + size_t(y - s.y0) * tmpRow;
@@ -70,9 +70,9 @@ Image gaussianBlur(const Image& in, double sigma, Box2i clip)
     return out;
 }
 
-std::vector<float> gaussianBlurPlane(const std::vector<float>& src, Box2i srcWindow, double sigma, Box2i dstWindow)
+PixelVector gaussianBlurPlane(const PixelVector& src, Box2i srcWindow, double sigma, Box2i dstWindow)
 {
-    std::vector<float> out(size_t(dstWindow.area()), 0.0f);
+    PixelVector out(size_t(dstWindow.area()), 0.0f);
     if (!dstWindow.empty() && !srcWindow.empty())
         convolve<1>(src.data(), srcWindow, gaussianKernel(sigma), gaussianRadius(sigma), out.data(), dstWindow);
     return out;

@@ -18,6 +18,6 @@ Image gaussianBlur(const Image& in, double sigma, Box2i clip = {});
 
 // One channel: `src` holds srcWindow's pixels row by row; returns dstWindow's pixels. Pixels
 // outside srcWindow count as zero.
-std::vector<float> gaussianBlurPlane(const std::vector<float>& src, Box2i srcWindow, double sigma, Box2i dstWindow);
+PixelVector gaussianBlurPlane(const PixelVector& src, Box2i srcWindow, double sigma, Box2i dstWindow);
 
 } // namespace kage

@@ -10,7 +10,7 @@
 //   Pixels outside the data window are zero, and only the data window is stored, so work follows it.
 #include "core/box.h"
 
-#include <tbb/scalable_allocator.h>
+#include "core/pixel_memory.h"
 
 #include <cstddef>
 #include <memory>
@@ -20,32 +20,23 @@
 
 namespace kage {
 
-// Pixel storage. oneTBB's scalable allocator keeps large blocks for reuse: glibc hands blocks over
-// 32 MiB (one 1080p float RGBA layer) back to the kernel on every free, and the next frame then
-// pays a page fault every 4 KiB. Construction without a value leaves a float uninitialised, so a
-// kernel that writes every pixel does not pay for zeroing first (Image::uninitialized).
-// Under the sanitizers pixels come from the ordinary allocator, so AddressSanitizer sees every
-// access to them and ThreadSanitizer every hand-over of a block from one thread to another.
-#if defined(KAGE_SANITIZE) || defined(KAGE_SANITIZE_THREAD)
+// Pixel storage comes from core/pixel_memory.h (large blocks are pooled and reused, see there).
+// Construction without a value leaves a float uninitialised, so a kernel that writes every pixel
+// does not pay for zeroing first (Image::uninitialized).
 template <class T>
-using PixelAllocatorBase = std::allocator<T>;
-#else
-template <class T>
-using PixelAllocatorBase = tbb::scalable_allocator<T>;
-#endif
-
-template <class T>
-struct PixelAllocator : PixelAllocatorBase<T> {
+struct PixelAllocator {
     using value_type = T;
-    template <class U>
-    struct rebind {
-        using other = PixelAllocator<U>;
-    };
     PixelAllocator() = default;
     template <class U>
     PixelAllocator(const PixelAllocator<U>&) noexcept
     {
     }
+    T* allocate(size_t n)
+    {
+        if (n > size_t(-1) / sizeof(T)) throw std::bad_array_new_length();
+        return static_cast<T*>(pixel_memory::allocate(n * sizeof(T)));
+    }
+    void deallocate(T* p, size_t n) noexcept { pixel_memory::deallocate(p, n * sizeof(T)); }
     template <class U>
     void construct(U* p) noexcept
     {
@@ -62,6 +53,9 @@ struct PixelAllocator : PixelAllocatorBase<T> {
         return true;
     }
 };
+
+// A float buffer from the same storage, for a kernel's large intermediates.
+using PixelVector = std::vector<float, PixelAllocator<float>>;
 
 class Image {
 public:
@@ -100,7 +94,7 @@ public:
 private:
     Box2i frame_;
     Box2i window_;
-    std::vector<float, PixelAllocator<float>> pixels_;
+    PixelVector pixels_;
 };
 
 using ImagePtr = std::shared_ptr<const Image>;

@@ -36,13 +36,13 @@ public:
         const Box2i frame = in->frame();
         // Zeros outside the layer: only the part of the alpha inside the frame takes part.
         const Box2i src = intersect(in->dataWindow(), frame);
-        std::vector<float> alpha(size_t(src.area()));
+        PixelVector alpha(size_t(src.area()));
         for (int y = src.y0; y < src.y1; ++y)
             for (int x = src.x0; x < src.x1; ++x)
                 alpha[size_t(y - src.y0) * size_t(src.width()) + size_t(x - src.x0)] = in->pixel(x, y)[3];
         // B reaches the kernel radius beyond the alpha; A' may be non-zero only where B is.
         const Box2i win = intersect(src.grown(gaussianRadius(sigma)), frame);
-        const std::vector<float> b = gaussianBlurPlane(alpha, src, sigma, win);
+        const PixelVector b = gaussianBlurPlane(alpha, src, sigma, win);
         const auto B = [&](int x, int y) {
             return win.contains(x, y) ? b[size_t(y - win.y0) * size_t(win.width()) + size_t(x - win.x0)] : 0.0f;
         };

@@ -30,7 +30,7 @@ struct ShadowMap {
     double z = 0, scale = 1, cy = 0;  // the occluder's plane z, its scale (D - z) / D, the camera axis
     double u0 = 0, v0 = 0, texel = 1;
     int nx = 0, ny = 0;
-    std::vector<float> depth, alpha;
+    PixelVector depth, alpha;
 };
 
 // fade and range: an occluder point Q at distance t from its receiver point G casts with weight

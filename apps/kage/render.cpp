@@ -2,12 +2,14 @@
 
 #include "core/colour.h"
 #include "core/error.h"
+#include "core/pixel_memory.h"
 #include "core/text.h"
 #include "graph/evaluator.h"
 #include "graph/format.h"
 #include "graph/frames.h"
 #include "graph/registry.h"
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <future>
@@ -123,6 +125,9 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
     if (exec.outputs.empty()) throw Error(options.graphPath + ": the graph has no Write node: nothing to render");
 
     Cache cache(options.cacheBytes ? options.cacheBytes : Cache::defaultBudget);
+    // Freed pixel blocks kept for reuse (core/pixel_memory.h) count against the same memory the
+    // user budgets: at most a quarter of the cache's budget, and never more than the pool's default.
+    pixel_memory::setPoolLimit(std::min(pixel_memory::poolLimit(), cache.budget() / 4));
     Evaluator eval(exec, cache);
     if (!options.outputDir.empty()) {
         std::error_code ec;

@@ -1,0 +1,150 @@
+#include "core/pixel_memory.h"
+
+#include <tbb/scalable_allocator.h>
+
+#include <cstdint>
+#include <cstdlib>
+#include <map>
+#include <mutex>
+#include <new>
+
+#include <sys/mman.h>
+
+namespace kage::pixel_memory {
+
+namespace {
+
+constexpr size_t hugePage = size_t(2) << 20;
+constexpr size_t largeBlock = size_t(1) << 20;  // from here on a block is mapped and pooled
+
+#if defined(KAGE_SANITIZE) || defined(KAGE_SANITIZE_THREAD)
+constexpr bool pooled = false;
+#else
+constexpr bool pooled = true;
+#endif
+
+size_t roundUp(size_t bytes) { return (bytes + hugePage - 1) / hugePage * hugePage; }
+
+struct Pool {
+    std::mutex mutex;
+    std::multimap<size_t, void*> free;  // mapped size -> block
+    size_t limit = size_t(512) << 20;
+    Stats stats;
+
+    // With mutex held: gives pooled blocks back, largest first, until at most `bytes` are kept.
+    void shrinkTo(size_t bytes)
+    {
+        while (stats.pooledBytes > bytes && !free.empty()) {
+            auto last = std::prev(free.end());
+            ::munmap(last->second, last->first);
+            stats.pooledBytes -= last->first;
+            stats.mappedBytes -= last->first;
+            free.erase(last);
+        }
+    }
+};
+
+Pool& pool()
+{
+    static Pool* p = new Pool;  // never destroyed: images in static storage may outlive it
+    return *p;
+}
+
+// A fresh 2 MiB-aligned mapping of `size` bytes (a multiple of 2 MiB), marked for huge pages.
+void* mapFresh(size_t size)
+{
+    void* raw = ::mmap(nullptr, size + hugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (raw == MAP_FAILED) throw std::bad_alloc();
+    const uintptr_t start = reinterpret_cast<uintptr_t>(raw);
+    const uintptr_t aligned = (start + hugePage - 1) & ~uintptr_t(hugePage - 1);
+    if (aligned > start) ::munmap(raw, aligned - start);
+    const uintptr_t end = start + size + hugePage;
+    if (end > aligned + size) ::munmap(reinterpret_cast<void*>(aligned + size), end - (aligned + size));
+    void* p = reinterpret_cast<void*>(aligned);
+    ::madvise(p, size, MADV_HUGEPAGE);  // advice only: without THP the block still works
+    return p;
+}
+
+} // namespace
+
+void* allocate(size_t bytes)
+{
+    if (!pooled) {
+        void* p = std::malloc(bytes ? bytes : 1);
+        if (!p) throw std::bad_alloc();
+        return p;
+    }
+    if (bytes < largeBlock) {
+        void* p = scalable_malloc(bytes ? bytes : 1);
+        if (!p) throw std::bad_alloc();
+        return p;
+    }
+    const size_t size = roundUp(bytes);
+    Pool& pl = pool();
+    {
+        std::lock_guard lock(pl.mutex);
+        // The smallest pooled block that fits, if it wastes at most a quarter of itself.
+        auto it = pl.free.lower_bound(size);
+        if (it != pl.free.end() && it->first - size <= it->first / 4) {
+            void* p = it->second;
+            pl.stats.pooledBytes -= it->first;
+            pl.free.erase(it);
+            ++pl.stats.reused;
+            return p;
+        }
+    }
+    void* p = mapFresh(size);
+    std::lock_guard lock(pl.mutex);
+    pl.stats.mappedBytes += size;
+    ++pl.stats.mapped;
+    return p;
+}
+
+void deallocate(void* p, size_t bytes) noexcept
+{
+    if (!p) return;
+    if (!pooled) return std::free(p);
+    if (bytes < largeBlock) return scalable_free(p);
+    const size_t size = roundUp(bytes);
+    Pool& pl = pool();
+    std::lock_guard lock(pl.mutex);
+    if (size > pl.limit) {
+        ::munmap(p, size);
+        pl.stats.mappedBytes -= size;
+        return;
+    }
+    pl.free.emplace(size, p);
+    pl.stats.pooledBytes += size;
+    pl.shrinkTo(pl.limit);
+}
+
+Stats stats()
+{
+    Pool& pl = pool();
+    std::lock_guard lock(pl.mutex);
+    return pl.stats;
+}
+
+void setPoolLimit(size_t bytes)
+{
+    Pool& pl = pool();
+    std::lock_guard lock(pl.mutex);
+    pl.limit = bytes;
+    pl.shrinkTo(bytes);
+}
+
+size_t poolLimit()
+{
+    Pool& pl = pool();
+    std::lock_guard lock(pl.mutex);
+    return pl.limit;
+}
+
+void trim()
+{
+    Pool& pl = pool();
+    std::lock_guard lock(pl.mutex);
+    pl.shrinkTo(0);
+}
+
+} // namespace kage::pixel_memory
