@@ -5,9 +5,9 @@
 // kernel in 2 MiB-aligned mappings marked for transparent huge pages, and when freed they are kept
 // for the next block of about the same size instead of going back. On this workload the first
 // write to fresh memory is what costs: the kernel zeroes and maps it a page at a time, about 12 us
-// per 4 KiB page on a virtual machine (bench/README's fault figures), so a 1080p float RGBA layer
-// written into fresh 4 KiB pages costs some 95 ms, into fresh huge pages 9 ms, into reused memory
-// 3 ms. glibc returns blocks over its mmap threshold to the kernel on every free and oneTBB's
+// per 4 KiB page on this virtual machine, so a 1080p float RGBA layer copied into fresh 4 KiB pages
+// costs some 99 ms, into fresh huge pages 9.5 ms, into reused memory 2.4 ms (`kage_bench
+// --benchmark_filter=first_write`). glibc returns blocks over its mmap threshold to the kernel on every free and oneTBB's
 // allocator keeps only a few, so the engine would pay the fresh cost for most results: after a
 // light edit, all of them are new while the cache still holds the old ones until it evicts them.
 //
