@@ -11,6 +11,12 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+// Thrown by an evaluation whose caller asked it to stop (Evaluator::setCancel): not a failure.
+class Cancelled : public Error {
+public:
+    Cancelled() : Error("cancelled") {}
+};
+
 // Prefixes `context: ` to an error's message; used where a caller knows more about where it happened.
 [[noreturn]] inline void rethrowWithContext(const std::string& context, const std::exception& e)
 {

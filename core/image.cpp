@@ -1,5 +1,7 @@
 #include "core/image.h"
 
+#include "core/parallel.h"
+
 #include <algorithm>
 #include <cstring>
 
@@ -47,6 +49,37 @@ Box2i Image::nonZeroBounds() const
         }
     }
     return any ? b : Box2i{};
+}
+
+// An integer-factor box filter is exact in a few lines, and keeps the data window and the
+// premultiplied float layout as they are (OpenImageIO's resize would round-trip through an
+// ImageBuf and a general filter for the same result).
+Image downsample(const Image& in, int factor)
+{
+    if (factor == 1) return in;
+    const auto down = [&](int v) { return v >= 0 ? v / factor : -((-v + factor - 1) / factor); };  // floor
+    const auto up = [&](int v) { return -down(-v); };                                              // ceil
+    const Box2i& f = in.frame();
+    const Box2i frame{down(f.x0), down(f.y0), up(f.x1), up(f.y1)};
+    const Box2i& w = in.dataWindow();
+    const Box2i win = w.empty() ? Box2i{} : Box2i{down(w.x0), down(w.y0), up(w.x1), up(w.y1)};
+    Image out = Image::uninitialized(frame, win);
+    const float norm = 1.0f / float(factor * factor);
+    kage::parallelFor(win.y0, win.y1, [&](int y) {
+        float* o = out.row(y);
+        for (int x = win.x0; x < win.x1; ++x, o += Image::channels) {
+            float acc[Image::channels] = {};
+            for (int sy = y * factor; sy < (y + 1) * factor; ++sy) {
+                if (sy < w.y0 || sy >= w.y1) continue;
+                const int sx0 = std::max(x * factor, w.x0), sx1 = std::min((x + 1) * factor, w.x1);
+                const float* p = sx0 < sx1 ? in.pixel(sx0, sy) : nullptr;
+                for (int sx = sx0; sx < sx1; ++sx, p += Image::channels)
+                    for (int c = 0; c < Image::channels; ++c) acc[c] += p[c];
+            }
+            for (int c = 0; c < Image::channels; ++c) o[c] = acc[c] * norm;
+        }
+    });
+    return out;
 }
 
 } // namespace kage

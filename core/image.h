@@ -99,4 +99,9 @@ private:
 
 using ImagePtr = std::shared_ptr<const Image>;
 
+// The image `factor` times smaller (a proxy): each output pixel is the mean of the factor x factor
+// input pixels it covers, premultiplied values averaged as coverage is. The frame becomes
+// ceil(W / factor) x ceil(H / factor); the data window shrinks to the proxy pixels it touches.
+Image downsample(const Image& in, int factor);
+
 } // namespace kage

@@ -39,8 +39,23 @@ Value Context::param(const std::string& name) const
             if (spec.type == ParamType::Int) x = std::clamp(x, -2147483648.0, 2147483647.0);
         }
     }
+    const int f = eval_->proxy_;
+    if (f != 1 && !v.automatic) {
+        const ParamSpec& spec = n.type->params()[size_t(i)];
+        if (spec.pixels) {
+            for (size_t c = 0; c < size_t(componentCount(spec.type)); ++c) {
+                double& x = v.v[c];
+                if (spec.type != ParamType::Int) x /= f;
+                // A count of pixels (a frame's width, a square's size) covers at least the
+                // proxy pixels its full-size pixels touch, as a downsampled frame does.
+                else x = spec.min ? std::max(std::ceil(x / f), *spec.min) : std::ceil(x / f);
+            }
+        }
+    }
     return v;
 }
+
+int Context::proxy() const { return eval_->proxy_; }
 
 bool Context::connected(int input) const
 {
@@ -114,6 +129,13 @@ Evaluator::Evaluator(const ExecGraph& graph, Cache& cache)
 {
 }
 
+void Evaluator::setProxy(int factor)
+{
+    if (factor != 1 && factor != 2 && factor != 4) throw Error("proxy factor " + std::to_string(factor) + ": expected 1, 2 or 4");
+    proxy_ = factor;
+    invalidate();
+}
+
 Source Evaluator::passThroughSource(Source s, double frame, int overscan, int& inputOverscan) const
 {
     inputOverscan = overscan;
@@ -137,6 +159,7 @@ Hash Evaluator::hash(Source s, double frame, int overscan) const
     int r = 0;
     const Source leaf = passThroughSource(s, frame, overscan, r);
     Hasher h;
+    if (proxy_ != 1) h.append("proxy").append(proxy_);  // full-resolution keys stay as they were
     const ExecNode& n = graph_.nodes[size_t(leaf.node)];
     n.type->hash(Context(*this, leaf.node, frame, r), leaf.output, h);
     const Hash out = h.finish();
@@ -151,6 +174,7 @@ Result Evaluator::pull(Source s, double frame, int overscan) const
     const Source leaf = passThroughSource(s, frame, overscan, r);
     const Hash key = hash(leaf, frame, r);
     if (auto hit = cache_.find(key)) return {hit, 0};
+    if (cancel_ && cancel_->load(std::memory_order_relaxed)) throw Cancelled();
     const ExecNode& n = graph_.nodes[size_t(leaf.node)];
     Result out;
     try {

@@ -26,6 +26,9 @@ class Context {
 public:
     double frame() const { return frame_; }
     int overscan() const { return overscan_; }
+    // The proxy factor: 1 at full resolution, 2 or 4 when images are that many times smaller
+    // (Evaluator::setProxy). Parameters marked in pixels come already divided by it.
+    int proxy() const;
     const ExecNode& node() const;
     const std::string& path() const { return node().path; }
 
@@ -94,6 +97,18 @@ public:
     void setOutputDirectory(std::string dir) { outputDirectory_ = std::move(dir); }
     const std::string& outputDirectory() const { return outputDirectory_; }
 
+    // Proxy rendering, as Nuke's proxy mode: every image is `factor` (1, 2 or 4) times smaller
+    // than the graph says, Read downsamples what it reads, and each parameter in pixels
+    // (ParamSpec::pixels: lengths, positions, frame sizes) is divided by the factor, so the
+    // picture is the full one at a lower resolution. The factor is part of every result's key.
+    void setProxy(int factor);
+    int proxy() const { return proxy_; }
+
+    // While *flag is true, pull() throws kage::Cancelled before computing a node: another thread
+    // stops a render that is no longer wanted (the viewer, when a newer edit arrives). Results
+    // already computed stay cached.
+    void setCancel(const std::atomic<bool>* flag) { cancel_ = flag; }
+
     // Forgets memoised hashes: call after editing a parameter value in place.
     void invalidate() const;
 
@@ -121,6 +136,8 @@ private:
     const ExecGraph& graph_;
     Cache& cache_;
     std::string outputDirectory_;
+    int proxy_ = 1;
+    const std::atomic<bool>* cancel_ = nullptr;
     mutable std::mutex memoMutex_;
     mutable std::unordered_map<MemoKey, Hash, MemoKeyHash> hashMemo_;
     mutable std::mutex countMutex_;

@@ -187,6 +187,12 @@ ParamSpec colorParam(std::string name, std::array<double, 3> def, std::string do
     return make(std::move(name), ParamType::Color, num(def[0], def[1], def[2]), std::move(doc));
 }
 
+ParamSpec inPixels(ParamSpec spec)
+{
+    spec.pixels = true;
+    return spec;
+}
+
 ParamSpec autoDefault(ParamSpec spec)
 {
     spec.allowAuto = true;

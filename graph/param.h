@@ -40,6 +40,9 @@ struct ParamSpec {
     bool allowAuto = false;
     bool allowInfinity = false;
     bool even = false;  // Int: only even values (overhead_lights)
+    // A length or position in the frame's pixels: at a proxy scale (Evaluator::setProxy) a node
+    // sees it divided by the proxy factor, as its images are (inPixels below).
+    bool pixels = false;
     std::string doc;
 
     // Whether `v` is a legal constant for this parameter; when not, `why` says what is wrong.
@@ -96,5 +99,7 @@ ParamSpec vec3Param(std::string name, std::array<double, 3> def, std::string doc
 ParamSpec colorParam(std::string name, std::array<double, 3> def, std::string doc);
 // `spec` with "auto" allowed and made its default.
 ParamSpec autoDefault(ParamSpec spec);
+// Marks a parameter as measured in pixels (ParamSpec::pixels).
+ParamSpec inPixels(ParamSpec spec);
 
 } // namespace kage

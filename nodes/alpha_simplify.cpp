@@ -18,7 +18,7 @@ public:
     {
         addInput({"in", imagePort, false, "the occluder (its alpha is used)"});
         addOutput({"out", imagePort, false, "the simplified matte, A' in all four channels"});
-        addParam(floatParam("sigma", 0, 0, 1000, "Gaussian sigma in pixels; 0 passes the input through, with no threshold"));
+        addParam(inPixels(floatParam("sigma", 0, 0, 1000, "Gaussian sigma in pixels; 0 passes the input through, with no threshold")));
         addParam(floatParam("threshold", 0.5, 0, 1, "the level of the blurred alpha that becomes the new edge"));
     }
 

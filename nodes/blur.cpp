@@ -14,7 +14,7 @@ public:
     {
         addInput({"in", imagePort, false, "the image to blur"});
         addOutput({"out", imagePort, false, "the blurred image"});
-        addParam(floatParam("sigma", 0, 0, 1000, "standard deviation in pixels; 0 passes the input through"));
+        addParam(inPixels(floatParam("sigma", 0, 0, 1000, "standard deviation in pixels; 0 passes the input through")));
     }
 
     std::optional<int> passThrough(const Context& ctx) const override

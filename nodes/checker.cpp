@@ -13,9 +13,9 @@ public:
         addOutput({"out", imagePort, false, "the checkerboard"});
         addParam(colorParam("color1", {0.18, 0.18, 0.18}, "scene-linear RGB of the square at the top-left"));
         addParam(colorParam("color2", {0.5, 0.5, 0.5}, "scene-linear RGB of the other squares"));
-        addParam(intParam("size", 32, 1, 4096, "square size in pixels"));
-        addParam(intParam("width", 1920, 1, 16384, "frame width in pixels"));
-        addParam(intParam("height", 1080, 1, 16384, "frame height in pixels"));
+        addParam(inPixels(intParam("size", 32, 1, 4096, "square size in pixels")));
+        addParam(inPixels(intParam("width", 1920, 1, 16384, "frame width in pixels")));
+        addParam(inPixels(intParam("height", 1080, 1, 16384, "frame height in pixels")));
     }
 
     Result compute(const Context& ctx, int) const override

@@ -13,8 +13,8 @@ public:
         addOutput({"out", imagePort, false, "the filled frame"});
         addParam(colorParam("color", {0.5, 0.5, 0.5}, "scene-linear RGB (unpremultiplied)"));
         addParam(floatParam("alpha", 1, 0, 1, "opacity"));
-        addParam(intParam("width", 1920, 1, 16384, "frame width in pixels"));
-        addParam(intParam("height", 1080, 1, 16384, "frame height in pixels"));
+        addParam(inPixels(intParam("width", 1920, 1, 16384, "frame width in pixels")));
+        addParam(inPixels(intParam("height", 1080, 1, 16384, "frame height in pixels")));
     }
 
     Result compute(const Context& ctx, int) const override

@@ -119,10 +119,13 @@ public:
             auto in = OIIO::ImageInput::open(r.path);
             if (!in) ctx.fail(r.path + ": cannot read image: " + OIIO::geterror());
             const OIIO::ImageSpec& s = in->spec();
-            return Result::image(Image(Box2i{0, 0, s.full_width, s.full_height}, Box2i{}));
+            const int f = ctx.proxy();
+            return Result::image(Image(Box2i{0, 0, (s.full_width + f - 1) / f, (s.full_height + f - 1) / f}, Box2i{}));
         }
         try {
-            return Result::image(readImage(r.path, ctx.getString("colorspace")));
+            Image img = readImage(r.path, ctx.getString("colorspace"));
+            if (ctx.proxy() != 1) img = downsample(img, ctx.proxy());
+            return Result::image(std::move(img));
         } catch (const Error& e) {
             ctx.fail(e.what());
         }

@@ -44,28 +44,28 @@ public:
         addInput({"other", imagePort, true, "a second occluder layer (its alpha) at depth other_depth; with it both layers' opaque pixels receive shadow too"});
         addInput({"receiver_matte", imagePort, true, "the shadow is multiplied by this image's alpha: where the background's floor really is"});
         addOutput({"out", imagePort, false, "shadow coverage s in all four channels"});
-        ParamSpec distanceSpec = autoDefault(floatParam("camera_distance", 0, 1, std::nullopt, "distance D of the camera from the layer plane, pixels; inf: an orthographic camera (parallel rays along -z; a level ground is then edge-on and shows nothing); auto: 3 H"));
+        ParamSpec distanceSpec = autoDefault(inPixels(floatParam("camera_distance", 0, 1, std::nullopt, "distance D of the camera from the layer plane, pixels; inf: an orthographic camera (parallel rays along -z; a level ground is then edge-on and shows nothing); auto: 3 H")));
         distanceSpec.allowInfinity = true;
         addParam(distanceSpec);
-        addParam(autoDefault(floatParam("horizon_row", 0, std::nullopt, std::nullopt, "output row of the horizon; auto: H / 2")));
-        addParam(autoDefault(floatParam("ground_row", 0, std::nullopt, std::nullopt, "image row of the ground line; auto: below the lowest opaque row of the reference frame")));
+        addParam(autoDefault(inPixels(floatParam("horizon_row", 0, std::nullopt, std::nullopt, "output row of the horizon; auto: H / 2"))));
+        addParam(autoDefault(inPixels(floatParam("ground_row", 0, std::nullopt, std::nullopt, "image row of the ground line; auto: below the lowest opaque row of the reference frame"))));
         addParam(floatParam("declination", 90, 0, 180, "tilt of the ground in degrees, in (0, 180): 90 level, less rises toward a wall, more falls away"));
-        addParam(vec2Param("shift", {0, 0}, "lateral shift of the shadow in the ground plane, along x and along the receding direction, pixels"));
+        addParam(inPixels(vec2Param("shift", {0, 0}, "lateral shift of the shadow in the ground plane, along x and along the receding direction, pixels")));
         addParam(enumParam("light_type", {"point", "directional"}, "point", "a point light, or parallel rays"));
         addParam(floatParam("light_azimuth", 30, -360, 360, "degrees: 0 on the viewer's side, 90 right, 180 behind the character"));
         addParam(floatParam("light_elevation", 45, -90, 90, "degrees above the horizontal; 90 is straight overhead"));
-        addParam(autoDefault(floatParam("light_distance", 0, 0, std::nullopt, "distance of a point light from the pivot, pixels; auto: 2 H")));
-        addParam(autoDefault(vec3Param("light_position", {0, 0, 0}, "world position of a point light; overrides azimuth, elevation and distance; auto: from those")));
+        addParam(autoDefault(inPixels(floatParam("light_distance", 0, 0, std::nullopt, "distance of a point light from the pivot, pixels; auto: 2 H"))));
+        addParam(autoDefault(inPixels(vec3Param("light_position", {0, 0, 0}, "world position of a point light; overrides azimuth, elevation and distance; auto: from those"))));
         addParam(autoDefault(intParam("reference_frame", 0, std::nullopt, std::nullopt, "frame that fixes the automatic ground row and the pivot; auto: the input's first frame")));
-        addParam(intParam("map_resolution", 2048, 16, 16384, "shadow map texels across the layer's longer side"));
-        addParam(floatParam("bias", 0.1, 0, 1000, "depth bias of the shadow map test, pixels"));
+        addParam(inPixels(intParam("map_resolution", 2048, 16, 16384, "shadow map texels across the layer's longer side")));
+        addParam(inPixels(floatParam("bias", 0.1, 0, 1000, "depth bias of the shadow map test, pixels")));
         addParam(intParam("pcf_radius", 1, 0, 16, "percentage-closer filter radius, texels"));
         addParam(enumParam("overhead", {"auto", "on", "off"}, "auto", "virtual lights for a light in or near the layer plane: auto when within overhead_threshold of it"));
         addParam(floatParam("overhead_threshold", 10, 0.01, 89, "degrees from the layer plane within which overhead auto switches to virtual lights"));
         ParamSpec lights = intParam("overhead_lights", 4, 2, 64, "number of virtual lights, even, placed axisymmetrically about the layer plane");
         lights.even = true;
         addParam(lights);
-        addParam(autoDefault(floatParam("overhead_spread", 0, 0, std::nullopt, "distance of the virtual lights from the light, pixels; auto: light_distance tan(overhead_threshold)")));
+        addParam(autoDefault(inPixels(floatParam("overhead_spread", 0, 0, std::nullopt, "distance of the virtual lights from the light, pixels; auto: light_distance tan(overhead_threshold)"))));
         addParam(enumParam("overhead_combine", {"mean", "union"}, "mean", "how the virtual lights' shadows combine: their mean, or their maximum"));
         addParam(enumParam("track", {"auto", "on", "off"}, "auto", "move the light with the character's median column; auto: when the overhead case is active"));
         addExtensionParams();
@@ -213,27 +213,27 @@ private:
     {
         addParam(boolParam("ground", true, "the virtual ground receives the shadow; off: only the other receivers do"));
         addParam(boolParam("wall", false, "a wall receives the shadow: perpendicular to the ground, standing on the line wall_distance along the receding direction, turned by wall_angle"));
-        addParam(floatParam("wall_distance", 60, std::nullopt, std::nullopt, "distance of the wall's foot from the ground line along the ground's receding direction, pixels (behind the layer when positive)"));
+        addParam(inPixels(floatParam("wall_distance", 60, std::nullopt, std::nullopt, "distance of the wall's foot from the ground line along the ground's receding direction, pixels (behind the layer when positive)")));
         addParam(floatParam("wall_angle", 0, -89, 89, "degrees the wall's foot is turned in the ground plane from the layer's x axis toward the receding direction"));
-        addParam(autoDefault(floatParam("wall_height", 0, 0, std::nullopt, "height of the wall above the ground, pixels; auto: unbounded")));
+        addParam(autoDefault(inPixels(floatParam("wall_height", 0, 0, std::nullopt, "height of the wall above the ground, pixels; auto: unbounded"))));
         addParam(boolParam("box", false, "a box standing on the ground receives the shadow"));
-        addParam(vec2Param("box_center", {0, 40}, "centre of the box's footprint in the ground: world x, and distance from the ground line along the receding direction, pixels"));
-        ParamSpec size = vec3Param("box_size", {60, 40, 30}, "the box's width (along x), depth (along the receding direction) and height (above the ground), pixels");
+        addParam(inPixels(vec2Param("box_center", {0, 40}, "centre of the box's footprint in the ground: world x, and distance from the ground line along the receding direction, pixels")));
+        ParamSpec size = inPixels(vec3Param("box_size", {60, 40, 30}, "the box's width (along x), depth (along the receding direction) and height (above the ground), pixels"));
         size.min = 0;
         addParam(size);
         addParam(boolParam("step", false, "a step receives the shadow: the ground raised by step_height beyond the line step_distance along the receding direction, with its riser"));
-        addParam(floatParam("step_distance", 30, std::nullopt, std::nullopt, "distance of the step's riser from the ground line along the receding direction, pixels"));
-        addParam(floatParam("step_height", 20, 0, std::nullopt, "height of the step above the ground, pixels"));
+        addParam(inPixels(floatParam("step_distance", 30, std::nullopt, std::nullopt, "distance of the step's riser from the ground line along the receding direction, pixels")));
+        addParam(inPixels(floatParam("step_height", 20, 0, std::nullopt, "height of the step above the ground, pixels")));
         addParam(enumParam("depth_channel", {"r", "g", "b", "a"}, "r", "the channel of receiver_depth that holds world z"));
-        addParam(floatParam("other_depth", -60, std::nullopt, std::nullopt, "world z of the other occluder layer (negative: behind the character), pixels; the layer is scaled by (D - z) / D so it projects as drawn"));
-        addParam(autoDefault(floatParam("fade", 0, 0.001, std::nullopt, "the shadow thins linearly to nothing at this distance from the occluder point that casts it, pixels; auto: no fade")));
-        addParam(autoDefault(floatParam("range", 0, 0, std::nullopt, "occluder points further than this from the receiver point cast nothing, pixels; auto: unlimited")));
+        addParam(inPixels(floatParam("other_depth", -60, std::nullopt, std::nullopt, "world z of the other occluder layer (negative: behind the character), pixels; the layer is scaled by (D - z) / D so it projects as drawn")));
+        addParam(autoDefault(inPixels(floatParam("fade", 0, 0.001, std::nullopt, "the shadow thins linearly to nothing at this distance from the occluder point that casts it, pixels; auto: no fade"))));
+        addParam(autoDefault(inPixels(floatParam("range", 0, 0, std::nullopt, "occluder points further than this from the receiver point cast nothing, pixels; auto: unlimited"))));
         addParam(floatParam("contact_softness", 0, 0, 10, "contact hardening: the shadow at G is the occluder's alpha averaged over a disc of radius soft_radius + contact_softness |G - Q| about the point Q that casts it, so it is sharp at the contact and soft far from it; 0: off"));
-        addParam(floatParam("soft_radius", 0, 0, 1000, "the uniform part of that disc's radius, pixels in the occluder's plane: alone a uniform blur, with contact_softness a blend of the two; 0: none"));
-        addParam(floatParam("light_radius", 0, 0, std::nullopt, "an area light: a disc of this radius, pixels, facing the pivot, sampled at soft_samples points (a directional light: the same disc seen at light_distance); 0: a point"));
+        addParam(inPixels(floatParam("soft_radius", 0, 0, 1000, "the uniform part of that disc's radius, pixels in the occluder's plane: alone a uniform blur, with contact_softness a blend of the two; 0: none")));
+        addParam(inPixels(floatParam("light_radius", 0, 0, std::nullopt, "an area light: a disc of this radius, pixels, facing the pivot, sampled at soft_samples points (a directional light: the same disc seen at light_distance); 0: a point")));
         addParam(intParam("soft_samples", 32, 1, 1024, "samples of the area light's disc and of the contact-hardening disc"));
         addParam(enumParam("shape", {"silhouette", "ellipse"}, "silhouette", "what casts: the occluder's silhouette, or the ellipse of its centroid and second moments (a stylised blob that follows the same light and ground)"));
-        addParam(floatParam("inflate", 0, -1000, 1000, "pixels by which the casting shape grows before it casts (negative: shrinks); 0 leaves it as it is"));
+        addParam(inPixels(floatParam("inflate", 0, -1000, 1000, "pixels by which the casting shape grows before it casts (negative: shrinks); 0 leaves it as it is")));
     }
 
     // Whether anything past the ground-only cast of the paper is asked for.
@@ -399,7 +399,8 @@ private:
                     if (!hit || p.z > hit->p.z) hit = ReceiverHit{p, glm::dvec3(0), true, false, layer};
                 };
                 if (depthImg && depthImg->dataWindow().contains(i, j)) {
-                    const double z = depthImg->at(i, j, depthChannel);
+                    // World z in pixels, as drawn: a proxy render sees it at its own scale.
+                    const double z = depthImg->at(i, j, depthChannel) / ctx.proxy();
                     if (std::isfinite(z) && (cam.orthographic() || z < cam.D)) offer(cam.layerPointAt(u, v, z), -1);
                 }
                 if (layersReceive)
