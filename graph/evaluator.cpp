@@ -191,6 +191,9 @@ Result Evaluator::pull(Source s, double frame, int overscan) const
         ++counts_[size_t(leaf.node)];
     }
     cache_.insert(key, out.data, out.bytes);
+    // Checked again here, once the result is kept: a node computing when the cancel came (and
+    // every node waiting on it) stops as soon as this returns to it.
+    if (cancel_ && cancel_->load(std::memory_order_relaxed)) throw Cancelled();
     return out;
 }
 

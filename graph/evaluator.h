@@ -104,9 +104,10 @@ public:
     void setProxy(int factor);
     int proxy() const { return proxy_; }
 
-    // While *flag is true, pull() throws kage::Cancelled before computing a node: another thread
-    // stops a render that is no longer wanted (the viewer, when a newer edit arrives). Results
-    // already computed stay cached.
+    // While *flag is true, pull() throws kage::Cancelled before it computes a node and after a
+    // node it computed returns: another thread stops a render that is no longer wanted (the
+    // viewer, when a newer edit arrives) within one node's compute. Results already computed stay
+    // cached, so the next render starts from them.
     void setCancel(const std::atomic<bool>* flag) { cancel_ = flag; }
 
     // Forgets memoised hashes: call after editing a parameter value in place.

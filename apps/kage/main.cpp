@@ -319,6 +319,8 @@ int main(int argc, char** argv)
     render->add_flag("--json", jsonProgress, "machine-readable progress: one JSON object a line");
     render->add_flag("--skip-bad-frames", ro.skipBadFrames, "render on past failed frames; still exits 1");
     render->add_flag("--skip-existing,--resume", ro.skipExisting, "skip frames whose every output file exists: resumes an interrupted render");
+    render->add_option("--proxy", ro.proxy, "render at 1/2 or 1/4 resolution (2 or 4): images and every length in pixels scaled, as a proxy")
+        ->check(CLI::IsMember({1, 2, 4}));
     render->add_flag("--overlap-encode,!--no-overlap-encode", ro.overlapEncode,
                      "encode and write each frame while the next evaluates (the default; off with --threads 1)");
 

@@ -129,6 +129,7 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
     // user budgets: at most a quarter of the cache's budget, and never more than the pool's default.
     pixel_memory::setPoolLimit(std::min(pixel_memory::poolLimit(), cache.budget() / 4));
     Evaluator eval(exec, cache);
+    eval.setProxy(options.proxy);
     if (!options.outputDir.empty()) {
         std::error_code ec;
         std::filesystem::create_directories(options.outputDir, ec);

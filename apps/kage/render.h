@@ -25,6 +25,8 @@ struct RenderOptions {
     // next frame's writes start only once the previous frame's have succeeded, so a failed frame
     // still stops the render before anything later is written.
     bool overlapEncode = true;
+    // Proxy render (Evaluator::setProxy): 2 or 4 writes every image that many times smaller.
+    int proxy = 1;
 };
 
 struct FrameReport {

@@ -84,6 +84,23 @@ TEST_F(Cli, SetReachesAPromotedShadowParameter)
     EXPECT_NE(sa, sb);
 }
 
+TEST_F(Cli, ProxyRendersWriteImagesTwoOrFourTimesSmaller)
+{
+    ASSERT_EQ(run("render " + graph() + " --frames 1 --output-dir " + out("full")).code, 0);
+    for (int f : {2, 4}) {
+        const std::string dir = "proxy" + std::to_string(f);
+        const Outcome r = run("render " + graph() + " --frames 1 --proxy " + std::to_string(f) + " --output-dir " + out(dir));
+        ASSERT_EQ(r.code, 0) << r.out;
+        auto full = OIIO::ImageInput::open(out("full/preview.0001.png")), proxy = OIIO::ImageInput::open(out(dir + "/preview.0001.png"));
+        ASSERT_TRUE(full && proxy);
+        EXPECT_EQ(proxy->spec().width, (full->spec().width + f - 1) / f);
+        EXPECT_EQ(proxy->spec().height, (full->spec().height + f - 1) / f);
+    }
+    const Outcome bad = run("render " + graph() + " --frames 1 --proxy 3 --output-dir " + out("proxy3"));
+    EXPECT_EQ(bad.code, 2);
+    EXPECT_TRUE(contains(bad.out, "--proxy")) << bad.out;
+}
+
 TEST_F(Cli, AFailedFrameExitsOneAndSkipBadFramesRendersTheRest)
 {
     Outcome r = run("render " + graph() + " --frames 1,9,2 --output-dir " + out("fail"));

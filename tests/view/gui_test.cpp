@@ -56,12 +56,12 @@ protected:
     static fs::path dir() { return *dir_; }
 
     // Runs kage-view under a fresh Xvfb with the script; --screenshot and --save into the folder.
-    ViewRun view(const std::string& name, const std::string& script, bool withOutputs = true)
+    ViewRun view(const std::string& name, const std::string& script, bool withOutputs = true, const std::string& graph = "shot.kage")
     {
         std::ofstream(dir() / (name + ".txt")) << script;
         const std::string out = (dir() / name).string();
         const std::string cmd = "cd '" + dir().string() + "' && xvfb-run -a -s '-screen 0 " + std::to_string(screenW) + "x" +
-                                std::to_string(screenH) + "x24' " + KAGE_VIEW_BINARY + " shot.kage --script " + name + ".txt" +
+                                std::to_string(screenH) + "x24' " + KAGE_VIEW_BINARY + " " + graph + " --script " + name + ".txt" +
                                 (withOutputs ? " --screenshot '" + out + ".png' --save '" + out + ".kage'" : "") + " > '" + out +
                                 ".log' 2>&1";
         const int status = std::system(cmd.c_str());
@@ -218,4 +218,82 @@ TEST_F(ViewerGui, ConnectingByDraggingPortToPortAndACycleRefused)
     EXPECT_EQ(g.find("preview")->inputs.at("A").node, "background");
     EXPECT_EQ(g.find("preview")->inputs.at("B").node, "shadow_over_background");
     EXPECT_EQ(g.find("shadow")->inputs.at("source").node, "character");
+}
+
+TEST_F(ViewerGui, KeyboardShortcutsUndoRedoAndSave)
+{
+    ASSERT_TRUE(haveXvfb()) << "xvfb-run is missing: scripts/setup.sh installs xvfb";
+    // A copy of the shot of its own, since Ctrl+S writes the graph's own file.
+    fs::copy_file(dir() / "shot.kage", dir() / "keys.kage", fs::copy_options::overwrite_existing);
+    const ViewRun r = view("keys", "set shadow.opacity 0.3\npress ctrl+z\nset shadow.blur_sigma 7\npress ctrl+z\n"
+                                   "press ctrl+shift+z\npress ctrl+s\n",
+                           false, "keys.kage");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Graph g = loadGraph((dir() / "keys.kage").string(), Registry::global());
+    const Graph before = loadGraph((dir() / "shot.kage").string(), Registry::global());
+    const NodeDesc& s = shadowIn(g);
+    EXPECT_EQ(s.params.at("opacity"), shadowIn(before).params.at("opacity")) << "Ctrl+Z undid the opacity";
+    ASSERT_TRUE(s.params.count("blur_sigma"));
+    EXPECT_DOUBLE_EQ(s.params.at("blur_sigma").constant().x(), 7) << "Ctrl+Shift+Z redid the blur, and Ctrl+S saved it";
+}
+
+TEST_F(ViewerGui, AddingANodeBySearchAndRenamingIt)
+{
+    ASSERT_TRUE(haveXvfb()) << "xvfb-run is missing: scripts/setup.sh installs xvfb";
+    // A click on the node editor's empty corner gives it the keyboard; Tab opens the search,
+    // "Blu" leaves one match and Enter adds it; F2 renames the new node (selected).
+    const view::Layout l = view::layoutFor(float(screenW), float(screenH));
+    const int x = int(l.nodes.x + l.nodes.w) - 12, y = int(l.nodes.y + l.nodes.h) - 12;
+    const ViewRun r = view("addnode", "wait-render\nclick " + std::to_string(x) + " " + std::to_string(y) +
+                                          "\npress tab\ntype Blu\npress enter\npress f2\npress ctrl+a\ntype soft_edges\npress enter\n");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Graph g = loadGraph((dir() / "addnode.kage").string(), Registry::global());
+    const Graph before = loadGraph((dir() / "shot.kage").string(), Registry::global());
+    EXPECT_EQ(g.nodes.size(), before.nodes.size() + 1);
+    const NodeDesc* added = g.find("soft_edges");
+    ASSERT_NE(added, nullptr) << "no node 'soft_edges' in the saved graph";
+    EXPECT_EQ(added->type, "Blur");
+}
+
+TEST_F(ViewerGui, QuittingWithUnsavedChangesAsksFirst)
+{
+    ASSERT_TRUE(haveXvfb()) << "xvfb-run is missing: scripts/setup.sh installs xvfb";
+    fs::copy_file(dir() / "shot.kage", dir() / "quit.kage", fs::copy_options::overwrite_existing);
+    const std::string original = kage_test::slurp(dir() / "quit.kage");
+    // Cancel keeps the window open (the script goes on to ask again); Quit without saving closes
+    // it before the screenshot, and the file is as it was.
+    ViewRun r = view("quit", "set shadow.opacity 0.3\nclose\nexpect-dialog Unsaved changes\npress-button Cancel\nwait 3\n"
+                             "screenshot quit_open.png\nclose\nexpect-dialog Unsaved changes\npress-button Quit without saving\nwait 5\nscreenshot quit_late.png\n",
+                     false, "quit.kage");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(fs::exists(dir() / "quit_open.png")) << "Cancel closed the window";
+    EXPECT_FALSE(fs::exists(dir() / "quit_late.png")) << "the window stayed open after Quit without saving";
+    EXPECT_EQ(kage_test::slurp(dir() / "quit.kage"), original);
+    // Nothing to save: closing closes at once.
+    r = view("quit_clean", "close\nwait 5\nscreenshot quit_clean_late.png\n", false, "quit.kage");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_FALSE(fs::exists(dir() / "quit_clean_late.png"));
+    // And a dialog the script expects but that never opens fails the script, naming the line.
+    r = view("no_dialog", "expect-dialog Unsaved changes\n", false, "quit.kage");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_TRUE(contains(r.err, "no_dialog.txt:1: expect-dialog: no dialog 'Unsaved changes' is open")) << r.err;
+}
+
+TEST_F(ViewerGui, AtHalfResolutionThePictureFillsTheViewerAndTheControlsStillWorkInFramePixels)
+{
+    ASSERT_TRUE(haveXvfb()) << "xvfb-run is missing: scripts/setup.sh installs xvfb";
+    const ViewRun r = view("proxy", "proxy 2\nselect shadow\nwait-render\ndrag ground-line 470\nwait-render\n"
+                                    "drag light-handle 0.5 0.3 16\nwait-render\n");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Graph g = loadGraph((dir() / "proxy.kage").string(), Registry::global());
+    const NodeDesc& s = shadowIn(g);
+    ASSERT_TRUE(s.params.count("ground_row"));
+    EXPECT_NEAR(s.params.at("ground_row").constant().x(), 470, 1.5) << "the ground line is placed in the frame's rows";
+    EXPECT_NEAR(s.params.at("light_elevation").constant().x(), 37.52, 1.0);
+    EXPECT_NEAR(s.params.at("light_azimuth").at(1).x(), 59.04, 1.5);
+    // The half-size picture is drawn over the whole frame's place, as the full one is.
+    const Pixels px = readPng(dir() / "proxy.png");
+    const view::Layout l = view::layoutFor(float(screenW), float(screenH));
+    const int background = count(px, l.viewer, [](int r, int g, int b) { return std::abs(r - 188) <= 2 && std::abs(g - 188) <= 2 && std::abs(b - 188) <= 2; });
+    EXPECT_GT(background, 100000) << "the preview's background";
 }

@@ -1,5 +1,5 @@
 // The render worker: results come from the engine, off the calling thread; the latest request
-// wins and waiting requests are dropped.
+// wins, waiting requests are dropped and a running one is cancelled; proxies come back smaller.
 #include "apps/kage-view/model/document.h"
 #include "apps/kage-view/model/render_worker.h"
 #include "graph/format.h"
@@ -99,7 +99,7 @@ struct GatedWorker : ::testing::Test {
 
 TEST_F(GatedWorker, LatestRequestWinsAndStaleOnesAreDropped)
 {
-    RenderWorker w(registry);
+    RenderWorker w(registry, size_t(1) << 30, 0);  // never cancels: this is about the requests that wait
     w.request(gateRequest());
     // The worker is inside the gated render before the others arrive.
     while (!gateEntered) std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -144,4 +144,70 @@ TEST_F(GatedWorker, DoesNotBlockTheCallerAndKeepsTheLastPicture)
     const auto next = w.take();
     ASSERT_TRUE(next && next->image);
     EXPECT_EQ(next->image->frameWidth(), 4);
+}
+
+TEST_F(GatedWorker, ANewerRequestCancelsTheRenderRunning)
+{
+    RenderWorker w(registry, size_t(1) << 30, 60);  // a picture finished within a minute: cancel freely
+    // The gate, then a Tint of it: the cancel lands while the gate computes, so the Tint is never
+    // computed.
+    RenderRequest slow;
+    slow.graph = std::make_shared<const Graph>(
+        parseGraph(R"({"kage": 1, "nodes": {"gate": {"type": "Gate"}, "tint": {"type": "Tint", "inputs": {"in": "gate"}}}})", "mem.kage", registry));
+    slow.node = "tint";
+    w.request(slow);
+    while (!gateEntered) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    RenderRequest next;
+    next.graph = graphWith(0.75);
+    next.node = "tint";
+    const uint64_t id = w.request(next);
+    gateOpen = true;
+    ASSERT_TRUE(w.waitIdle(60));
+    const auto res = w.take();
+    ASSERT_TRUE(res && res->image) << (res ? res->error : "no result");
+    EXPECT_EQ(res->id, id);
+    EXPECT_NEAR(res->image->at(0, 0, 3), 0.75, 1e-6);
+    const RenderWorker::Counts c = w.counts();
+    EXPECT_EQ(c.cancelled, 1u);
+    EXPECT_EQ(c.rendered, 1u);
+    EXPECT_EQ(c.dropped, 0u);
+}
+
+TEST_F(GatedWorker, WhenNoPictureFinishedForItsPatienceTheRenderRunningFinishes)
+{
+    RenderWorker w(registry, size_t(1) << 30, 0);  // no patience: never cancel
+    RenderRequest slow;
+    slow.graph = std::make_shared<const Graph>(
+        parseGraph(R"({"kage": 1, "nodes": {"gate": {"type": "Gate"}, "tint": {"type": "Tint", "inputs": {"in": "gate"}}}})", "mem.kage", registry));
+    slow.node = "tint";
+    w.request(slow);
+    while (!gateEntered) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    RenderRequest next;
+    next.graph = graphWith(0.75);
+    next.node = "tint";
+    w.request(next);
+    gateOpen = true;
+    ASSERT_TRUE(w.waitIdle(60));
+    const RenderWorker::Counts c = w.counts();
+    EXPECT_EQ(c.cancelled, 0u);
+    EXPECT_EQ(c.rendered, 2u);
+}
+
+TEST(RenderWorker, AProxyRequestComesBackSmallerWithItsStatisticsAtFullResolution)
+{
+    RenderWorker w(Registry::global());
+    RenderRequest r;
+    r.graph = graphWith(0.5);
+    r.node = "tint";
+    r.measure = "tint";
+    r.proxy = 2;
+    w.request(r);
+    ASSERT_TRUE(w.waitIdle(30));
+    const auto res = w.take();
+    ASSERT_TRUE(res && res->image) << (res ? res->error : "no result");
+    EXPECT_EQ(res->image->frame(), (Box2i{0, 0, 24, 12}));
+    EXPECT_NEAR(res->image->at(3, 3, 3), 0.5, 1e-6);
+    ASSERT_TRUE(res->stats);
+    EXPECT_EQ(res->statsFrame, (Box2i{0, 0, 48, 24}));
+    EXPECT_EQ(res->stats->count, 48 * 24);
 }

@@ -38,3 +38,27 @@ TEST(Script, ErrorsNameFileAndLine)
     EXPECT_EQ(parseScript("drag-link a b.in 5\n", "s.txt")[0].numbers, std::vector<double>{5});
     EXPECT_NE(kage::testing::errorMessage([] { loadScript("/nonexistent/script.txt"); }).find("cannot open script"), std::string::npos);
 }
+
+TEST(Script, KeysTextDialogsAndProxy)
+{
+    const auto a = parseScript("press ctrl+shift+z\ntype soft edges  \nexpect-dialog Unsaved changes\npress-button Quit without saving\n"
+                               "proxy 4\nclose\npress f12\n",
+                               "s.txt");
+    ASSERT_EQ(a.size(), 7u);
+    const KeyChord k = parseKeyChord(a[0].args[0]);
+    EXPECT_TRUE(k.ctrl && k.shift && !k.alt);
+    EXPECT_EQ(k.key, "z");
+    EXPECT_EQ(a[1].args[0], "soft edges") << "the rest of the line, trimmed";
+    EXPECT_EQ(a[2].args[0], "Unsaved changes");
+    EXPECT_EQ(a[3].args[0], "Quit without saving");
+    EXPECT_EQ(a[4].numbers[0], 4);
+    EXPECT_EQ(parseKeyChord("f12").key, "f12");
+    EXPECT_EQ(parseKeyChord("tab").key, "tab");
+    EXPECT_EQ(parseKeyChord("ctrl+").key, "");
+    EXPECT_EQ(parseKeyChord("hyper+z").key, "");
+    EXPECT_EQ(parseKeyChord("f13").key, "");
+    const auto msg = [](const std::string& text) { return kage::testing::errorMessage([&] { parseScript(text, "s.txt"); }); };
+    EXPECT_NE(msg("press ctrl+zz\n").find("s.txt:1: press: 'ctrl+zz' is not a key"), std::string::npos);
+    EXPECT_NE(msg("frame 1\nproxy 3\n").find("s.txt:2: proxy: 1, 2 or 4, not 3"), std::string::npos);
+    EXPECT_NE(msg("type\n").find("s.txt:1: 'type' takes: type TEXT"), std::string::npos);
+}

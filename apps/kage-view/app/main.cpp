@@ -24,6 +24,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <map>
+#include <string>
 
 using namespace kage;
 using namespace kage::view;
@@ -64,6 +66,20 @@ void pinGlDriver()
         nullptr);
 }
 #endif
+
+// The GLFW key a script's key name (KeyChord) stands for.
+int glfwKey(const std::string& name)
+{
+    static const std::map<std::string, int> named{
+        {"ctrl", GLFW_KEY_LEFT_CONTROL}, {"shift", GLFW_KEY_LEFT_SHIFT}, {"alt", GLFW_KEY_LEFT_ALT},  {"tab", GLFW_KEY_TAB},
+        {"enter", GLFW_KEY_ENTER},       {"escape", GLFW_KEY_ESCAPE},    {"delete", GLFW_KEY_DELETE}, {"backspace", GLFW_KEY_BACKSPACE},
+        {"space", GLFW_KEY_SPACE}};
+    if (const auto it = named.find(name); it != named.end()) return it->second;
+    if (name.size() == 1 && name[0] >= 'a' && name[0] <= 'z') return GLFW_KEY_A + (name[0] - 'a');
+    if (name.size() == 1 && name[0] >= '0' && name[0] <= '9') return GLFW_KEY_0 + (name[0] - '0');
+    if (name.size() >= 2 && name[0] == 'f') return GLFW_KEY_F1 + std::stoi(name.substr(1)) - 1;  // f1-f12, checked by the parser
+    return GLFW_KEY_UNKNOWN;
+}
 
 } // namespace
 
@@ -146,6 +162,13 @@ int main(int argc, char** argv)
         std::string shownTitle;
         while (app) {
             glfwPollEvents();
+            // The script's keys and text go through the backend's own callbacks, as a real
+            // keyboard's would; its close, through the window's close flag.
+            for (const ViewApp::ScriptKey& k : app->takeScriptKeys()) {
+                if (k.close) glfwSetWindowShouldClose(window, GLFW_TRUE);
+                else if (k.ch) ImGui_ImplGlfw_CharCallback(window, k.ch);
+                else ImGui_ImplGlfw_KeyCallback(window, glfwKey(k.key), 0, k.down ? GLFW_PRESS : GLFW_RELEASE, 0);
+            }
             if (glfwWindowShouldClose(window)) {
                 if (app->requestClose()) break;
                 glfwSetWindowShouldClose(window, GLFW_FALSE);

@@ -62,6 +62,7 @@ void ViewApp::updateRender()
     w.revision = doc_.revision();
     w.node = doc_.viewed();
     w.frame = doc_.frame();
+    w.proxy = viewer_.proxy;
     const std::string shadow = shadowNode();
     if (!shadow.empty()) w.measure = shadowSourceLink(doc_, shadow);
     if (!w.node.empty() && !(w == posted_)) {
@@ -71,6 +72,7 @@ void ViewApp::updateRender()
         r.frame = w.frame;
         r.measure = w.measure;
         r.revision = w.revision;
+        r.proxy = w.proxy;
         if (!shadow.empty() && doc_.paramSpec(shadow, "reference_frame")) {
             const Value ref = doc_.paramAt(shadow, "reference_frame");
             if (!ref.automatic) r.referenceFrame = int(ref.v[0]);
@@ -81,6 +83,7 @@ void ViewApp::updateRender()
     if (auto res = worker_.take()) {
         if (res->image) {
             viewer_.shown = res->image;
+            viewer_.shownProxy = res->request.proxy;
             viewer_.error.clear();
             viewer_.textureStale = true;
         } else {
@@ -181,20 +184,29 @@ void ViewApp::drawTimeline(const Rect& r)
 
 void ViewApp::drawModals()
 {
+    dialogShown_.clear();
+    // A dialog's button, published for the script's press-button.
+    const auto button = [&](const char* label) {
+        const bool pressed = ImGui::Button(label);
+        const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
+        anchors[std::string("button:") + label] = {(a.x + b.x) / 2, (a.y + b.y) / 2};
+        return pressed;
+    };
     if (saveAsOpen_) {
         ImGui::OpenPopup("Save As");
         if (saveAsBuf_[0] == 0) std::snprintf(saveAsBuf_, sizeof saveAsBuf_, "%s", doc_.path().c_str());
         saveAsOpen_ = false;
     }
     if (ImGui::BeginPopupModal("Save As", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+        dialogShown_ = "Save As";
         ImGui::Text("Save the graph as (relative Read paths stay as written):");
         ImGui::SetNextItemWidth(500);
         const bool enter = ImGui::InputText("##path", saveAsBuf_, sizeof saveAsBuf_, ImGuiInputTextFlags_EnterReturnsTrue);
-        if (ImGui::Button("Save") || enter) {
+        if (button("Save") || enter) {
             if (tryEdit([&] { doc_.saveAs(saveAsBuf_); })) ImGui::CloseCurrentPopup();
         }
         ImGui::SameLine();
-        if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+        if (button("Cancel")) ImGui::CloseCurrentPopup();
         ImGui::EndPopup();
     }
     if (quitAsked_) {
@@ -202,8 +214,9 @@ void ViewApp::drawModals()
         quitAsked_ = false;
     }
     if (ImGui::BeginPopupModal("Unsaved changes", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+        dialogShown_ = "Unsaved changes";
         ImGui::Text("%s has unsaved changes.", doc_.path().empty() ? "The graph" : doc_.path().c_str());
-        if (ImGui::Button("Save and quit")) {
+        if (button("Save and quit")) {
             if (doc_.path().empty()) {
                 saveAsOpen_ = true;
                 ImGui::CloseCurrentPopup();
@@ -213,12 +226,12 @@ void ViewApp::drawModals()
             }
         }
         ImGui::SameLine();
-        if (ImGui::Button("Quit without saving")) {
+        if (button("Quit without saving")) {
             quit_ = true;
             ImGui::CloseCurrentPopup();
         }
         ImGui::SameLine();
-        if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+        if (button("Cancel")) ImGui::CloseCurrentPopup();
         ImGui::EndPopup();
     }
 }
@@ -313,6 +326,14 @@ void ViewApp::startDrag(const ScriptAction& a)
     if (a.numbers.size() > next) drag_.steps = std::max(1, int(a.numbers[next]));
 }
 
+std::vector<ViewApp::ScriptKey> ViewApp::takeScriptKeys()
+{
+    std::vector<ScriptKey> out;
+    std::swap(out, keys_);
+    std::swap(keys_, keyReleases_);  // a key pressed this frame goes up on the next
+    return out;
+}
+
 std::string ViewApp::takeScreenshotRequest()
 {
     std::string s;
@@ -329,6 +350,16 @@ bool ViewApp::advanceScript()
     }
     if (waitFrames_ > 0) {
         --waitFrames_;
+        return false;
+    }
+    if (!expectDialog_.empty()) {
+        if (dialogShown_ == expectDialog_) {
+            expectDialog_.clear();
+        } else if (--expectFrames_ <= 0) {
+            const std::string want = expectDialog_;
+            expectDialog_.clear();
+            throw Error(where_ + ": expect-dialog: no dialog '" + want + "' is open" + (dialogShown_.empty() ? "" : " ('" + dialogShown_ + "' is)"));
+        }
         return false;
     }
     if (waitingRender_) {
@@ -377,13 +408,39 @@ bool ViewApp::advanceScript()
             if (a.args.empty()) doc_.save();
             else doc_.saveAs(a.args[0]);
         } else if (a.verb == "screenshot") screenshot_ = a.args[0];
+        else if (a.verb == "proxy") viewer_.proxy = int(a.numbers[0]);
+        else if (a.verb == "press") {
+            // Modifiers go down first and up last, as fingers do; the release comes a frame later.
+            const KeyChord k = parseKeyChord(a.args[0]);
+            std::vector<std::string> order;
+            if (k.ctrl) order.push_back("ctrl");
+            if (k.shift) order.push_back("shift");
+            if (k.alt) order.push_back("alt");
+            order.push_back(k.key);
+            for (const std::string& n : order) keys_.push_back({n, true});
+            for (auto it = order.rbegin(); it != order.rend(); ++it) keyReleases_.push_back({*it, false});
+        } else if (a.verb == "type") {
+            for (unsigned char c : a.args[0]) keys_.push_back({"", true, c});
+        } else if (a.verb == "close") {
+            keys_.push_back({"", true, 0, true});
+        } else if (a.verb == "expect-dialog") {
+            expectDialog_ = a.args[0];
+            expectFrames_ = 10;
+        } else if (a.verb == "press-button") {
+            const auto b = anchors.find("button:" + a.args[0]);
+            if (b == anchors.end()) throw Error(a.where() + ": press-button: no button '" + a.args[0] + "' on screen");
+            drag_ = Drag{};
+            drag_.active = true;
+            drag_.from = drag_.to = b->second;
+            drag_.steps = 0;
+        }
     } catch (const Error& e) {
         const std::string msg = e.what();
         if (msg.rfind(a.where(), 0) == 0) throw;
         throw Error(a.where() + ": " + msg);
     }
     // Let the UI draw what the action changed before the next one reads it.
-    if (!drag_.active && !waitingRender_) waitFrames_ = 1;
+    if (!drag_.active && !waitingRender_ && expectDialog_.empty()) waitFrames_ = 1;
     return false;
 }
 

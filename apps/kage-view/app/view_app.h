@@ -57,7 +57,11 @@ struct ViewerState {
     RenderResult shownInfo;  // what it is of
     std::string error;       // of the last render, when it failed
     bool textureStale = true;
-    // Image (u, v) to screen: screen = origin + zoom (u, v).
+    // The proxy asked for (1 full, 2 half, 4 quarter resolution), and the one `shown` is at: its
+    // pixel (x, y) covers the frame's pixels from (x, y) * shownProxy. Everything drawn over the
+    // image works in the frame's own pixels.
+    int proxy = 1, shownProxy = 1;
+    // Image (u, v) to screen: screen = origin + zoom (u, v), (u, v) in the frame's own pixels.
     ImVec2 origin;
     std::optional<AlphaStats> stats;  // of the selected shadow node's source, reference frame
     Box2i statsFrame;
@@ -87,6 +91,15 @@ public:
     bool advanceScript();
     // A screenshot the script asked for, to be taken after this frame renders ("" for none).
     std::string takeScreenshotRequest();
+    // Keyboard input and window events the script sends this frame, for the window's own
+    // callbacks to deliver (main.cpp) before ImGui::NewFrame.
+    struct ScriptKey {
+        std::string key;   // a key name of KeyChord, or a modifier: "ctrl", "shift", "alt"
+        bool down = true;
+        unsigned ch = 0;   // a typed character instead of a key
+        bool close = false;  // the window's close button instead
+    };
+    std::vector<ScriptKey> takeScriptKeys();
 
     Document& doc() { return doc_; }
     RenderWorker& worker() { return worker_; }
@@ -139,6 +152,7 @@ private:
         uint64_t revision = ~uint64_t(0);
         std::string node, measure;
         double frame = 0;
+        int proxy = 1;
         bool operator==(const Wanted&) const = default;
     };
     Wanted posted_;
@@ -159,6 +173,10 @@ private:
     std::chrono::steady_clock::time_point waitStart_;
     std::string screenshot_;
     std::string where_;
+    std::vector<ScriptKey> keys_, keyReleases_;
+    std::string dialogShown_;  // the modal dialog drawn this frame, "" for none
+    std::string expectDialog_;
+    int expectFrames_ = 0;
 };
 
 // The panels (one file each).

@@ -30,7 +30,8 @@ void uploadTexture(ViewerState& v)
             float p[4] = {img.at(ix, iy, 0), img.at(ix, iy, 1), img.at(ix, iy, 2), img.at(ix, iy, 3)};
             float* o = &rgba[(size_t(y) * size_t(w) + size_t(x)) * 4];
             // Premultiplied over the checkerboard (or black): one addition, in scene-linear.
-            const float bg = !v.checker ? 0.0f : (((ix / checkerSize) + (iy / checkerSize)) & 1) ? 0.18f : 0.08f;
+            const int cx = ix * v.shownProxy / checkerSize, cy = iy * v.shownProxy / checkerSize;  // squares of the frame's pixels
+            const float bg = !v.checker ? 0.0f : ((cx + cy) & 1) ? 0.18f : 0.08f;
             if (v.channel == 0) {
                 for (int c = 0; c < 3; ++c) o[c] = p[c] + (1 - p[3]) * bg;
             } else {
@@ -202,8 +203,16 @@ void drawViewerPanel(ViewApp& app, const Rect& r)
     if (ImGui::Button("1:1") && v.shown) {
         const ImVec2 avail = ImGui::GetContentRegionAvail();
         v.zoom = 1;
-        v.pan = {(avail.x - float(v.shown->frameWidth())) / 2, (avail.y - float(v.shown->frameHeight())) / 2};
+        v.pan = {(avail.x - float(v.shown->frameWidth() * v.shownProxy)) / 2, (avail.y - float(v.shown->frameHeight() * v.shownProxy)) / 2};
     }
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(70);
+    // Proxy: the engine renders at a half or a quarter of the resolution (Evaluator::setProxy),
+    // so a drag stays smooth on large frames; the controls keep working in the frame's pixels.
+    const char* proxies[] = {"full", "1/2", "1/4"};
+    int proxyIndex = v.proxy == 4 ? 2 : v.proxy == 2 ? 1 : 0;
+    if (ImGui::Combo("##proxy", &proxyIndex, proxies, 3)) v.proxy = proxyIndex == 2 ? 4 : proxyIndex == 1 ? 2 : 1;
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("proxy: render at full, half or quarter resolution");
     ImGui::SameLine();
     ImGui::SetNextItemWidth(80);
     const char* channels[] = {"RGB", "R", "G", "B", "alpha"};
@@ -226,17 +235,19 @@ void drawViewerPanel(ViewApp& app, const Rect& r)
     dl->PushClipRect(canvasPos, {canvasPos.x + canvasSize.x, canvasPos.y + canvasSize.y}, true);
     if (v.shown) {
         if (v.textureStale) uploadTexture(v);
-        const float W = float(v.shown->frameWidth()), H = float(v.shown->frameHeight());
+        const float P = float(v.shownProxy);
+        const float W = float(v.shown->frameWidth()) * P, H = float(v.shown->frameHeight()) * P;
         if (v.zoom <= 0) {
             v.zoom = std::min(canvasSize.x / W, canvasSize.y / H) * 0.96f;
             v.pan = {(canvasSize.x - W * v.zoom) / 2, (canvasSize.y - H * v.zoom) / 2};
         }
         v.origin = {canvasPos.x + v.pan.x, canvasPos.y + v.pan.y};
         const auto toScreen = [&](float u, float vv) { return ImVec2{v.origin.x + u * v.zoom, v.origin.y + vv * v.zoom}; };
-        dl->AddImage((ImTextureID)(intptr_t)v.texture, toScreen(float(v.texBox.x0), float(v.texBox.y0)), toScreen(float(v.texBox.x1), float(v.texBox.y1)));
+        dl->AddImage((ImTextureID)(intptr_t)v.texture, toScreen(float(v.texBox.x0) * P, float(v.texBox.y0) * P),
+                     toScreen(float(v.texBox.x1) * P, float(v.texBox.y1) * P));
         const Box2i f = v.shown->frame(), d = v.shown->dataWindow();
-        dl->AddRect(toScreen(float(f.x0), float(f.y0)), toScreen(float(f.x1), float(f.y1)), IM_COL32(230, 230, 230, 160));
-        if (!d.empty()) dl->AddRect(toScreen(float(d.x0), float(d.y0)), toScreen(float(d.x1), float(d.y1)), IM_COL32(240, 200, 60, 200));
+        dl->AddRect(toScreen(float(f.x0) * P, float(f.y0) * P), toScreen(float(f.x1) * P, float(f.y1) * P), IM_COL32(230, 230, 230, 160));
+        if (!d.empty()) dl->AddRect(toScreen(float(d.x0) * P, float(d.y0) * P), toScreen(float(d.x1) * P, float(d.y1) * P), IM_COL32(240, 200, 60, 200));
     } else {
         dl->AddText({canvasPos.x + 12, canvasPos.y + 12}, IM_COL32(200, 200, 200, 255), v.error.empty() ? "rendering..." : v.error.c_str());
     }
@@ -258,14 +269,18 @@ void drawViewerPanel(ViewApp& app, const Rect& r)
         const ImVec2 m{io.MousePos.x - canvasPos.x, io.MousePos.y - canvasPos.y};
         v.pan = {m.x - (m.x - v.pan.x) * v.zoom / old, m.y - (m.y - v.pan.y) * v.zoom / old};
     }
-    // The pixel under the cursor, as the engine holds it: scene-linear, premultiplied.
+    // The pixel under the cursor, as the engine holds it: scene-linear, premultiplied. Positions in
+    // the frame's pixels; at a proxy, the proxy pixel that covers it.
     if (v.shown && ImGui::IsWindowHovered()) {
+        const int p = v.shownProxy;
         const int x = int(std::floor((io.MousePos.x - v.origin.x) / v.zoom)), y = int(std::floor((io.MousePos.y - v.origin.y) / v.zoom));
-        ImGui::Text("%d, %d   R %.4f  G %.4f  B %.4f  A %.4f   (scene-linear, premultiplied)   frame %dx%d  data window %d,%d-%d,%d", x, y,
-                    v.shown->at(x, y, 0), v.shown->at(x, y, 1), v.shown->at(x, y, 2), v.shown->at(x, y, 3), v.shown->frameWidth(),
-                    v.shown->frameHeight(), v.shown->dataWindow().x0, v.shown->dataWindow().y0, v.shown->dataWindow().x1, v.shown->dataWindow().y1);
+        const int px = x >= 0 ? x / p : -((-x + p - 1) / p), py = y >= 0 ? y / p : -((-y + p - 1) / p);
+        const Box2i& d = v.shown->dataWindow();
+        ImGui::Text("%d, %d   R %.4f  G %.4f  B %.4f  A %.4f   (scene-linear, premultiplied)   frame %dx%d  data window %d,%d-%d,%d%s", x, y,
+                    v.shown->at(px, py, 0), v.shown->at(px, py, 1), v.shown->at(px, py, 2), v.shown->at(px, py, 3), v.shown->frameWidth() * p,
+                    v.shown->frameHeight() * p, d.x0 * p, d.y0 * p, d.x1 * p, d.y1 * p, p == 1 ? "" : p == 2 ? "   proxy 1/2" : "   proxy 1/4");
     } else if (v.shown) {
-        ImGui::TextDisabled("render %.0f ms", v.shownInfo.seconds * 1000);
+        ImGui::TextDisabled("render %.0f ms%s", v.shownInfo.seconds * 1000, v.shownProxy == 1 ? "" : v.shownProxy == 2 ? " at 1/2" : " at 1/4");
     }
     ImGui::End();
 }

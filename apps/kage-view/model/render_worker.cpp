@@ -9,8 +9,9 @@
 
 namespace kage::view {
 
-RenderWorker::RenderWorker(const Registry& registry, size_t cacheBytes)
-    : registry_(registry), cache_(std::make_unique<Cache>(cacheBytes)), thread_([this] { run(); })
+RenderWorker::RenderWorker(const Registry& registry, size_t cacheBytes, double patience)
+    : registry_(registry), cache_(std::make_unique<Cache>(cacheBytes)), patience_(patience),
+      lastFinished_(std::chrono::steady_clock::now()), thread_([this] { run(); })
 {
 }
 
@@ -32,6 +33,8 @@ uint64_t RenderWorker::request(RenderRequest r)
         id = nextId_++;
         if (pending_) ++counts_.dropped;
         pending_.emplace(id, std::move(r));
+        const double sinceShown = std::chrono::duration<double>(std::chrono::steady_clock::now() - lastFinished_).count();
+        if (rendering_ && sinceShown < patience_) cancel_ = true;
         ++counts_.requested;
     }
     wake_.notify_all();
@@ -77,19 +80,26 @@ void RenderWorker::run()
             job = std::move(*pending_);
             pending_.reset();
             rendering_ = true;
+            cancel_ = false;
         }
-        RenderResult result = render(job.first, job.second);
+        bool cancelled = false;
+        RenderResult result = render(job.first, job.second, cancelled);
         {
             std::lock_guard lock(mutex_);
             rendering_ = false;
-            ++counts_.rendered;
-            if (!finished_ || finished_->id < result.id) finished_ = std::move(result);
+            if (cancelled) {
+                ++counts_.cancelled;
+            } else {
+                ++counts_.rendered;
+                lastFinished_ = std::chrono::steady_clock::now();
+                if (!finished_ || finished_->id < result.id) finished_ = std::move(result);
+            }
         }
         idle_.notify_all();
     }
 }
 
-RenderResult RenderWorker::render(uint64_t id, const RenderRequest& r)
+RenderResult RenderWorker::render(uint64_t id, const RenderRequest& r, bool& cancelled)
 {
     const auto t0 = std::chrono::steady_clock::now();
     RenderResult out;
@@ -99,6 +109,8 @@ RenderResult RenderWorker::render(uint64_t id, const RenderRequest& r)
         if (!r.graph) throw Error("nothing to render");
         const ExecGraph exec = compile(*r.graph, registry_);
         Evaluator eval(exec, *cache_);
+        eval.setProxy(r.proxy);
+        eval.setCancel(&cancel_);
         const auto resolve = [&](const std::string& link) {
             const size_t dot = link.find('.');
             const std::string node = link.substr(0, dot), output = dot == std::string::npos ? "" : link.substr(dot + 1);
@@ -113,10 +125,15 @@ RenderResult RenderWorker::render(uint64_t id, const RenderRequest& r)
             int ref = 1;
             if (r.referenceFrame) ref = *r.referenceFrame;
             else if (const auto range = eval.frameRange(s.node)) ref = range->first;
-            const ImagePtr img = eval.pullImage(s, ref, 0);
+            Evaluator full(exec, *cache_);  // the controls work in the frame's own pixels
+            full.setCancel(&cancel_);
+            const ImagePtr img = full.pullImage(s, ref, 0);
             out.stats = measureAlpha(*img);
             out.statsFrame = img->frame();
         }
+    } catch (const Cancelled&) {
+        cancelled = true;
+        out.image.reset();
     } catch (const std::exception& e) {
         out.image.reset();
         out.error = e.what();

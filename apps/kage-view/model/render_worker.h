@@ -5,13 +5,19 @@
 // pullImage: the path `kage render` takes) with one cache kept across requests, so an edit
 // recomputes only what depends on it. The latest request wins: one posted while another waits
 // replaces it, and the replaced one is dropped unrendered, so a drag never queues up work. A
-// request already rendering runs to its end (the engine has no cancellation); its result is
-// still shown if nothing newer has finished.
+// request already rendering when a newer one arrives is cancelled (Evaluator::setCancel: it stops
+// before its next node, and what it computed stays cached for the next), unless no render has
+// finished for `patience` seconds: then it runs to its end, so a drag that never pauses still
+// shows a new picture every so often instead of cancelling every render it starts.
+// A request may ask for a proxy (1/2, 1/4 resolution: Evaluator::setProxy); the alpha statistics
+// the shadow controls use are always measured at full resolution, in the frame's own pixels.
 #include "apps/kage-view/model/shadow_controls.h"
 #include "core/box.h"
 #include "core/image.h"
 #include "graph/graph.h"
 
+#include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <memory>
@@ -36,6 +42,7 @@ struct RenderRequest {
     std::string measure;
     std::optional<int> referenceFrame;
     uint64_t revision = 0;  // the document's revision the graph is a snapshot of
+    int proxy = 1;          // 1, 2 or 4: the image comes back that many times smaller
 };
 
 struct RenderResult {
@@ -50,7 +57,7 @@ struct RenderResult {
 
 class RenderWorker {
 public:
-    explicit RenderWorker(const Registry& registry, size_t cacheBytes = size_t(1) << 30);
+    explicit RenderWorker(const Registry& registry, size_t cacheBytes = size_t(1) << 30, double patience = 0.25);
     ~RenderWorker();
     RenderWorker(const RenderWorker&) = delete;
     RenderWorker& operator=(const RenderWorker&) = delete;
@@ -66,16 +73,19 @@ public:
     bool waitIdle(double seconds) const;
 
     struct Counts {
-        uint64_t requested = 0, rendered = 0, dropped = 0;
+        uint64_t requested = 0, rendered = 0, dropped = 0, cancelled = 0;
     };
     Counts counts() const;
 
 private:
     void run();
-    RenderResult render(uint64_t id, const RenderRequest& r);
+    RenderResult render(uint64_t id, const RenderRequest& r, bool& cancelled);
 
     const Registry& registry_;
     std::unique_ptr<Cache> cache_;
+    const double patience_;
+    std::atomic<bool> cancel_{false};  // the running render is no longer wanted
+    std::chrono::steady_clock::time_point lastFinished_;
     mutable std::mutex mutex_;
     mutable std::condition_variable wake_, idle_;
     std::optional<std::pair<uint64_t, RenderRequest>> pending_;

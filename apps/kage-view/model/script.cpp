@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 namespace kage::view {
@@ -40,6 +41,12 @@ const std::map<std::string, Verb>& verbs()
         {"wait", {1, 1, true, "wait FRAMES"}},
         {"save", {0, 1, false, "save [PATH]"}},
         {"screenshot", {1, 1, false, "screenshot PATH"}},
+        {"proxy", {1, 1, true, "proxy 1|2|4"}},
+        {"press", {1, 1, false, "press [ctrl+][shift+][alt+]KEY (a-z, 0-9, tab, enter, escape, delete, backspace, space, f1-f12)"}},
+        {"type", {1, 1, false, "type TEXT"}},
+        {"close", {0, 0, false, "close"}},
+        {"expect-dialog", {1, 1, false, "expect-dialog TITLE"}},
+        {"press-button", {1, 1, false, "press-button LABEL"}},
     };
     return v;
 }
@@ -77,7 +84,13 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::string
         a.line = n;
         if (!(words >> a.verb)) continue;
         std::string w;
-        if (a.verb == "set") {
+        if (a.verb == "type" || a.verb == "expect-dialog" || a.verb == "press-button") {
+            // The rest of the line, spaces and all.
+            std::string rest;
+            std::getline(words, rest);
+            const size_t b = rest.find_first_not_of(" \t"), e = rest.find_last_not_of(" \t\r");
+            if (b != std::string::npos) a.args.push_back(rest.substr(b, e - b + 1));
+        } else if (a.verb == "set") {
             // NODE.PARAM, then the rest of the line is the value as text.
             if (words >> w) a.args.push_back(w);
             std::string rest;
@@ -115,6 +128,12 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::string
             if (!toNumber(a.args[i], d)) throw Error(a.where() + ": '" + a.verb + "': '" + a.args[i] + "' is not a number");
             a.numbers.push_back(d);
         }
+        if (a.verb == "proxy" && a.numbers[0] != 1 && a.numbers[0] != 2 && a.numbers[0] != 4)
+            throw Error(a.where() + ": proxy: 1, 2 or 4, not " + a.args[0]);
+        if (a.verb == "press") {
+            const KeyChord k = parseKeyChord(a.args[0]);
+            if (k.key.empty()) throw Error(a.where() + ": press: '" + a.args[0] + "' is not a key (" + verbs().at("press").usage + ")");
+        }
         if (a.verb == "wait" && a.numbers[0] < 0) throw Error(a.where() + ": wait: a number of frames, not " + a.args[0]);
         if ((a.verb == "select" || a.verb == "view" || a.verb == "enter") && a.args[0].find('.') != std::string::npos)
             throw Error(a.where() + ": " + a.verb + ": '" + a.args[0] + "' is a node name, not NODE.PARAM");
@@ -123,6 +142,27 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::string
         out.push_back(std::move(a));
     }
     return out;
+}
+
+KeyChord parseKeyChord(const std::string& text)
+{
+    static const std::set<std::string> named{"tab", "enter", "escape", "delete", "backspace", "space", "f1", "f2", "f3", "f4",
+                                             "f5", "f6", "f7", "f8", "f9", "f10", "f11", "f12"};
+    KeyChord k;
+    std::string rest = text;
+    for (;;) {
+        const size_t plus = rest.find('+');
+        if (plus == std::string::npos || plus + 1 == rest.size()) break;
+        const std::string mod = rest.substr(0, plus);
+        if (mod == "ctrl") k.ctrl = true;
+        else if (mod == "shift") k.shift = true;
+        else if (mod == "alt") k.alt = true;
+        else return {};
+        rest = rest.substr(plus + 1);
+    }
+    const bool single = rest.size() == 1 && ((rest[0] >= 'a' && rest[0] <= 'z') || (rest[0] >= '0' && rest[0] <= '9'));
+    if (single || named.count(rest)) k.key = rest;
+    return k;
 }
 
 std::vector<ScriptAction> loadScript(const std::string& path)

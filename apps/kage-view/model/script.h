@@ -21,6 +21,12 @@
 //   wait 5                        # UI frames
 //   save out.kage                 # save (no path: the graph's own file)
 //   screenshot out.png            # the window as it is now
+//   proxy 2                       # the viewer's proxy: 1 full, 2 half, 4 quarter resolution
+//   press ctrl+z                  # a key, with modifiers, through the window's key events
+//   type Blur                     # text typed into the focused field (the rest of the line)
+//   close                         # the window's close button (asks first when unsaved)
+//   expect-dialog Unsaved changes # fails unless that dialog is open
+//   press-button Quit without saving  # a click on a dialog's button
 //
 // Parsing checks every line before anything runs; errors name the file and line.
 #include <string>
@@ -36,6 +42,13 @@ struct ScriptAction {
     std::string where() const;    // "file:line"
     std::string file;
 };
+
+// A key with modifiers, as `press` names it ("ctrl+shift+z"); key is empty when the text names none.
+struct KeyChord {
+    bool ctrl = false, shift = false, alt = false;
+    std::string key;  // a-z, 0-9, tab, enter, escape, delete, backspace, space, f1-f12
+};
+KeyChord parseKeyChord(const std::string& text);
 
 std::vector<ScriptAction> parseScript(const std::string& text, const std::string& file);
 std::vector<ScriptAction> loadScript(const std::string& path);
