@@ -98,10 +98,12 @@ void printParam(std::ostream& os, const ParamSpec& p, bool markdown)
         size_t k;
         while ((k = r.find(z)) != std::string::npos) r.erase(k, z.size());
     }
+    // "pixels": a length or position that a proxy render divides (ParamSpec::pixels).
+    const std::string type = std::string(paramTypeName(p.type)) + (p.pixels ? ", pixels" : "");
     if (markdown)
-        os << "| `" << p.name << "` | " << paramTypeName(p.type) << " | `" << valueText(p, p.defaultValue) << "` | " << r << " | " << p.doc << " |\n";
+        os << "| `" << p.name << "` | " << type << " | `" << valueText(p, p.defaultValue) << "` | " << r << " | " << p.doc << " |\n";
     else
-        os << "    " << p.name << " (" << paramTypeName(p.type) << ", default " << valueText(p, p.defaultValue)
+        os << "    " << p.name << " (" << type << ", default " << valueText(p, p.defaultValue)
            << (r.empty() ? "" : ", " + r) << "): " << p.doc << "\n";
 }
 
