@@ -6,6 +6,8 @@
 // a tenth of the 1920 x 1080 frame and one that covers all of it: the work follows the window.
 //
 //   build/release/bench/kage_bench --benchmark_filter=interactive
+//   (interactive/light_azimuth_proxy: 4K at the viewer's 1/2 and 1/4 proxy;
+//    interactive/light_azimuth_threads: 1080p on one thread and on two)
 //   build/release/bench/kage_bench --benchmark_filter=coverage
 #include "core/cache.h"
 #include "core/image_io.h"
@@ -14,6 +16,7 @@
 #include "graph/registry.h"
 
 #include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <chrono>
@@ -22,6 +25,7 @@
 #include <filesystem>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -53,9 +57,13 @@ std::string shotText(const std::string& frames, int w, int h)
 }})";
 }
 
+// range(2), when given: the proxy factor (1, 2, 4); range(3): the threads (0 for every core).
 void interactive(benchmark::State& state, const std::string& param)
 {
     const int w = int(state.range(0)), h = int(state.range(1));
+    const int proxy = state.range(2) > 0 ? int(state.range(2)) : 1;
+    std::optional<tbb::global_control> threads;
+    if (state.range(3) > 0) threads.emplace(tbb::global_control::max_allowed_parallelism, size_t(state.range(3)));
     Graph graph = parseGraph(shotText(characterFrames(w, h), w, h), "bench.kage", Registry::global());
     Cache cache(size_t(1) << 30);  // the viewer's budget (RenderWorker)
     double value = 0;
@@ -71,6 +79,7 @@ void interactive(benchmark::State& state, const std::string& param)
     const Source preview = *exec.resolve("preview");
     {
         Evaluator warm(exec, cache);
+        warm.setProxy(proxy);
         warm.pullImage(preview, 1, 0);  // cache warm: Read, AlphaSimplify, background
     }
     // A drag's steady state: the cache is full of earlier edits' results and evicts the oldest,
@@ -79,7 +88,9 @@ void interactive(benchmark::State& state, const std::string& param)
     for (int i = 0; i < 400 && cache.stats().evictions < 20; ++i) {
         edit();
         exec = compile(graph, Registry::global());
-        Evaluator(exec, cache).pullImage(preview, 1, 0);
+        Evaluator e(exec, cache);
+        e.setProxy(proxy);
+        e.pullImage(preview, 1, 0);
     }
     double recomputed = 0;
     std::vector<double> ms;
@@ -88,6 +99,7 @@ void interactive(benchmark::State& state, const std::string& param)
         exec = compile(graph, Registry::global());
         const auto start = std::chrono::steady_clock::now();
         Evaluator eval(exec, cache);
+        eval.setProxy(proxy);
         benchmark::DoNotOptimize(eval.pullImage(preview, 1, 0));
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         state.SetIterationTime(s);
@@ -105,8 +117,21 @@ void interactive(benchmark::State& state, const std::string& param)
 // the 90th percentile of the edits are the figures; Time is their mean.
 void sizes(benchmark::internal::Benchmark* b)
 {
-    b->Args({1000, 600})->Args({1920, 1080})->Args({3840, 2160})->Iterations(40);
-    b->Unit(benchmark::kMillisecond)->UseManualTime();
+    b->Args({1000, 600, 1, 0})->Args({1920, 1080, 1, 0})->Args({3840, 2160, 1, 0})->Iterations(40);
+    b->ArgNames({"w", "h", "proxy", "threads"})->Unit(benchmark::kMillisecond)->UseManualTime();
+}
+
+// The viewer's proxy at 4K (a half and a quarter of the resolution), and one thread against two
+// at 1080p: what the scaling target compares.
+void proxies(benchmark::internal::Benchmark* b)
+{
+    b->Args({3840, 2160, 2, 0})->Args({3840, 2160, 4, 0})->Iterations(40);
+    b->ArgNames({"w", "h", "proxy", "threads"})->Unit(benchmark::kMillisecond)->UseManualTime();
+}
+void threads(benchmark::internal::Benchmark* b)
+{
+    b->Args({1920, 1080, 1, 1})->Args({1920, 1080, 1, 2})->Iterations(40);
+    b->ArgNames({"w", "h", "proxy", "threads"})->Unit(benchmark::kMillisecond)->UseManualTime();
 }
 
 // An opaque ellipse filling a centred box of `percent` of the frame's area, anti-aliased by
@@ -171,5 +196,7 @@ BENCHMARK(coverage)->Arg(10)->Arg(100)->Unit(benchmark::kMillisecond)->UseRealTi
 BENCHMARK_CAPTURE(interactive, light_azimuth, std::string("light_azimuth"))->Apply(sizes);
 BENCHMARK_CAPTURE(interactive, ground_row, std::string("ground_row"))->Apply(sizes);
 BENCHMARK_CAPTURE(interactive, blur_sigma, std::string("blur_sigma"))->Apply(sizes);
+BENCHMARK_CAPTURE(interactive, light_azimuth_proxy, std::string("light_azimuth"))->Apply(proxies);
+BENCHMARK_CAPTURE(interactive, light_azimuth_threads, std::string("light_azimuth"))->Apply(threads);
 
 BENCHMARK_MAIN();

@@ -2,7 +2,10 @@
 
 #include "core/parallel.h"
 
+#include <algorithm>
 #include <cmath>
+#include <complex>
+#include <vector>
 
 namespace kage {
 
@@ -58,23 +61,119 @@ void convolve(const float* src, Box2i s, const std::vector<float>& k, int r, flo
     });
 }
 
+// Deriche's recursive Gaussian (R. Deriche, "Recursively implementing the Gaussian and its
+// derivatives", INRIA RR-1893, 1993), fourth order: for m >= 0 the kernel is
+//   h(m) = [a0 cos(w0 t) + a1 sin(w0 t)] exp(-b0 t) + [c0 cos(w1 t) + c1 sin(w1 t)] exp(-b1 t),  t = m / sigma,
+// which is Re(sum_j alpha_j z_j^m) with alpha_0 = a0 - i a1, z_0 = exp((-b0 + i w0) / sigma) (and the
+// same with c, b1, w1), normalised so that the h(|m|) sum to 1. Each term is a first-order complex
+// recursion, run forward (m >= 0) and backward (m >= 1) along a line, so a pixel costs the same at
+// every sigma. Written here because no Debian library offers it on our float RGBA windows
+// (OpenImageIO's convolve takes an explicit kernel).
+struct Recursive {
+    std::complex<double> alpha[2], z[2];
+    explicit Recursive(double sigma)
+    {
+        alpha[0] = {1.680, -3.735};
+        z[0] = std::exp(std::complex<double>(-1.783, 0.6318) / sigma);
+        alpha[1] = {-0.6803, 0.2598};
+        z[1] = std::exp(std::complex<double>(-1.723, 1.997) / sigma);
+        // The sum over all m of h(|m|) is Re sum_j (2 alpha_j / (1 - z_j) - alpha_j).
+        double sum = 0;
+        for (int j = 0; j < 2; ++j) sum += (2.0 * alpha[j] / (1.0 - z[j]) - alpha[j]).real();
+        for (auto& a : alpha) a /= sum;
+    }
+};
+
+// One line of C interleaved channels: out[i] = sum_m h(|m|) in[i + m], the input zero outside
+// [0, n). `in` and `out` step by `inStep` and `outStep` floats from one sample to the next;
+// `state` holds 2 C complex values.
+template <int C>
+void recursiveLine(const Recursive& g, const float* in, size_t inStep, int n, float* out, size_t outStep, std::complex<double>* state)
+{
+    std::complex<double>* s0 = state;
+    std::complex<double>* s1 = state + C;
+    for (int c = 0; c < 2 * C; ++c) state[c] = 0;
+    for (int i = 0; i < n; ++i) {
+        const float* x = in + size_t(i) * inStep;
+        float* o = out + size_t(i) * outStep;
+        for (int c = 0; c < C; ++c) {
+            s0[c] = g.alpha[0] * double(x[c]) + g.z[0] * s0[c];
+            s1[c] = g.alpha[1] * double(x[c]) + g.z[1] * s1[c];
+            o[c] = float((s0[c] + s1[c]).real());
+        }
+    }
+    for (int c = 0; c < 2 * C; ++c) state[c] = 0;
+    for (int i = n - 1; i >= 0; --i) {
+        const float* x = in + size_t(i) * inStep;
+        float* o = out + size_t(i) * outStep;
+        for (int c = 0; c < C; ++c) {
+            o[c] += float((s0[c] + s1[c]).real());
+            s0[c] = g.z[0] * (g.alpha[0] * double(x[c]) + s0[c]);
+            s1[c] = g.z[1] * (g.alpha[1] * double(x[c]) + s1[c]);
+        }
+    }
+}
+
+// The same separable blur as convolve(), recursively: each line runs over the union of the
+// source's and the destination's extent (zeros where the source has none) and the destination's
+// part is kept. Rows in parallel for the horizontal pass, blocks of columns for the vertical one.
+template <int C>
+void convolveRecursive(const float* src, Box2i s, double sigma, float* dst, Box2i d)
+{
+    const Recursive g(sigma);
+    const int lx0 = std::min(s.x0, d.x0), lx1 = std::max(s.x1, d.x1), ly0 = std::min(s.y0, d.y0), ly1 = std::max(s.y1, d.y1);
+    const size_t tmpRow = size_t(d.width()) * C;
+    PixelVector tmp(tmpRow * size_t(ly1 - ly0), 0.0f);  // rows ly0 .. ly1, the destination's columns
+    kage::parallelFor(s.y0, s.y1, [&](int y) {
+        std::vector<float> line(size_t(lx1 - lx0) * C, 0.0f), out(line.size());
+        std::copy_n(src + size_t(y - s.y0) * size_t(s.width()) * C, size_t(s.width()) * C, line.begin() + ptrdiff_t(s.x0 - lx0) * C);
+        std::complex<double> state[2 * C];
+        recursiveLine<C>(g, line.data(), C, lx1 - lx0, out.data(), C, state);
+        std::copy_n(out.begin() + ptrdiff_t(d.x0 - lx0) * C, tmpRow, tmp.begin() + ptrdiff_t(y - ly0) * ptrdiff_t(tmpRow));
+    });
+    constexpr int block = 16;  // columns a task runs down
+    const int blocks = (d.width() + block - 1) / block;
+    kage::parallelFor(0, blocks, [&](int b) {
+        const int x0 = b * block, x1 = std::min(d.width(), x0 + block);
+        std::vector<float> out(size_t(ly1 - ly0) * C);
+        std::complex<double> state[2 * C];
+        for (int x = x0; x < x1; ++x) {
+            recursiveLine<C>(g, tmp.data() + size_t(x) * C, tmpRow, ly1 - ly0, out.data(), C, state);
+            for (int y = d.y0; y < d.y1; ++y)
+                std::copy_n(out.data() + size_t(y - ly0) * C, C, dst + size_t(y - d.y0) * tmpRow + size_t(x) * C);
+        }
+    });
+}
+
+// Below this sigma the sampled kernel is both faster (fewer taps than the recursion's
+// multiplications) and exact; from it on the recursion's cost no longer grows with sigma
+// (`kage_bench --benchmark_filter=blur_cost` shows both side by side).
+constexpr double recursiveFromSigma = 4;
+
+template <int C>
+void blur(const float* src, Box2i s, double sigma, float* dst, Box2i d, GaussianMethod method)
+{
+    if (method == GaussianMethod::Auto) method = sigma >= recursiveFromSigma ? GaussianMethod::Recursive : GaussianMethod::Sampled;
+    if (method == GaussianMethod::Recursive) convolveRecursive<C>(src, s, sigma, dst, d);
+    else convolve<C>(src, s, gaussianKernel(sigma), gaussianRadius(sigma), dst, d);
+}
+
 } // namespace
 
-Image gaussianBlur(const Image& in, double sigma, Box2i clip)
+Image gaussianBlur(const Image& in, double sigma, Box2i clip, GaussianMethod method)
 {
     const int r = gaussianRadius(sigma);
     Box2i dst = in.dataWindow().grown(r);
     if (!clip.empty()) dst = intersect(dst, clip);
     Image out(in.frame(), dst);
-    if (!dst.empty()) convolve<Image::channels>(in.data(), in.dataWindow(), gaussianKernel(sigma), r, out.data(), dst);
+    if (!dst.empty()) blur<Image::channels>(in.data(), in.dataWindow(), sigma, out.data(), dst, method);
     return out;
 }
 
 PixelVector gaussianBlurPlane(const PixelVector& src, Box2i srcWindow, double sigma, Box2i dstWindow)
 {
     PixelVector out(size_t(dstWindow.area()), 0.0f);
-    if (!dstWindow.empty() && !srcWindow.empty())
-        convolve<1>(src.data(), srcWindow, gaussianKernel(sigma), gaussianRadius(sigma), out.data(), dstWindow);
+    if (!dstWindow.empty() && !srcWindow.empty()) blur<1>(src.data(), srcWindow, sigma, out.data(), dstWindow, GaussianMethod::Auto);
     return out;
 }
 
