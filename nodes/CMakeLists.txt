@@ -6,6 +6,7 @@ add_library(kage_nodes STATIC
   checker.cpp
   composite.cpp
   constant.cpp
+  depth_composite.cpp
   read.cpp
   shadow_geometry.cpp
   shadow_map.cpp

@@ -8,6 +8,7 @@ void registerBlur(Registry&);
 void registerChecker(Registry&);
 void registerComposite(Registry&);
 void registerConstant(Registry&);
+void registerDepthComposite(Registry&);
 void registerRead(Registry&);
 void registerShadowMapProject(Registry&);
 void registerShuffle(Registry&);
@@ -21,6 +22,7 @@ void registerBuiltinNodes(Registry& r)
     registerChecker(r);
     registerComposite(r);
     registerConstant(r);
+    registerDepthComposite(r);
     registerRead(r);
     registerShadowMapProject(r);
     registerShuffle(r);

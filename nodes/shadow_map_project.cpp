@@ -9,7 +9,7 @@
 // layer's longer side.
 //
 // Past the paper (docs/shadow-extensions.md) the same maps serve other receivers and occluders: a
-// wall, a box, a step, a depth image and a second occluder layer at its own depth, with fade, range,
+// wall, a box, a step, a depth image and more occluder layers each at its own depth, with fade, range,
 // contact hardening, an area light and a reshaped occluder. Those take a general path that finds
 // each pixel's nearest receiver; the paper's ground-only cast keeps its own, unchanged path.
 #include "core/parallel.h"
@@ -32,7 +32,14 @@ namespace {
 using namespace shadow;
 
 // Input ports past the paper's two.
-constexpr int kReceiverDepth = 2, kOther = 3, kReceiverMatte = 4;
+constexpr int kReceiverDepth = 2, kOther = 3, kReceiverMatte = 4, kOther2 = 5, kOther3 = 6;
+
+// The occluder layers beside the character: each input with the parameter of its depth.
+struct OtherLayer {
+    int input;
+    const char *name, *depth;
+};
+constexpr OtherLayer kOtherLayers[] = {{kOther, "other", "other_depth"}, {kOther2, "other_2", "other_2_depth"}, {kOther3, "other_3", "other_3_depth"}};
 
 class ShadowMapProject final : public NodeType {
 public:
@@ -41,8 +48,10 @@ public:
         addInput({"occluder", imagePort, false, "the occluder matte in the layer plane (after simplification)"});
         addInput({"source", imagePort, true, "the raw character, whose alpha fixes the ground row and the pivot; unconnected: the occluder"});
         addInput({"receiver_depth", imagePort, true, "a background's depth: world z (toward the viewer, the layer plane 0) in the channel depth_channel, per output pixel; unprojected through the camera into receiver points"});
-        addInput({"other", imagePort, true, "a second occluder layer (its alpha) at depth other_depth; with it both layers' opaque pixels receive shadow too"});
+        addInput({"other", imagePort, true, "a second occluder layer (its alpha) at depth other_depth; with more than one layer every layer's opaque pixels receive shadow too"});
         addInput({"receiver_matte", imagePort, true, "the shadow is multiplied by this image's alpha: where the background's floor really is"});
+        addInput({"other_2", imagePort, true, "a third occluder layer (its alpha) at depth other_2_depth; it casts and receives as other does"});
+        addInput({"other_3", imagePort, true, "a fourth occluder layer (its alpha) at depth other_3_depth; it casts and receives as other does"});
         addOutput({"out", imagePort, false, "shadow coverage s in all four channels"});
         ParamSpec distanceSpec = autoDefault(floatParam("camera_distance", 0, 1, std::nullopt, "distance D of the camera from the layer plane, pixels; inf: an orthographic camera (parallel rays along -z; a level ground is then edge-on and shows nothing); auto: 3 H"));
         distanceSpec.allowInfinity = true;
@@ -94,11 +103,23 @@ public:
         cam.H = H;
         cam.D = ctx.isAuto("camera_distance") ? 3 * H : ctx.getFloat("camera_distance");
         cam.cy = H / 2 - (ctx.isAuto("horizon_row") ? H / 2 : ctx.getFloat("horizon_row"));
-        const double groundRow = ctx.isAuto("ground_row") ? ref.lowestRow + 1 : ctx.getFloat("ground_row");
+        double groundRow = ctx.isAuto("ground_row") ? ref.lowestRow + 1 : ctx.getFloat("ground_row");
+        // The character at its own depth (docs/shadow-extensions.md): the ground passes under its
+        // feet there, through the line at world y yFeet, z `depth`; the pivot stands on that line.
+        const double depth = ctx.getFloat("depth");
+        if (!cam.orthographic() && !(depth < cam.D))
+            ctx.fail("parameter 'depth' " + std::to_string(depth) + " puts the character's layer behind the camera (camera_distance " + std::to_string(cam.D) + ")");
+        const double layerScale = cam.scaleAt(depth);
+        double yFeet = 0;
+        if (depth != 0) {
+            yFeet = cam.cy + layerScale * (H / 2 - groundRow - cam.cy);
+            const double th = glm::radians(declination);
+            groundRow = H / 2 - (yFeet + depth * std::cos(th) / std::sin(th));
+        }
         const Value shift = ctx.param("shift");
         const Ground ground = Ground::make(H, groundRow, declination, {shift.v[0], shift.v[1]});
 
-        const glm::dvec3 pivot(ref.medianU - W / 2, ground.yg, 0);
+        const glm::dvec3 pivot = depth == 0 ? glm::dvec3(ref.medianU - W / 2, ground.yg, 0) : glm::dvec3(layerScale * (ref.medianU - W / 2), yFeet, depth);
         Light light;
         light.directional = ctx.getString("light_type") == "directional";
         light.omega = Light::direction(ctx.getFloat("light_azimuth"), ctx.getFloat("light_elevation"));
@@ -128,7 +149,7 @@ public:
             // frame. An empty current frame keeps offset 0.
             const std::shared_ptr<const AlphaStats> nowStats = currentStats(ctx);
             const AlphaStats& now = *nowStats;
-            if (now.count > 0) light.position.x += now.medianU - ref.medianU;
+            if (now.count > 0) light.position.x += layerScale * (now.medianU - ref.medianU);
         }
 
         std::vector<Light> lights;
@@ -151,7 +172,7 @@ public:
         const Box2i frame = occ->frame();
         const Box2i request = frame.grown(ctx.overscan());
         const Box2i occWin = intersect(occ->dataWindow(), frame);
-        if (extended(ctx)) return extendedShadow(ctx, occ, cam, ground, areaSamples(ctx, lights, pivot, distance), overhead);
+        if (extended(ctx)) return extendedShadow(ctx, occ, cam, ground, areaSamples(ctx, lights, pivot, distance), overhead, depth);
         // The lights that reach the ground's lit side; a single light must, virtual lights each count
         // only where they do.
         std::vector<Light> lit;
@@ -207,7 +228,7 @@ public:
 private:
     static int statsInput(const Context& ctx) { return ctx.connected(1) ? 1 : 0; }
 
-    // Past the paper (docs/shadow-extensions.md): receivers beside the ground, a second occluder at
+    // Past the paper (docs/shadow-extensions.md): receivers beside the ground, occluder layers each at
     // its own depth, a receiver matte, and the fade and range of the cast.
     void addExtensionParams()
     {
@@ -225,7 +246,10 @@ private:
         addParam(floatParam("step_distance", 30, std::nullopt, std::nullopt, "distance of the step's riser from the ground line along the receding direction, pixels"));
         addParam(floatParam("step_height", 20, 0, std::nullopt, "height of the step above the ground, pixels"));
         addParam(enumParam("depth_channel", {"r", "g", "b", "a"}, "r", "the channel of receiver_depth that holds world z"));
+        addParam(floatParam("depth", 0, std::nullopt, std::nullopt, "world z of the character's layer (the occluder and source), pixels; the layer is scaled by (D - z) / D so it projects as drawn, and the ground passes under its feet at that depth; 0: the layer plane"));
         addParam(floatParam("other_depth", -60, std::nullopt, std::nullopt, "world z of the other occluder layer (negative: behind the character), pixels; the layer is scaled by (D - z) / D so it projects as drawn"));
+        addParam(floatParam("other_2_depth", -120, std::nullopt, std::nullopt, "world z of the occluder layer other_2, pixels; scaled as other is"));
+        addParam(floatParam("other_3_depth", -180, std::nullopt, std::nullopt, "world z of the occluder layer other_3, pixels; scaled as other is"));
         addParam(autoDefault(floatParam("fade", 0, 0.001, std::nullopt, "the shadow thins linearly to nothing at this distance from the occluder point that casts it, pixels; auto: no fade")));
         addParam(autoDefault(floatParam("range", 0, 0, std::nullopt, "occluder points further than this from the receiver point cast nothing, pixels; auto: unlimited")));
         addParam(floatParam("contact_softness", 0, 0, 10, "contact hardening: the shadow at G is the occluder's alpha averaged over a disc of radius soft_radius + contact_softness |G - Q| about the point Q that casts it, so it is sharp at the contact and soft far from it; 0: off"));
@@ -240,7 +264,7 @@ private:
     static bool extended(const Context& ctx)
     {
         return !ctx.getBool("ground") || ctx.getBool("wall") || ctx.getBool("box") || ctx.getBool("step") || ctx.connected(kReceiverDepth) ||
-               ctx.connected(kOther) || ctx.connected(kReceiverMatte) || !ctx.isAuto("fade") || !ctx.isAuto("range") ||
+               ctx.connected(kOther) || ctx.connected(kOther2) || ctx.connected(kOther3) || ctx.getFloat("depth") != 0 || ctx.connected(kReceiverMatte) || !ctx.isAuto("fade") || !ctx.isAuto("range") ||
                ctx.getFloat("contact_softness") > 0 || ctx.getFloat("soft_radius") > 0 || ctx.getFloat("light_radius") > 0;
     }
 
@@ -302,25 +326,27 @@ private:
     }
 
     Result extendedShadow(const Context& ctx, const ImagePtr& occ, const Camera& cam, const Ground& ground, const LightSamples& sampled,
-                          bool overhead) const
+                          bool overhead, double depth) const
     {
         const std::vector<Light>& lights = sampled.lights;
         const Box2i frame = occ->frame();
         const Box2i request = frame.grown(ctx.overscan());
 
-        // The occluder layers: the character in the layer plane, and the other at its depth. Each
+        // The occluder layers: the character at `depth`, and each other layer at its own. Each
         // casts with its shape (img) and receives where it is drawn (drawn: before shape and inflate).
         struct Layer {
             ImagePtr img, drawn;
             double z = 0;
             Box2i win;
         };
-        std::vector<Layer> layers{{occ, ctx.inputImage(0), 0, intersect(occ->dataWindow(), frame)}};
-        if (ctx.connected(kOther)) {
-            const double z = ctx.getFloat("other_depth");
+        std::vector<Layer> layers{{occ, ctx.inputImage(0), depth, intersect(occ->dataWindow(), frame)}};
+        for (const OtherLayer& o : kOtherLayers) {
+            if (!ctx.connected(o.input)) continue;
+            const double z = ctx.getFloat(o.depth);
             if (!cam.orthographic() && !(z < cam.D))
-                ctx.fail("parameter 'other_depth' " + std::to_string(z) + " puts the other layer behind the camera (camera_distance " + std::to_string(cam.D) + ")");
-            const ImagePtr drawn = frameInput(ctx, kOther, "other", frame);
+                ctx.fail(std::string("parameter '") + o.depth + "' " + std::to_string(z) + " puts the layer " + o.name + " behind the camera (camera_distance " +
+                         std::to_string(cam.D) + ")");
+            const ImagePtr drawn = frameInput(ctx, o.input, o.name, frame);
             const ImagePtr other = shaped(ctx, drawn);
             layers.push_back({other, drawn, z, intersect(other->dataWindow(), frame)});
         }
@@ -376,7 +402,8 @@ private:
         Box2i region = request;
         // A soft shadow reaches past the hard one's footprint.
         const bool soft = extras.contactSoftness > 0 || extras.softRadius > 0 || ctx.getFloat("light_radius") > 0;
-        if (prims.ground && !prims.wall && prims.blocks.empty() && !depthImg && !layersReceive && !soft) {
+        // (The bound casts from the layer plane: a character at another depth takes the whole request.)
+        if (prims.ground && !prims.wall && prims.blocks.empty() && !depthImg && !layersReceive && !soft && layers[0].z == 0) {
             Box2i reach;
             for (size_t l = 0; l < lights.size(); ++l)
                 if (maps[l][0]) reach = unite(reach, shadowBounds(*maps[l][0], cam, ground, lights[l], request, pcf));

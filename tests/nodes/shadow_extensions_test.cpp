@@ -140,6 +140,10 @@ struct Case {
     const Image* depth = nullptr;  // world z in R
     const Image* other = nullptr;
     double otherDepth = -60;
+    double mainDepth = 0;  // the character's own depth
+    std::vector<std::pair<const Image*, double>> more;  // other_2, other_3 and their depths
+    // The overhead case forced on with this many virtual lights (0: overhead off).
+    int overheadLights = 0;
     const Image* matte = nullptr;
     std::optional<double> fade, range;
     int pcf = 1;
@@ -231,8 +235,9 @@ NodeHarness& apply(NodeHarness& h, const Case& c, const Image& occ)
     if (c.shiftX != 0 || c.shiftD != 0) h.set("shift", "[" + num(c.shiftX) + ", " + num(c.shiftD) + "]");
     if (c.directional) h.set("light_type", "directional");
     h.set("light_azimuth", c.azimuth).set("light_elevation", c.elevation).set("light_distance", c.lightDistance);
-    // The cases here are never the overhead case; keep it off so that an edge-on layer is not one.
-    h.set("overhead", "off");
+    // Unless a case asks for it, never the overhead case, so that an edge-on layer is not one.
+    if (c.overheadLights > 0) h.set("overhead", "on").set("overhead_lights", c.overheadLights);
+    else h.set("overhead", "off");
     if (!c.ground) h.set("ground", "false");
     if (c.wall) {
         h.set("wall", "true").set("wall_distance", c.wall->distance).set("wall_angle", c.wall->angle);
@@ -245,6 +250,11 @@ NodeHarness& apply(NodeHarness& h, const Case& c, const Image& occ)
     if (c.step) h.set("step", "true").set("step_distance", c.step->distance).set("step_height", c.step->height);
     if (c.depth) h.input("receiver_depth", *c.depth);
     if (c.other) h.input("other", *c.other).set("other_depth", c.otherDepth);
+    if (c.mainDepth != 0) h.set("depth", c.mainDepth);
+    for (size_t k = 0; k < c.more.size(); ++k) {
+        const std::string port = "other_" + std::to_string(k + 2);
+        h.input(port, *c.more[k].first).set(port + "_depth", c.more[k].second);
+    }
     if (c.matte) h.input("receiver_matte", *c.matte);
     if (c.fade) h.set("fade", *c.fade);
     if (c.range) h.set("range", *c.range);
@@ -276,7 +286,15 @@ struct Reference {
     double cy = 0, yg = 0;
     V3 O, ex{1, 0, 0}, d, n, L, omega;
     bool ortho = false;
-    Image castMain, castOther;  // the layers as they cast: ellipse and inflation applied
+    // The occluder layers: as drawn (they receive), as they cast (ellipse and inflation applied),
+    // and their depths; the character first.
+    struct Layer {
+        const Image* drawn;
+        Image cast;
+        double z;
+    };
+    std::vector<Layer> layers;
+    V3 pivot;
 
     Reference(const Case& cs, const Image& o) : c(cs), occ(o)
     {
@@ -284,20 +302,27 @@ struct Reference {
             Image img = c.ellipse ? ellipseByHand(drawn) : drawn;
             return c.inflate != 0 ? inflateByHand(img, c.inflate) : img;
         };
-        castMain = shape(occ);
-        if (c.other) castOther = shape(*c.other);
+        layers.push_back({&occ, shape(occ), c.mainDepth});
+        if (c.other) layers.push_back({c.other, shape(*c.other), c.otherDepth});
+        for (const auto& [img, z] : c.more) layers.push_back({img, shape(*img), z});
         W = occ.frameWidth();
         H = occ.frameHeight();
         ortho = std::isinf(c.D);
         cy = H / 2.0 - c.horizonRow;
-        yg = H / 2.0 - c.groundRow.value_or(lowestOpaqueRow(occ) + 1);
-        O = {0, yg, 0};
         const double th = radians(c.declination);
         d = c.declination == 90 ? V3{0, 0, -1} : V3{0, std::cos(th), -std::sin(th)};
         n = c.declination == 90 ? V3{0, 1, 0} : V3{0, std::sin(th), std::cos(th)};
+        // The ground passes under the character's feet at its depth: through the point seen at
+        // the ground row on the character's layer, along the receding direction.
+        const double row = c.groundRow.value_or(lowestOpaqueRow(occ) + 1);
+        const V3 feet = at(medianU(occ), row, c.mainDepth);
+        const double back = c.mainDepth / std::sin(th);  // along d from the feet's line to z = 0
+        yg = feet.y + back * d.y;
+        O = {0, yg, 0};
         const double phi = radians(c.azimuth), eps = radians(c.elevation);
         omega = {std::cos(eps) * std::sin(phi), std::sin(eps), std::cos(eps) * std::cos(phi)};
-        L = V3{medianU(occ) - W / 2.0, yg, 0} + c.lightDistance * omega;
+        pivot = feet;
+        L = pivot + c.lightDistance * omega;
     }
 
     double scale(double z) const { return ortho ? 1.0 : (c.D - z) / c.D; }
@@ -365,18 +390,15 @@ struct Reference {
                 offer(h);
             }
         }
-        if (c.other) {
-            const Image* layers[2] = {&occ, c.other};
-            const double zs[2] = {0, c.otherDepth};
-            for (int k = 0; k < 2; ++k)
-                if (layers[k]->at(i, j, 3) >= 0.5f) {
+        if (layers.size() > 1)
+            for (size_t k = 0; k < layers.size(); ++k)
+                if (layers[k].drawn->at(i, j, 3) >= 0.5f) {
                     Hit h;
-                    h.p = at(u, v, zs[k]);
-                    h.z = zs[k];
-                    h.layer = k;
+                    h.p = at(u, v, layers[k].z);
+                    h.z = layers[k].z;
+                    h.layer = int(k);
                     offer(h);
                 }
-        }
         return best;
     }
 
@@ -462,24 +484,48 @@ struct Reference {
         return (1 - a) * (1 - b) * texel(i, j) + a * (1 - b) * texel(i + 1, j) + (1 - a) * b * texel(i, j + 1) + a * b * texel(i + 1, j + 1);
     }
 
+    struct LightSample {
+        V3 L, omega;
+        int group;  // the virtual light it belongs to (0 without the overhead case)
+    };
+
     // The light's samples: the light itself, or an area light's disc (radius light_radius, facing
-    // the pivot) as 12 rings of 24, each sample standing for an equal area.
-    std::vector<std::pair<V3, V3>> lightSamples() const
+    // the pivot) as 12 rings of 24, each sample standing for an equal area. In the overhead case
+    // each of the N virtual lights, L + spread (cos a_k, 0, sin a_k) with a_k = (2k + 1) 180 / N and
+    // spread light_distance tan(10 degrees), is such a light (a directional one tilted by
+    // tan(10 degrees) (cos a_k, 0, sin a_k)).
+    std::vector<LightSample> lightSamples() const
     {
-        if (!(c.lightRadius > 0)) return {{L, omega}};
-        const V3 pivot = L - c.lightDistance * omega;
-        const V3 w = (1.0 / length(L - pivot)) * (L - pivot);
-        V3 e1 = cross(V3{0, 1, 0}, w);
-        e1 = (1.0 / length(e1)) * e1;
-        const V3 e2 = cross(w, e1);
-        std::vector<std::pair<V3, V3>> out;
-        for (int ring = 0; ring < 12; ++ring)
-            for (int k = 0; k < 24; ++k) {
-                const double r = c.lightRadius * std::sqrt((ring + 0.5) / 12.0), a = 2 * 3.14159265358979323846 * (k + 0.5 * (ring % 2)) / 24.0;
-                const V3 off = r * std::cos(a) * e1 + r * std::sin(a) * e2;
-                const V3 om = c.lightDistance * omega + off;
-                out.push_back({L + off, (1.0 / length(om)) * om});
+        std::vector<LightSample> out;
+        const auto disc = [&](V3 Lk, V3 omk, int group) {
+            if (!(c.lightRadius > 0)) {
+                out.push_back({Lk, omk, group});
+                return;
             }
+            const V3 axis = c.directional ? omk : Lk - pivot;
+            const V3 w = (1.0 / length(axis)) * axis;
+            V3 e1 = cross(V3{0, 1, 0}, w);
+            e1 = (1.0 / length(e1)) * e1;
+            const V3 e2 = cross(w, e1);
+            for (int ring = 0; ring < 12; ++ring)
+                for (int k = 0; k < 24; ++k) {
+                    const double r = c.lightRadius * std::sqrt((ring + 0.5) / 12.0), a = 2 * 3.14159265358979323846 * (k + 0.5 * (ring % 2)) / 24.0;
+                    const V3 off = r * std::cos(a) * e1 + r * std::sin(a) * e2;
+                    const V3 om = c.lightDistance * omk + off;
+                    out.push_back({Lk + off, (1.0 / length(om)) * om, group});
+                }
+        };
+        if (c.overheadLights == 0) {
+            disc(L, omega, 0);
+            return out;
+        }
+        const double tilt = std::tan(radians(10));
+        for (int k = 0; k < c.overheadLights; ++k) {
+            const double a = radians((2 * k + 1) * 180.0 / c.overheadLights);
+            const V3 off{std::cos(a), 0, std::sin(a)};
+            const V3 om = omega + tilt * off;
+            disc(L + c.lightDistance * tilt * off, (1.0 / length(om)) * om, k);
+        }
         return out;
     }
 
@@ -488,10 +534,8 @@ struct Reference {
     // of 20 equal-area samples).
     double cast(int k, V3 Q, V3 g) const
     {
-        const Image* layers[2] = {&castMain, &castOther};
-        const double zs[2] = {0, c.otherDepth};
-        const double sc = scale(zs[k]);
-        const auto at = [&](V3 q) { return sample(*layers[k], q.x / sc + W / 2.0, H / 2.0 - cy - (q.y - cy) / sc); };
+        const double sc = scale(layers[size_t(k)].z);
+        const auto at = [&](V3 q) { return sample(layers[size_t(k)].cast, q.x / sc + W / 2.0, H / 2.0 - cy - (q.y - cy) / sc); };
         if (!(c.contactSoftness > 0 || c.softRadius > 0)) return at(Q);
         const double radius = c.softRadius + c.contactSoftness * length(g - Q);
         double sum = 0;
@@ -508,23 +552,24 @@ struct Reference {
         const Box2i frame{0, 0, W, H};
         Image out(frame, frame);
         const std::vector<Face> fs = faces();
-        const double zs[2] = {0, c.otherDepth};
-        const int count = c.other ? 2 : 1;
+        const int count = int(layers.size());
         const auto samples = lightSamples();
+        const int groups = std::max(1, c.overheadLights);
         for (int j = 0; j < H; ++j)
             for (int i = 0; i < W; ++i) {
                 const double u = i + 0.5, v = j + 0.5;
                 const Hit h = nearest(u, v, fs, i, j);
-                double sum = 0;
-                int counted = 0;
-                for (const auto& [Ls, om] : samples) {
+                std::vector<double> sum(size_t(groups), 0.0);
+                std::vector<int> counted(size_t(groups), 0);
+                for (const auto& [Ls, om, group] : samples) {
                     const bool lit = !h.normal || (c.directional ? dot(*h.normal, om) > 0 : dot(*h.normal, Ls - h.p) > 0);
                     if (!(std::isfinite(h.z) && h.receives && lit && !shaded(h.p, fs, Ls, om))) continue;
                     const V3 g = h.ground ? h.p - c.shiftX * ex - c.shiftD * d : h.p;
                     double through = 1;
+                    bool crosses = false;
                     for (int k = 0; k < count; ++k) {
                         if (k == h.layer) continue;
-                        const double zk = zs[k];
+                        const double zk = layers[size_t(k)].z;
                         V3 Q;
                         if (c.directional) {
                             if (om.z == 0) continue;
@@ -535,16 +580,26 @@ struct Reference {
                             if (!((g.z - zk) * (Ls.z - zk) < 0)) continue;
                             Q = g + ((zk - g.z) / (Ls.z - g.z)) * (Ls - g);
                         }
+                        crosses = true;
                         double a = cast(k, Q, g);
                         const double dist = length(Q - g);
                         if (c.range && dist > *c.range) a = 0;
                         if (c.fade) a *= std::max(0.0, 1 - dist / *c.fade);
                         through *= 1 - a;
                     }
-                    sum += 1 - through;
-                    ++counted;
+                    // A virtual light counts only from the other side of some occluder's plane.
+                    if (c.overheadLights > 0 && !crosses) continue;
+                    sum[size_t(group)] += 1 - through;
+                    ++counted[size_t(group)];
                 }
-                double s = counted ? sum / counted : 0.0;
+                double total = 0;
+                int lights = 0;
+                for (int k = 0; k < groups; ++k)
+                    if (counted[size_t(k)]) {
+                        total += sum[size_t(k)] / counted[size_t(k)];
+                        ++lights;
+                    }
+                double s = lights ? total / lights : 0.0;
                 if (c.matte) s *= c.matte->at(i, j, 3);
                 float* p = out.pixel(i, j);
                 p[0] = p[1] = p[2] = p[3] = float(s);
@@ -1040,6 +1095,129 @@ TEST(ShadowExtensions, TwoOccludersShadowTheGroundAndEachOther)
     fat.inflate = 3;
     fat.name = "two occluders, inflate 3";
     check(fat, main);
+}
+
+namespace {
+
+// The world y of the ground line under a character drawn with its feet on image row `row` at
+// depth z (its lowest opaque row plus one): the point seen there at that depth.
+double groundAt(double row, double z, const Case& c)
+{
+    const double cy = kH / 2.0 - c.horizonRow, s = std::isinf(c.D) ? 1.0 : (c.D - z) / c.D;
+    return cy + s * (kH / 2.0 - row - cy);
+}
+
+// Mask pixels of the shadow on layer `k` of `drawn` where it is the nearest opaque layer.
+long onLayer(const Image& shadow, const std::vector<std::pair<const Image*, double>>& drawn, size_t k)
+{
+    long n = 0;
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) {
+            if (drawn[k].first->at(x, y, 3) < 0.5f || shadow.at(x, y, 3) < 0.5f) continue;
+            bool hidden = false;
+            for (size_t m = 0; m < drawn.size(); ++m) hidden = hidden || (drawn[m].second > drawn[k].second && drawn[m].first->at(x, y, 3) >= 0.5f);
+            n += !hidden;
+        }
+    return n;
+}
+
+} // namespace
+
+TEST(ShadowExtensions, CharacterAtItsOwnDepth)
+{
+    // The character alone at depth -50, drawn as it is seen there: the ground passes under its
+    // feet at that depth and the light's pivot stands there.
+    const Image main = mainFigure();
+    for (double declination : {90.0, 60.0}) {
+        Case c;
+        c.azimuth = 25;
+        c.elevation = 40;
+        c.mainDepth = -50;
+        c.declination = declination;
+        c.name = "depth -50, declination " + num(declination);
+        const CaseRun r = check(c, main);
+        // Not the layer-plane cast: the same drawing at depth 0 shadows elsewhere.
+        Case flat = c;
+        flat.mainDepth = 0;
+        EXPECT_LT(kage::testing::maskIoU(*r.node, *groundOnly(flat, main), 3, 0.5), 0.95) << c.name;
+    }
+    Case near;
+    near.azimuth = -30;
+    near.elevation = 35;
+    near.mainDepth = 40;
+    near.directional = true;
+    near.name = "depth +40, directional";
+    check(near, main);
+    Case ortho;
+    ortho.D = INFINITY;
+    ortho.declination = 45;
+    ortho.mainDepth = -30;
+    ortho.name = "depth -30, orthographic, declination 45";
+    check(ortho, main);
+}
+
+TEST(ShadowExtensions, ThreeOccludersAtThreeDepths)
+{
+    // Three characters, none in the layer plane: the nearest at z = +30 on the left, the character
+    // itself at -20 in the middle, the farthest at -90 on the right, each standing on the ground.
+    // Lit from the front left each casts back onto the next; lit from behind on the right the other
+    // way round. Every one casts on the ground too.
+    const Image main = mainFigure();
+    Case c;
+    c.mainDepth = -20;
+    const double yg = groundAt(lowestOpaqueRow(main) + 1, c.mainDepth, c);
+    const Image near = figure(kW, kH, 62, groundRowAt(30, c.D, c.horizonRow, yg), 95);
+    const Image far = figure(kW, kH, 168, groundRowAt(-90, c.D, c.horizonRow, yg), 80);
+    c.other = &near;
+    c.otherDepth = 30;
+    c.more = {{&far, -90}};
+    const std::vector<std::pair<const Image*, double>> drawn{{&main, -20}, {&near, 30}, {&far, -90}};
+    long received[3] = {0, 0, 0};
+    for (const auto& [azimuth, elevation] : std::vector<std::pair<double, double>>{{-35, 25}, {150, 30}}) {
+        Case lit = c;
+        lit.azimuth = azimuth;
+        lit.elevation = elevation;
+        lit.name = "three occluders, azimuth " + num(azimuth);
+        const CaseRun r = check(lit, main);
+        for (size_t k = 0; k < 3; ++k) {
+            const long n = onLayer(*r.node, drawn, k);
+            std::printf("[ shadow+ ]   on the layer at z %g: %ld shadow pixels\n", drawn[k].second, n);
+            received[k] += n;
+        }
+        // Each layer adds its own shadow: taking any one away loses mask pixels somewhere.
+        for (size_t k = 1; k < 3; ++k) {
+            Case fewer = lit;
+            fewer.more.clear();
+            if (k == 1) {  // without the nearest: the farthest takes its port
+                fewer.other = &far;
+                fewer.otherDepth = -90;
+            }
+            NodeHarness h("ShadowMapProject");
+            apply(h, fewer, main);
+            EXPECT_GT(maskGained(*r.node, *h.evaluate()), 50) << lit.name << ", layer " << k;
+        }
+    }
+    for (size_t k = 0; k < 3; ++k) EXPECT_GT(received[k], 100) << "the layer at z " << drawn[k].second << " receives shadow";
+    // A fourth layer at -40 on the far right, with a directional light.
+    const Image mid = figure(kW, kH, 205, groundRowAt(-40, c.D, c.horizonRow, yg), 70);
+    Case four = c;
+    four.more = {{&far, -90}, {&mid, -40}};
+    four.azimuth = -40;
+    four.elevation = 30;
+    four.directional = true;
+    four.name = "four occluders, directional";
+    check(four, main);
+}
+
+TEST(ShadowExtensions, LayerDepthsBehindTheCameraAreErrors)
+{
+    for (const auto& [port, param] : std::vector<std::pair<std::string, std::string>>{{"", "depth"}, {"other_2", "other_2_depth"}, {"other_3", "other_3_depth"}}) {
+        NodeHarness h("ShadowMapProject");
+        h.input("occluder", mainFigure()).set(param, 3 * kH + 10);
+        if (!port.empty()) h.input(port, mainFigure());
+        const std::string msg = kage::testing::errorMessage([&] { h.evaluate(); });
+        EXPECT_NE(msg.find(param), std::string::npos) << msg;
+    }
 }
 
 TEST(ShadowExtensions, OtherDepthBehindTheCameraIsAnError)

@@ -1,0 +1,90 @@
+// DepthComposite: character layers stacked over a background in the order of their depths, the
+// farthest first, each over what lies behind it (premultiplied "over", as Composite does). The
+// layers and depth parameters carry the names of ShadowMapProject's occluder layers
+// (docs/shadow-extensions.md), so one set of depths places the characters in the shadow and in the
+// picture alike.
+#include "core/parallel.h"
+#include "graph/evaluator.h"
+#include "graph/registry.h"
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+namespace kage {
+namespace {
+
+struct LayerPort {
+    int input;
+    const char *name, *depth;
+};
+constexpr LayerPort kLayers[] = {{1, "character", "depth"}, {2, "other", "other_depth"}, {3, "other_2", "other_2_depth"}, {4, "other_3", "other_3_depth"}};
+
+class DepthComposite final : public NodeType {
+public:
+    DepthComposite() : NodeType("DepthComposite", 1, "Stacks character layers over a background by depth: the farthest first, each over what is behind it.")
+    {
+        addInput({"background", imagePort, false, "the bottom of the stack; its frame is the output's"});
+        addInput({"character", imagePort, true, "a premultiplied layer at depth depth"});
+        addInput({"other", imagePort, true, "a premultiplied layer at depth other_depth"});
+        addInput({"other_2", imagePort, true, "a premultiplied layer at depth other_2_depth"});
+        addInput({"other_3", imagePort, true, "a premultiplied layer at depth other_3_depth"});
+        addOutput({"out", imagePort, false, "the layers over the background, nearer over farther"});
+        addParam(floatParam("depth", 0, std::nullopt, std::nullopt, "world z of character (toward the viewer: larger is nearer), as ShadowMapProject's depth"));
+        addParam(floatParam("other_depth", -60, std::nullopt, std::nullopt, "world z of other"));
+        addParam(floatParam("other_2_depth", -120, std::nullopt, std::nullopt, "world z of other_2"));
+        addParam(floatParam("other_3_depth", -180, std::nullopt, std::nullopt, "world z of other_3"));
+    }
+
+    std::optional<int> passThrough(const Context& ctx) const override
+    {
+        for (const LayerPort& l : kLayers)
+            if (ctx.connected(l.input)) return std::nullopt;
+        return 0;
+    }
+
+    Result compute(const Context& ctx, int) const override
+    {
+        const ImagePtr background = ctx.inputImage(0);
+        struct Layer {
+            ImagePtr img;
+            double z;
+        };
+        std::vector<Layer> layers;
+        Box2i win = background->dataWindow();
+        for (const LayerPort& l : kLayers) {
+            if (!ctx.connected(l.input)) continue;
+            ImagePtr img = ctx.inputImage(l.input);
+            // Layers of different frame sizes do not line up (as in Composite).
+            if (img->frame() != background->frame())
+                ctx.fail(std::string("input ") + l.name + " is " + std::to_string(img->frameWidth()) + " x " + std::to_string(img->frameHeight()) +
+                         " but input background is " + std::to_string(background->frameWidth()) + " x " + std::to_string(background->frameHeight()) +
+                         ": every layer must have the background's frame size");
+            win = unite(win, img->dataWindow());
+            layers.push_back({std::move(img), ctx.getFloat(l.depth)});
+        }
+        // Farthest (smallest z) first; equal depths keep the order of the inputs, the later on top.
+        std::stable_sort(layers.begin(), layers.end(), [](const Layer& a, const Layer& b) { return a.z < b.z; });
+
+        Image out(background->frame(), win);
+        kage::parallelFor(win.y0, win.y1, [&](int y) {
+            float* row = out.row(y);
+            for (int x = win.x0; x < win.x1; ++x) {
+                float* o = row + size_t(x - win.x0) * 4;
+                for (int c = 0; c < 4; ++c) o[c] = background->at(x, y, c);
+                for (const Layer& l : layers) {
+                    if (!l.img->dataWindow().contains(x, y)) continue;
+                    const float* a = l.img->pixel(x, y);
+                    for (int c = 0; c < 4; ++c) o[c] = a[c] + o[c] * (1 - a[3]);
+                }
+            }
+        });
+        return Result::image(std::move(out));
+    }
+};
+
+} // namespace
+
+void registerDepthComposite(Registry& r) { r.add(std::make_unique<DepthComposite>()); }
+
+} // namespace kage
