@@ -134,6 +134,15 @@ ImagePtr NodeHarness::evaluate(double frame, int overscan)
     return impl_->eval->pullImage(*src, frame, overscan);
 }
 
+ImagePtr NodeHarness::evaluateOutput(const std::string& output, double frame, int overscan)
+{
+    rebuild();
+    const auto src = impl_->exec->resolve("subject", output);
+    if (!src) throw Error("NodeHarness: node type '" + impl_->graph.nodes["subject"].type + "' has no output '" + output + "'");
+    impl_->eval->invalidate();
+    return impl_->eval->pullImage(*src, frame, overscan);
+}
+
 void NodeHarness::execute(double frame, const std::string& outputDir)
 {
     rebuild();

@@ -49,6 +49,8 @@ public:
     NodeHarness& disconnect(const std::string& port);
 
     ImagePtr evaluate(double frame = 1, int overscan = 0);
+    // The image at one named output of the node.
+    ImagePtr evaluateOutput(const std::string& output, double frame = 1, int overscan = 0);
     // Runs an output node (Write) at a frame; relative files go to `outputDir`.
     void execute(double frame = 1, const std::string& outputDir = "");
     Hash hash(double frame = 1, int overscan = 0);

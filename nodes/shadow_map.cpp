@@ -5,12 +5,12 @@
 namespace kage::shadow {
 namespace {
 
-double bilinear(const Image& img, double u, double v)
+double bilinear(const Image& img, double u, double v, int channel = 3)
 {
     const double x = u - 0.5, y = v - 0.5;
     const int i = int(std::floor(x)), j = int(std::floor(y));
     const double fx = x - i, fy = y - j;
-    const auto a = [&](int ii, int jj) { return img.frame().contains(ii, jj) ? double(img.at(ii, jj, 3)) : 0.0; };
+    const auto a = [&](int ii, int jj) { return img.frame().contains(ii, jj) ? double(img.at(ii, jj, channel)) : 0.0; };
     return (1 - fy) * ((1 - fx) * a(i, j) + fx * a(i + 1, j)) + fy * ((1 - fx) * a(i, j + 1) + fx * a(i + 1, j + 1));
 }
 
@@ -57,6 +57,22 @@ void ShadowMap::render(const Image& occ, const Camera& cam, const Light& light)
             depth[k] = float(light.directional ? glm::dot(light.omega, q) : glm::length(light.position - q));
         }
     });
+}
+
+ShadowMap transmitted(const ShadowMap& m, const Image& colour, double tau, int c)
+{
+    ShadowMap t = m;
+    kage::parallelFor(0, m.ny, [&](int b) {
+        for (int a = 0; a < m.nx; ++a) {
+            const size_t k = size_t(b) * size_t(m.nx) + size_t(a);
+            if (t.alpha[k] == 0) continue;
+            const double u = m.u0 + (a + 0.5) * m.texel, v = m.v0 + (b + 0.5) * m.texel;
+            const double alpha = bilinear(colour, u, v);
+            const double kappa = alpha > 0 ? std::clamp(bilinear(colour, u, v, c) / alpha, 0.0, 1.0) : 0.0;
+            t.alpha[k] = float(t.alpha[k] * (1 - tau * kappa));
+        }
+    });
+    return t;
 }
 
 Box2i shadowBounds(const ShadowMap& m, const Camera& cam, const Ground& ground, const Light& light, Box2i request, int pcf)

@@ -33,6 +33,12 @@ struct ShadowMap {
     std::vector<float> depth, alpha;
 };
 
+// Light transmission (docs/shadow-extensions.md): the map with each texel's alpha a scaled to
+// a (1 - tau kappa_c), what the occluder stops of channel c, kappa_c the unpremultiplied colour of
+// `colour` at the texel's point (its bilinear premultiplied channel over its bilinear alpha,
+// clamped to [0, 1]; 0 where that alpha is 0, so a texel with no colour stops all it covers).
+ShadowMap transmitted(const ShadowMap& m, const Image& colour, double tau, int c);
+
 // fade and range: an occluder point Q at distance t from its receiver point G casts with weight
 // max(0, 1 - t / fade), and not at all beyond range (either infinite when not set).
 struct Falloff {

@@ -53,6 +53,7 @@ public:
         addInput({"other_2", imagePort, true, "a third occluder layer (its alpha) at depth other_2_depth; it casts and receives as other does"});
         addInput({"other_3", imagePort, true, "a fourth occluder layer (its alpha) at depth other_3_depth; it casts and receives as other does"});
         addOutput({"out", imagePort, false, "shadow coverage s in all four channels"});
+        addOutput({"light", imagePort, false, "with transmission, the light the occluders let through, s - s_c per channel c, in RGB (alpha 0); empty without"});
         ParamSpec distanceSpec = autoDefault(floatParam("camera_distance", 0, 1, std::nullopt, "distance D of the camera from the layer plane, pixels; inf: an orthographic camera (parallel rays along -z; a level ground is then edge-on and shows nothing); auto: 3 H"));
         distanceSpec.allowInfinity = true;
         addParam(distanceSpec);
@@ -88,7 +89,27 @@ public:
         h.append(ctx.inputHash(stats, referenceFrame(ctx), 0));
     }
 
-    Result compute(const Context& ctx, int) const override
+    Result compute(const Context& ctx, int output) const override
+    {
+        if (ctx.getFloat("transmission") > 0) {
+            // One cast makes both outputs: the second one asked finds it cached.
+            Hasher h;
+            hash(ctx, -1, h);
+            const std::shared_ptr<const Cast> both = ctx.memo<Cast>(h.finish(), [&] { return cast(ctx); });
+            return Result::image(output == 0 ? both->shadow : both->light);
+        }
+        if (output == 1) return Result::image(Image(ctx.inputImage(0)->frame(), Box2i{}));
+        return Result::image(cast(ctx).shadow);
+    }
+
+private:
+    // The two outputs: the coverage, and (with transmission) the light let through.
+    struct Cast {
+        Image shadow, light;
+        size_t bytes() const { return shadow.bytes() + light.bytes(); }
+    };
+
+    Cast cast(const Context& ctx) const
     {
         const ImagePtr occ = shaped(ctx, ctx.inputImage(0));
         const double W = occ->frameWidth(), H = occ->frameHeight();
@@ -180,8 +201,7 @@ public:
             if (l.lights(ground)) lit.push_back(l);
         // No shadow at all: nothing to occlude, the camera sees the ground's underside, or no light
         // is above it.
-        if (occWin.empty() || !cam.seesSide(ground.n, ground.origin()) || lit.empty())
-            return Result::image(Image(frame, Box2i{}));
+        if (occWin.empty() || !cam.seesSide(ground.n, ground.origin()) || lit.empty()) return {Image(frame, Box2i{}), Image(frame, Box2i{})};
 
         const int pcf = ctx.getInt("pcf_radius");
         const double bias = ctx.getFloat("bias");
@@ -222,10 +242,9 @@ public:
             }
         });
         const Box2i bounds = out.nonZeroBounds();
-        return Result::image(bounds == region ? std::move(out) : out.windowed(bounds));
+        return {bounds == region ? std::move(out) : out.windowed(bounds), Image(frame, Box2i{})};
     }
 
-private:
     static int statsInput(const Context& ctx) { return ctx.connected(1) ? 1 : 0; }
 
     // Past the paper (docs/shadow-extensions.md): receivers beside the ground, occluder layers each at
@@ -257,6 +276,7 @@ private:
         addParam(floatParam("light_radius", 0, 0, std::nullopt, "an area light: a disc of this radius, pixels, facing the pivot, sampled at soft_samples points (a directional light: the same disc seen at light_distance); 0: a point"));
         addParam(intParam("soft_samples", 32, 1, 1024, "samples of the area light's disc and of the contact-hardening disc"));
         addParam(enumParam("shape", {"silhouette", "ellipse"}, "silhouette", "what casts: the occluder's silhouette, or the ellipse of its centroid and second moments (a stylised blob that follows the same light and ground)"));
+        addParam(floatParam("transmission", 0, 0, 1, "light transmission: how much of the occluders' own colour lets light through, in [0, 1]; the light let through comes out at the output light, and the Shadow group adds it to the shadow layer; 0: none, the shadow is grey"));
         addParam(floatParam("inflate", 0, -1000, 1000, "pixels by which the casting shape grows before it casts (negative: shrinks); 0 leaves it as it is"));
     }
 
@@ -265,7 +285,8 @@ private:
     {
         return !ctx.getBool("ground") || ctx.getBool("wall") || ctx.getBool("box") || ctx.getBool("step") || ctx.connected(kReceiverDepth) ||
                ctx.connected(kOther) || ctx.connected(kOther2) || ctx.connected(kOther3) || ctx.getFloat("depth") != 0 || ctx.connected(kReceiverMatte) || !ctx.isAuto("fade") || !ctx.isAuto("range") ||
-               ctx.getFloat("contact_softness") > 0 || ctx.getFloat("soft_radius") > 0 || ctx.getFloat("light_radius") > 0;
+               ctx.getFloat("contact_softness") > 0 || ctx.getFloat("soft_radius") > 0 || ctx.getFloat("light_radius") > 0 ||
+               ctx.getFloat("transmission") > 0;
     }
 
     // The occluder as it casts: as given, or its moment ellipse, inflated or deflated.
@@ -325,7 +346,7 @@ private:
         return out;
     }
 
-    Result extendedShadow(const Context& ctx, const ImagePtr& occ, const Camera& cam, const Ground& ground, const LightSamples& sampled,
+    Cast extendedShadow(const Context& ctx, const ImagePtr& occ, const Camera& cam, const Ground& ground, const LightSamples& sampled,
                           bool overhead, double depth) const
     {
         const std::vector<Light>& lights = sampled.lights;
@@ -334,12 +355,15 @@ private:
 
         // The occluder layers: the character at `depth`, and each other layer at its own. Each
         // casts with its shape (img) and receives where it is drawn (drawn: before shape and inflate).
+        // With transmission a layer's colour (the character's: the source's for the first, the
+        // layer as drawn for the others) tints the light it lets through.
         struct Layer {
             ImagePtr img, drawn;
             double z = 0;
             Box2i win;
+            ImagePtr colour;
         };
-        std::vector<Layer> layers{{occ, ctx.inputImage(0), depth, intersect(occ->dataWindow(), frame)}};
+        std::vector<Layer> layers{{occ, ctx.inputImage(0), depth, intersect(occ->dataWindow(), frame), ctx.inputImage(statsInput(ctx))}};
         for (const OtherLayer& o : kOtherLayers) {
             if (!ctx.connected(o.input)) continue;
             const double z = ctx.getFloat(o.depth);
@@ -348,7 +372,7 @@ private:
                          std::to_string(cam.D) + ")");
             const ImagePtr drawn = frameInput(ctx, o.input, o.name, frame);
             const ImagePtr other = shaped(ctx, drawn);
-            layers.push_back({other, drawn, z, intersect(other->dataWindow(), frame)});
+            layers.push_back({other, drawn, z, intersect(other->dataWindow(), frame), drawn});
         }
         const bool layersReceive = layers.size() > 1;
 
@@ -378,24 +402,31 @@ private:
         // maps[l][k]: light l, layer k; a layer with nothing in the frame has no map. Every light
         // sample has its own maps, so their total is bounded (a gibibyte of texels) before any is made.
         double texels = 0;
+        const double transmission = ctx.getFloat("transmission");
+        const bool transmits = transmission > 0;
         for (const Layer& layer : layers)
-            if (!layer.win.empty()) texels += ShadowMap::layout(cam, layer.win, ctx.getInt("map_resolution"), layer.z).texels();
+            if (!layer.win.empty()) texels += ShadowMap::layout(cam, layer.win, ctx.getInt("map_resolution"), layer.z).texels() * (transmits ? 4 : 1);
         if (texels * double(lights.size()) > double(1 << 27))
             ctx.fail("parameter 'soft_samples' " + std::to_string(ctx.getInt("soft_samples")) + " with " + std::to_string(lights.size()) +
                      " light samples in all makes " + std::to_string(long(texels * double(lights.size()))) +
                      " shadow map texels; lower soft_samples, overhead_lights or map_resolution");
         std::vector<std::vector<std::optional<ShadowMap>>> maps(lights.size());
+        // With transmission, tinted[l][k][c]: the map of what layer k stops of channel c.
+        std::vector<std::vector<std::vector<ShadowMap>>> tinted(lights.size());
         bool anything = false;
         for (size_t l = 0; l < lights.size(); ++l)
             for (const Layer& layer : layers) {
+                tinted[l].emplace_back();
                 if (layer.win.empty()) {
                     maps[l].emplace_back();
                     continue;
                 }
                 maps[l].push_back(render(ctx, *layer.img, layer.win, cam, lights[l], layer.z));
+                if (transmits)
+                    for (int c = 0; c < 3; ++c) tinted[l].back().push_back(transmitted(*maps[l].back(), *layer.colour, transmission, c));
                 anything = true;
             }
-        if (!anything) return Result::image(Image(frame, Box2i{}));
+        if (!anything) return {Image(frame, Box2i{}), Image(frame, Box2i{})};
 
         // The ground alone is bounded by the cast of the maps' footprints, as in the paper's case;
         // other receivers may be anywhere in the request.
@@ -414,10 +445,14 @@ private:
         // The ground alone shades nothing it receives on; a wall, box or step can.
         const bool occluding = prims.wall || !prims.blocks.empty();
         Image out(frame, region);
+        Image light(frame, transmits ? region : Box2i{});
         kage::parallelFor(region.y0, region.y1, [&](int j) {
             float* o = out.row(j);
+            float* t = transmits ? light.row(j) : nullptr;
             std::vector<double> groupSum(size_t(sampled.groups));
             std::vector<int> groupCount(size_t(sampled.groups));
+            // Per channel and group, with transmission: the shadow s_c of what the layers stop.
+            std::vector<double> groupSumC(transmits ? 3 * size_t(sampled.groups) : 0);
             for (int i = region.x0; i < region.x1; ++i, o += 4) {
                 const double u = i + 0.5, v = j + 0.5;
                 // The nearest receiver: the primitives, the depth image's point, the opaque layers.
@@ -433,29 +468,35 @@ private:
                     for (size_t k = 0; k < layers.size(); ++k)
                         if (layers[k].drawn->at(i, j, 3) >= 0.5f) offer(cam.layerPointAt(u, v, layers[k].z), int(k));
                 float s = 0;
+                float sc[3] = {0, 0, 0};
                 if (hit && hit->receives) {
                     const glm::dvec3 g = hit->ground ? ground.unshift(hit->p) : hit->p;
                     // Per group (a light, or a virtual light): the mean of its samples that count.
                     std::fill(groupSum.begin(), groupSum.end(), 0.0);
                     std::fill(groupCount.begin(), groupCount.end(), 0);
+                    std::fill(groupSumC.begin(), groupSumC.end(), 0.0);
                     for (size_t l = 0; l < lights.size(); ++l) {
                         const Light& light = lights[l];
                         if (!lightsFace(light, *hit) || (occluding && prims.shades(hit->p, light, cam, ground))) continue;
                         // Light passes each layer in turn; a layer casts nothing on itself.
-                        double through = 1;
+                        double through = 1, throughC[3] = {1, 1, 1};
                         bool across = false;
                         for (size_t k = 0; k < layers.size(); ++k) {
                             if (int(k) == hit->layer || !maps[l][k]) continue;
                             const double side = light.directional ? light.omega.z : light.position.z - layers[k].z;
                             across = across || side * (g.z - layers[k].z) < 0;
                             through *= 1 - lookup<true>(*maps[l][k], light, g, pcf, bias, &extras);
+                            if (transmits)
+                                for (int c = 0; c < 3; ++c) throughC[c] *= 1 - lookup<true>(tinted[l][k][size_t(c)], light, g, pcf, bias, &extras);
                         }
                         // A virtual light counts only from the other side of an occluder's plane.
                         if (overhead && !across) continue;
                         groupSum[size_t(sampled.group[l])] += 1 - through;
                         ++groupCount[size_t(sampled.group[l])];
+                        if (transmits)
+                            for (int c = 0; c < 3; ++c) groupSumC[3 * size_t(sampled.group[l]) + size_t(c)] += 1 - throughC[c];
                     }
-                    double sum = 0, best = 0;
+                    double sum = 0, best = 0, sumC[3] = {0, 0, 0}, bestC[3] = {0, 0, 0};
                     int counted = 0;
                     for (int k = 0; k < sampled.groups; ++k) {
                         if (!groupCount[size_t(k)]) continue;
@@ -463,15 +504,36 @@ private:
                         ++counted;
                         sum += v;
                         best = std::max(best, v);
+                        if (transmits)
+                            for (int c = 0; c < 3; ++c) {
+                                const double vc = groupSumC[3 * size_t(k) + size_t(c)] / groupCount[size_t(k)];
+                                sumC[c] += vc;
+                                bestC[c] = std::max(bestC[c], vc);
+                            }
                     }
-                    if (counted) s = float(overhead && unionCombine ? best : sum / counted);
+                    if (counted) {
+                        s = float(overhead && unionCombine ? best : sum / counted);
+                        for (int c = 0; c < 3; ++c) sc[c] = float(overhead && unionCombine ? bestC[c] : sumC[c] / counted);
+                    }
                 }
-                if (matte) s *= std::clamp(matte->at(i, j, 3), 0.0f, 1.0f);
+                if (matte) {
+                    const float m = std::clamp(matte->at(i, j, 3), 0.0f, 1.0f);
+                    s *= m;
+                    for (float& v : sc) v *= m;
+                }
                 o[0] = o[1] = o[2] = o[3] = s;
+                if (t) {
+                    for (int c = 0; c < 3; ++c) t[c] = std::max(0.0f, s - sc[c]);
+                    t[3] = 0;
+                    t += 4;
+                }
             }
         });
         const Box2i bounds = out.nonZeroBounds();
-        return Result::image(bounds == region ? std::move(out) : out.windowed(bounds));
+        Image shadow = bounds == region ? std::move(out) : out.windowed(bounds);
+        if (!transmits) return {std::move(shadow), Image(frame, Box2i{})};
+        const Box2i lit = light.nonZeroBounds();
+        return {std::move(shadow), lit == region ? std::move(light) : light.windowed(lit)};
     }
 
     static double referenceFrame(const Context& ctx)

@@ -166,7 +166,8 @@ TEST(Compile, GroupsFlattenToLeafPaths)
     const ExecGraph eg = compile(g, Registry::global());
     std::vector<std::string> paths;
     for (const ExecNode& n : eg.nodes) paths.push_back(n.path);
-    EXPECT_THAT(paths, ::testing::UnorderedElementsAre("bg", "character", "comp", "shadow/blur", "shadow/color",
+    // (shadow/light_blur and shadow/light make the group's second output, the light let through.)
+    EXPECT_THAT(paths, ::testing::UnorderedElementsAre("bg", "character", "comp", "shadow/blur", "shadow/color", "shadow/light", "shadow/light_blur",
                                                        "shadow/project", "shadow/simplify", "write"));
     EXPECT_EQ(eg.find("shadow"), -1);  // the group itself is not a node
     EXPECT_EQ(eg.nodes[size_t(eg.find("shadow/project"))].type->name(), "ShadowMapProject");

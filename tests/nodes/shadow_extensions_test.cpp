@@ -15,6 +15,11 @@
 // masks s >= 0.5 and a mean absolute difference <= 0.02 over their union.
 #include "core/error.h"
 #include "core/image.h"
+#include "core/image_io.h"
+#include "graph/evaluator.h"
+#include "graph/exec.h"
+#include "graph/format.h"
+#include "graph/registry.h"
 #include "graph/testing.h"
 
 #include <gtest/gtest.h>
@@ -152,6 +157,7 @@ struct Case {
     int softSamples = 32;
     bool ellipse = false;
     double inflate = 0;
+    double transmission = 0;
 };
 
 // ---- The occluder's shape, by brute force --------------------------------------------------------
@@ -266,6 +272,7 @@ NodeHarness& apply(NodeHarness& h, const Case& c, const Image& occ)
     if (c.softSamples != 32) h.set("soft_samples", c.softSamples);
     if (c.ellipse) h.set("shape", "ellipse");
     if (c.inflate != 0) h.set("inflate", c.inflate);
+    if (c.transmission != 0) h.set("transmission", c.transmission);
     return h;
 }
 
@@ -475,9 +482,9 @@ struct Reference {
         return best;
     }
 
-    double sample(const Image& img, double u, double v) const
+    double sample(const Image& img, double u, double v, int channel = 3) const
     {
-        const auto texel = [&](int i, int j) -> double { return (i >= 0 && i < W && j >= 0 && j < H) ? double(img.at(i, j, 3)) : 0.0; };
+        const auto texel = [&](int i, int j) -> double { return (i >= 0 && i < W && j >= 0 && j < H) ? double(img.at(i, j, channel)) : 0.0; };
         const double x = u - 0.5, y = v - 0.5;
         const int i = int(std::floor(x)), j = int(std::floor(y));
         const double a = x - i, b = y - j;
@@ -529,6 +536,17 @@ struct Reference {
         return out;
     }
 
+    // What layer k stops of channel c at Q with transmission: 1 - tau kappa_c of its alpha, kappa_c
+    // the layer's own colour there, unpremultiplied (bilinear colour over bilinear alpha, clamped).
+    double stops(int k, V3 Q, int channel) const
+    {
+        const Layer& l = layers[size_t(k)];
+        const double sc = scale(l.z), u = Q.x / sc + W / 2.0, v = H / 2.0 - cy - (Q.y - cy) / sc;
+        const double a = sample(*l.drawn, u, v);
+        const double kappa = a > 0 ? std::clamp(sample(*l.drawn, u, v, channel) / a, 0.0, 1.0) : 0.0;
+        return 1 - c.transmission * kappa;
+    }
+
     // The occluder alpha that the point Q of layer k casts at g: bilinear at Q, or with
     // contact_softness its mean over the disc of radius contact_softness |g - Q| about Q (10 rings
     // of 20 equal-area samples).
@@ -547,10 +565,14 @@ struct Reference {
         return sum / 200.0;
     }
 
+    // With transmission, render() also fills this: s - s_c in RGB, the light let through.
+    mutable Image light;
+
     Image render() const
     {
         const Box2i frame{0, 0, W, H};
         Image out(frame, frame);
+        light = Image(frame, frame);
         const std::vector<Face> fs = faces();
         const int count = int(layers.size());
         const auto samples = lightSamples();
@@ -559,13 +581,13 @@ struct Reference {
             for (int i = 0; i < W; ++i) {
                 const double u = i + 0.5, v = j + 0.5;
                 const Hit h = nearest(u, v, fs, i, j);
-                std::vector<double> sum(size_t(groups), 0.0);
+                std::vector<double> sum(size_t(groups), 0.0), sumC(3 * size_t(groups), 0.0);
                 std::vector<int> counted(size_t(groups), 0);
                 for (const auto& [Ls, om, group] : samples) {
                     const bool lit = !h.normal || (c.directional ? dot(*h.normal, om) > 0 : dot(*h.normal, Ls - h.p) > 0);
                     if (!(std::isfinite(h.z) && h.receives && lit && !shaded(h.p, fs, Ls, om))) continue;
                     const V3 g = h.ground ? h.p - c.shiftX * ex - c.shiftD * d : h.p;
-                    double through = 1;
+                    double through = 1, throughC[3] = {1, 1, 1};
                     bool crosses = false;
                     for (int k = 0; k < count; ++k) {
                         if (k == h.layer) continue;
@@ -586,20 +608,25 @@ struct Reference {
                         if (c.range && dist > *c.range) a = 0;
                         if (c.fade) a *= std::max(0.0, 1 - dist / *c.fade);
                         through *= 1 - a;
+                        for (int ch = 0; ch < 3; ++ch) throughC[ch] *= 1 - a * stops(k, Q, ch);
                     }
                     // A virtual light counts only from the other side of some occluder's plane.
                     if (c.overheadLights > 0 && !crosses) continue;
                     sum[size_t(group)] += 1 - through;
+                    for (int ch = 0; ch < 3; ++ch) sumC[3 * size_t(group) + size_t(ch)] += 1 - throughC[ch];
                     ++counted[size_t(group)];
                 }
-                double total = 0;
+                double total = 0, totalC[3] = {0, 0, 0};
                 int lights = 0;
                 for (int k = 0; k < groups; ++k)
                     if (counted[size_t(k)]) {
                         total += sum[size_t(k)] / counted[size_t(k)];
+                        for (int ch = 0; ch < 3; ++ch) totalC[ch] += sumC[3 * size_t(k) + size_t(ch)] / counted[size_t(k)];
                         ++lights;
                     }
                 double s = lights ? total / lights : 0.0;
+                const double m = c.matte ? c.matte->at(i, j, 3) : 1.0;
+                for (int ch = 0; ch < 3; ++ch) light.pixel(i, j)[ch] = float(m * (s - (lights ? totalC[ch] / lights : 0.0)));
                 if (c.matte) s *= c.matte->at(i, j, 3);
                 float* p = out.pixel(i, j);
                 p[0] = p[1] = p[2] = p[3] = float(s);
@@ -1349,6 +1376,157 @@ TEST(ShadowExtensions, AreaLight)
     wall.elevation = 30;
     wall.name = "light_radius 25 onto a wall";
     check(wall);
+}
+
+namespace {
+
+// The per-channel shadow s_c = s - (the light let through), from a coverage and a light image.
+Image channelShadow(const Image& coverage, const Image& light, int ch)
+{
+    Image out(coverage.frame(), coverage.frame());
+    for (int y = 0; y < coverage.frameHeight(); ++y)
+        for (int x = 0; x < coverage.frameWidth(); ++x) {
+            float* p = out.pixel(x, y);
+            p[0] = p[1] = p[2] = p[3] = coverage.at(x, y, 3) - light.at(x, y, ch);
+        }
+    return out;
+}
+
+// Runs a transmission case: the coverage as check() does, and each channel's shadow s_c held to
+// the caster's at the same thresholds. Returns the node's light output.
+ImagePtr checkTransmission(const Case& c, const Image& occ)
+{
+    const CaseRun r = check(c, occ);
+    NodeHarness h("ShadowMapProject");
+    apply(h, c, occ);
+    const ImagePtr light = h.evaluateOutput("light");
+    Reference ref(c, occ);
+    const Image cover = ref.render();
+    double lightSum = 0;
+    long inMask = 0;
+    for (int ch = 0; ch < 3; ++ch) {
+        const Agreement a = agree(channelShadow(*r.node, *light, ch), channelShadow(cover, ref.light, ch));
+        std::printf("[ shadow+ ] %-40s channel %d: IoU %.4f  mean|d| %.4f  mask px node %ld ref %ld\n", c.name.c_str(), ch, a.iou, a.meanAbs, a.nodeMask,
+                    a.refMask);
+        EXPECT_GE(a.iou, 0.98) << c.name << ", channel " << ch;
+        EXPECT_LE(a.meanAbs, 0.02) << c.name << ", channel " << ch;
+        EXPECT_GE(a.refMask, 100) << c.name << ", channel " << ch;
+    }
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x)
+            if (r.node->at(x, y, 3) >= 0.5f) {
+                lightSum += light->at(x, y, 0);
+                ++inMask;
+            }
+    std::printf("[ shadow+ ] %-40s mean red light let through in the shadow: %.4f\n", c.name.c_str(), inMask ? lightSum / inMask : 0.0);
+    return light;
+}
+
+} // namespace
+
+TEST(ShadowExtensions, LightTransmission)
+{
+    // The figure's colour is (0.8, 0.6, 0.5): with transmission 0.5 it stops 0.6, 0.7 and 0.75 of
+    // the light in red, green and blue where it is opaque.
+    const Image main = mainFigure();
+    Case c;
+    c.azimuth = 25;
+    c.elevation = 40;
+    c.transmission = 0.5;
+    c.name = "transmission 0.5";
+    const ImagePtr light = checkTransmission(c, main);
+    // Deep in the shadow the light let through is the colour's share: red more than blue.
+    long warmer = 0, pixels = 0;
+    const ImagePtr cover = [&] {
+        NodeHarness h("ShadowMapProject");
+        apply(h, c, main);
+        return h.evaluate();
+    }();
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x)
+            if (cover->at(x, y, 3) > 0.99f) {
+                ++pixels;
+                warmer += light->at(x, y, 0) > light->at(x, y, 2) + 0.1f;
+                EXPECT_NEAR(light->at(x, y, 0), 0.4f, 0.05f) << x << ", " << y;
+            }
+    EXPECT_GT(pixels, 100);
+    EXPECT_EQ(warmer, pixels);
+    // The coverage itself does not change with transmission.
+    Case grey = c;
+    grey.transmission = 0;
+    EXPECT_EQ(maskGained(*cover, *groundOnly(grey, main)), 0);
+    EXPECT_EQ(maskGained(*groundOnly(grey, main), *cover), 0);
+    // Without transmission the light output is empty.
+    NodeHarness none("ShadowMapProject");
+    apply(none, grey, main);
+    EXPECT_TRUE(none.evaluateOutput("light")->dataWindow().empty());
+
+    // Two layers, the second a blue glass: each tints what passes it, on the ground and on the
+    // other; and with an area light.
+    const double yg = kH / 2.0 - (lowestOpaqueRow(main) + 1);
+    Image glass = figure(kW, kH, 150, groundRowAt(-60, c.D, c.horizonRow, yg), 80);
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) {
+            float* p = glass.dataWindow().contains(x, y) ? glass.pixel(x, y) : nullptr;
+            if (!p) continue;
+            p[0] = 0.1f * p[3];
+            p[1] = 0.3f * p[3];
+            p[2] = 0.9f * p[3];
+        }
+    Case two = c;
+    two.azimuth = -35;
+    two.elevation = 25;
+    two.other = &glass;
+    two.transmission = 0.4;
+    two.name = "transmission 0.4, two layers";
+    checkTransmission(two, main);
+    Case soft = c;
+    soft.lightRadius = 20;
+    soft.name = "transmission 0.5, light_radius 20";
+    checkTransmission(soft, main);
+}
+
+TEST(ShadowExtensions, ShadowGroupGivesTheLightLetThrough)
+{
+    // The group's output light is (opacity t, 0), t the node's light output (blurred as the shadow
+    // is; here blur_sigma 0): over a white background under the shadow layer (opacity s, black)
+    // it leaves exactly the light that passes, 1 - opacity s_c.
+    const Image main = mainFigure();
+    kage::testing::TempDir dir("kage_transmission_test");
+    WriteOptions exact;
+    exact.dataType = "float";
+    writeImage(dir.file("main.exr"), {{"", &main}}, exact);
+    const std::string text = R"({"kage": 1, "nodes": {
+      "character": {"type": "Read", "params": {"file": "main.exr"}},
+      "shadow": {"type": "Group", "file": "shadow.kage", "inputs": {"source": "character"},
+                 "params": {"transmission": 0.6, "overhead": "off", "opacity": 0.8}}}})";
+    const Graph graph = parseGraph(text, dir.file("shot.kage"), Registry::global());
+    const ExecGraph exec = compile(graph, Registry::global());
+    Cache cache;
+    Evaluator eval(exec, cache);
+    const ImagePtr layer = eval.pullImage(*exec.resolve("shadow"), 1, 0);
+    const ImagePtr light = eval.pullImage(*exec.resolve("shadow", "light"), 1, 0);
+    NodeHarness project("ShadowMapProject");
+    // The drawing as Read gives it (its data window may differ, and the map's texels with it).
+    const Image read = readImage(dir.file("main.exr"));
+    project.input("occluder", read).input("source", read).set("transmission", 0.6).set("overhead", "off");
+    const ImagePtr s = project.evaluate();
+    const ImagePtr t = project.evaluateOutput("light");
+    long checked = 0;
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) {
+            if (s->at(x, y, 3) < 0.5f) continue;
+            ++checked;
+            EXPECT_NEAR(layer->at(x, y, 3), 0.8f * s->at(x, y, 3), 1e-6f);
+            EXPECT_EQ(light->at(x, y, 3), 0.0f);
+            for (int ch = 0; ch < 3; ++ch) {
+                EXPECT_NEAR(light->at(x, y, ch), 0.8f * t->at(x, y, ch), 1e-6f) << x << ", " << y;
+                // White, then the shadow over it, then the light over that.
+                const float white = 1 - layer->at(x, y, 3) + layer->at(x, y, ch) + light->at(x, y, ch);
+                EXPECT_NEAR(white, 1 - 0.8f * (s->at(x, y, 3) - t->at(x, y, ch)), 1e-5f);
+            }
+        }
+    EXPECT_GT(checked, 100);
 }
 
 // ---- The casting shape ------------------------------------------------------------------------------
