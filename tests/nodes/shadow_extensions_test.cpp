@@ -149,6 +149,7 @@ struct Case {
     std::vector<std::pair<const Image*, double>> more;  // other_2, other_3 and their depths
     // The overhead case forced on with this many virtual lights (0: overhead off).
     int overheadLights = 0;
+    int mapResolution = 2048;
     const Image* matte = nullptr;
     std::optional<double> fade, range;
     int pcf = 1;
@@ -265,6 +266,7 @@ NodeHarness& apply(NodeHarness& h, const Case& c, const Image& occ)
     if (c.fade) h.set("fade", *c.fade);
     if (c.range) h.set("range", *c.range);
     h.set("pcf_radius", c.pcf);
+    if (c.mapResolution != 2048) h.set("map_resolution", c.mapResolution);
     if (c.bias) h.set("bias", *c.bias);
     if (c.lightRadius > 0) h.set("light_radius", c.lightRadius);
     if (c.contactSoftness > 0) h.set("contact_softness", c.contactSoftness);
@@ -642,7 +644,8 @@ struct Agreement {
     long nodeMask = 0, refMask = 0;
 };
 
-Agreement agree(const Image& node, const Image& ref)
+// The masks are s >= level: 0.5, or in the overhead case the model's 1 / (2N).
+Agreement agree(const Image& node, const Image& ref, double level = 0.5)
 {
     Agreement a;
     long inter = 0, uni = 0;
@@ -650,7 +653,7 @@ Agreement agree(const Image& node, const Image& ref)
     for (int y = 0; y < ref.frameHeight(); ++y)
         for (int x = 0; x < ref.frameWidth(); ++x) {
             const double sn = node.at(x, y, 3), sr = ref.at(x, y, 3);
-            const bool mn = sn >= 0.5, mr = sr >= 0.5;
+            const bool mn = sn >= level, mr = sr >= level;
             a.nodeMask += mn;
             a.refMask += mr;
             inter += mn && mr;
@@ -678,7 +681,7 @@ CaseRun check(const Case& c, const Image& occ = mainFigure(), bool mustBeVisible
     CaseRun r;
     r.node = h.evaluate();
     r.ref = Reference(c, occ).render();
-    r.agreement = agree(*r.node, r.ref);
+    r.agreement = agree(*r.node, r.ref, c.overheadLights > 0 ? 1.0 / (2 * c.overheadLights) : 0.5);
     std::printf("[ shadow+ ] %-40s IoU %.4f  mean|d| %.4f  mask px node %ld ref %ld\n", c.name.c_str(), r.agreement.iou, r.agreement.meanAbs,
                 r.agreement.nodeMask, r.agreement.refMask);
     EXPECT_GE(r.agreement.iou, 0.98) << c.name;
@@ -1527,6 +1530,43 @@ TEST(ShadowExtensions, ShadowGroupGivesTheLightLetThrough)
             }
         }
     EXPECT_GT(checked, 100);
+}
+
+TEST(ShadowExtensions, OverheadAreaLights)
+{
+    // The paper's overhead case with each virtual light a disc: the light nearly in the layer
+    // plane (elevation 82, so within the 10 degree threshold), N virtual lights about it, each
+    // light_radius 12 and sampled; held to the caster at the model's overhead mask level 1 / (2N)
+    // (below every non-zero value of the mean over points; the discs' mean is continuous). A tall
+    // figure, so that the blob under it is large enough to measure.
+    const Image tall = figure(kW, kH, 115, 150, 140);
+    for (int n : {4, 6}) {
+        Case c;
+        c.azimuth = 30;
+        c.elevation = 82;
+        c.overheadLights = n;
+        c.lightRadius = 12;
+        c.softSamples = n == 4 ? 128 : 80;  // within the node's budget of map texels
+        c.mapResolution = 1024;
+        c.name = "overhead " + std::to_string(n) + " discs of radius 12";
+        const CaseRun r = check(c, tall);
+        // The discs soften the blob: more partial pixels than the same virtual lights as points.
+        Case points = c;
+        points.lightRadius = 0;
+        points.name = "overhead " + std::to_string(n) + " points";
+        const CaseRun p = check(points, tall);
+        EXPECT_GT(partialPixels(*r.node, 0, kH), partialPixels(*p.node, 0, kH) * 11 / 10) << c.name;
+    }
+    Case dir;
+    dir.azimuth = -20;
+    dir.elevation = 83;
+    dir.directional = true;
+    dir.overheadLights = 4;
+    dir.lightRadius = 12;
+    dir.softSamples = 128;
+    dir.mapResolution = 1024;
+    dir.name = "overhead 4 discs, directional";
+    check(dir, tall);
 }
 
 // ---- The casting shape ------------------------------------------------------------------------------
