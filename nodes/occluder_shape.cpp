@@ -99,10 +99,15 @@ Image inflated(const Image& occ, double r)
     return img;
 }
 
-Image momentEllipse(const Image& occ)
+namespace {
+
+// The moment ellipse of the alpha in the rows from `firstRow` down.
+Image ellipseOfRows(const Image& occ, int firstRow)
 {
     const Box2i frame = occ.frame();
-    const Box2i src = intersect(occ.dataWindow(), frame);
+    Box2i src = intersect(occ.dataWindow(), frame);
+    src.y0 = std::max(src.y0, firstRow);
+    if (src.empty()) return Image(frame, Box2i{});
     double m0 = 0, mu = 0, mv = 0;
     for (int y = src.y0; y < src.y1; ++y)
         for (int x = src.x0; x < src.x1; ++x) {
@@ -144,6 +149,22 @@ Image momentEllipse(const Image& occ)
             setAlpha(img.pixel(x, y), float(hits) / float(ss * ss));
         }
     return img;
+}
+
+} // namespace
+
+Image momentEllipse(const Image& occ) { return ellipseOfRows(occ, occ.frame().y0); }
+
+Image contactEllipse(const Image& occ, double height)
+{
+    const Box2i win = intersect(occ.dataWindow(), occ.frame());
+    int lowest = -1;
+    for (int y = win.y0; y < win.y1; ++y)
+        for (int x = win.x0; x < win.x1; ++x)
+            if (occ.at(x, y, 3) >= 0.5f) lowest = y;
+    if (lowest < 0) return Image(occ.frame(), Box2i{});
+    // Rows j whose centre j + 0.5 lies at or below lowest + 1 - height.
+    return ellipseOfRows(occ, int(std::ceil(lowest + 0.5 - height)));
 }
 
 } // namespace kage::shadow

@@ -16,4 +16,9 @@ Image inflated(const Image& occluder, double r);
 // is (x - m)^T C^-1 (x - m) <= 4), anti-aliased by 4 x 4 samples a pixel. Empty alpha: empty.
 Image momentEllipse(const Image& occluder);
 
+// The same ellipse fitted to the contact: the moments of the alpha of the rows whose centres lie
+// within `height` pixels above the bottom edge of the lowest row holding alpha >= 0.5 (v >= j_max +
+// 1 - height), the part of the silhouette near the ground. Nothing with alpha >= 0.5: empty.
+Image contactEllipse(const Image& occluder, double height);
+
 } // namespace kage::shadow

@@ -275,7 +275,8 @@ private:
         addParam(floatParam("soft_radius", 0, 0, 1000, "the uniform part of that disc's radius, pixels in the occluder's plane: alone a uniform blur, with contact_softness a blend of the two; 0: none"));
         addParam(floatParam("light_radius", 0, 0, std::nullopt, "an area light: a disc of this radius, pixels, facing the pivot, sampled at soft_samples points (a directional light: the same disc seen at light_distance); 0: a point"));
         addParam(intParam("soft_samples", 32, 1, 1024, "samples of the area light's disc and of the contact-hardening disc"));
-        addParam(enumParam("shape", {"silhouette", "ellipse"}, "silhouette", "what casts: the occluder's silhouette, or the ellipse of its centroid and second moments (a stylised blob that follows the same light and ground)"));
+        addParam(enumParam("shape", {"silhouette", "ellipse", "contact"}, "silhouette", "what casts: the occluder's silhouette, the ellipse of its centroid and second moments, or that ellipse fitted to the contact, the rows within contact_height above its lowest opaque row (stylised blobs that follow the same light and ground)"));
+        addParam(autoDefault(floatParam("contact_height", 0, 0.5, std::nullopt, "with shape contact, the height above the bottom of the lowest opaque row of the rows the ellipse is fitted to, pixels; auto: a fifth of the silhouette's height")));
         addParam(floatParam("transmission", 0, 0, 1, "light transmission: how much of the occluders' own colour lets light through, in [0, 1]; the light let through comes out at the output light, and the Shadow group adds it to the shadow layer; 0: none, the shadow is grey"));
         addParam(floatParam("inflate", 0, -1000, 1000, "pixels by which the casting shape grows before it casts (negative: shrinks); 0 leaves it as it is"));
     }
@@ -289,10 +290,20 @@ private:
                ctx.getFloat("transmission") > 0;
     }
 
-    // The occluder as it casts: as given, or its moment ellipse, inflated or deflated.
+    // The occluder as it casts: as given, or its moment ellipse (of all of it or of its contact),
+    // inflated or deflated.
     static ImagePtr shaped(const Context& ctx, ImagePtr occ)
     {
-        if (ctx.getString("shape") == "ellipse") occ = std::make_shared<const Image>(momentEllipse(*occ));
+        const std::string shape = ctx.getString("shape");
+        if (shape == "ellipse") occ = std::make_shared<const Image>(momentEllipse(*occ));
+        if (shape == "contact") {
+            double height = ctx.isAuto("contact_height") ? 0 : ctx.getFloat("contact_height");
+            if (ctx.isAuto("contact_height")) {
+                const AlphaStats stats = measureAlpha(*occ);
+                height = (stats.lowestRow + 1 - stats.topRow) / 5.0;
+            }
+            occ = std::make_shared<const Image>(contactEllipse(*occ, height));
+        }
         const double grow = ctx.getFloat("inflate");
         if (grow != 0) occ = std::make_shared<const Image>(inflated(*occ, grow));
         return occ;

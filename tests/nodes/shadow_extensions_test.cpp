@@ -157,6 +157,8 @@ struct Case {
     double lightRadius = 0, contactSoftness = 0, softRadius = 0;
     int softSamples = 32;
     bool ellipse = false;
+    bool contact = false;  // shape contact
+    std::optional<double> contactHeight;  // nothing: auto
     double inflate = 0;
     double transmission = 0;
 };
@@ -187,12 +189,13 @@ Image inflateByHand(const Image& occ, double r)
     return out;
 }
 
-// The ellipse of the alpha's centroid and second moments, (x - m)^T C^-1 (x - m) <= 4, 4 x 4 samples.
-Image ellipseByHand(const Image& occ)
+// The ellipse of the alpha's centroid and second moments, (x - m)^T C^-1 (x - m) <= 4, 4 x 4 samples,
+// of the rows from y0 down.
+Image ellipseByHand(const Image& occ, int y0 = 0)
 {
     const int W = occ.frameWidth(), H = occ.frameHeight();
     double m = 0, su = 0, sv = 0;
-    for (int y = 0; y < H; ++y)
+    for (int y = y0; y < H; ++y)
         for (int x = 0; x < W; ++x) {
             const double a = occ.at(x, y, 3);
             m += a;
@@ -201,7 +204,7 @@ Image ellipseByHand(const Image& occ)
         }
     const double cu = su / m, cv = sv / m;
     double a11 = 0, a12 = 0, a22 = 0;
-    for (int y = 0; y < H; ++y)
+    for (int y = y0; y < H; ++y)
         for (int x = 0; x < W; ++x) {
             const double a = occ.at(x, y, 3);
             a11 += a * (x + 0.5 - cu) * (x + 0.5 - cu) / m;
@@ -222,6 +225,23 @@ Image ellipseByHand(const Image& occ)
             p[0] = p[1] = p[2] = p[3] = float(hits) / 16.0f;
         }
     return out;
+}
+
+// The moment ellipse of the contact: the rows whose centres lie within `height` of the bottom of
+// the lowest row with alpha >= 0.5; auto height: a fifth of the rows from the highest such row to it.
+Image contactByHand(const Image& occ, std::optional<double> height)
+{
+    int top = -1, bottom = -1;
+    for (int y = 0; y < occ.frameHeight(); ++y)
+        for (int x = 0; x < occ.frameWidth(); ++x)
+            if (occ.at(x, y, 3) >= 0.5f) {
+                if (top < 0) top = y;
+                bottom = y;
+            }
+    const double h = height.value_or((bottom + 1 - top) / 5.0);
+    int y0 = 0;
+    while (y0 + 0.5 < bottom + 1 - h) ++y0;
+    return ellipseByHand(occ, y0);
 }
 
 std::string num(double x)
@@ -273,6 +293,8 @@ NodeHarness& apply(NodeHarness& h, const Case& c, const Image& occ)
     if (c.softRadius > 0) h.set("soft_radius", c.softRadius);
     if (c.softSamples != 32) h.set("soft_samples", c.softSamples);
     if (c.ellipse) h.set("shape", "ellipse");
+    if (c.contact) h.set("shape", "contact");
+    if (c.contactHeight) h.set("contact_height", *c.contactHeight);
     if (c.inflate != 0) h.set("inflate", c.inflate);
     if (c.transmission != 0) h.set("transmission", c.transmission);
     return h;
@@ -308,7 +330,7 @@ struct Reference {
     Reference(const Case& cs, const Image& o) : c(cs), occ(o)
     {
         const auto shape = [&](const Image& drawn) {
-            Image img = c.ellipse ? ellipseByHand(drawn) : drawn;
+            Image img = c.ellipse ? ellipseByHand(drawn) : c.contact ? contactByHand(drawn, c.contactHeight) : drawn;
             return c.inflate != 0 ? inflateByHand(img, c.inflate) : img;
         };
         layers.push_back({&occ, shape(occ), c.mainDepth});
@@ -1609,6 +1631,73 @@ TEST(ShadowExtensions, EllipseShape)
     inflatedEllipse.inflate = 3;
     inflatedEllipse.name = "shape ellipse, inflate 3";
     check(inflatedEllipse);
+}
+
+namespace {
+
+// The top and bottom rows of a mask s >= 0.5 (-1 when empty).
+std::pair<int, int> maskRows(const Image& img)
+{
+    int top = -1, bottom = -1;
+    for (int y = 0; y < img.frameHeight(); ++y)
+        for (int x = 0; x < img.frameWidth(); ++x)
+            if (img.at(x, y, 3) >= 0.5f) {
+                if (top < 0) top = y;
+                bottom = y;
+            }
+    return {top, bottom};
+}
+
+} // namespace
+
+TEST(ShadowExtensions, ContactEllipseShape)
+{
+    // The blob fitted to the contact: the ellipse of the rows near the feet only, cast by the same
+    // light. It is smaller than the whole silhouette's ellipse and starts at the feet.
+    const Image main = mainFigure();
+    Case c;
+    c.azimuth = 25;
+    c.elevation = 22;
+    c.contact = true;
+    c.name = "shape contact (auto height)";
+    const CaseRun r = check(c);
+    Case whole = c;
+    whole.contact = false;
+    whole.ellipse = true;
+    const ImagePtr w = groundOnly(whole);
+    const long contactMask = r.agreement.nodeMask;
+    long wholeMask = 0;
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) wholeMask += w->at(x, y, 3) >= 0.5f;
+    std::printf("[ shadow+ ] mask px: contact ellipse %ld, whole ellipse %ld\n", contactMask, wholeMask);
+    EXPECT_LT(contactMask, wholeMask / 2);
+    // The blob touches the ground line under the feet: its shadow's nearest row is at the feet.
+    const int feet = lowestOpaqueRow(main) + 1;
+    const auto [top, bottom] = maskRows(*r.node);
+    EXPECT_GE(bottom, feet - 4) << "the blob's shadow starts at the feet";
+    EXPECT_LT(maskRows(*w).first, top) << "the whole ellipse's shadow reaches further";
+    // An explicit height, a point light behind, and a directional light on a ground at 60 degrees.
+    Case band = c;
+    band.contactHeight = 30;
+    band.azimuth = 150;
+    band.elevation = 35;
+    band.name = "shape contact, contact_height 30";
+    check(band);
+    Case tilted = c;
+    tilted.contactHeight = 16;
+    tilted.directional = true;
+    tilted.declination = 60;
+    tilted.name = "shape contact 16, directional, 60 degrees";
+    check(tilted);
+    // The height changes the blob.
+    EXPECT_LT(kage::testing::maskIoU(*r.node, *groundOnly(band), 3, 0.5), 0.9);
+}
+
+TEST(ShadowExtensions, ContactHeightMustBePositive)
+{
+    NodeHarness h("ShadowMapProject");
+    const std::string msg = kage::testing::errorMessage([&] { h.set("contact_height", 0); });
+    EXPECT_NE(msg.find("contact_height"), std::string::npos) << msg;
 }
 
 TEST(ShadowExtensions, ReceiverMatteClipsTheShadow)
