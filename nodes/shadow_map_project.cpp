@@ -277,7 +277,7 @@ private:
         addParam(intParam("soft_samples", 32, 1, 1024, "samples of the area light's disc and of the contact-hardening disc"));
         addParam(enumParam("shape", {"silhouette", "ellipse", "contact"}, "silhouette", "what casts: the occluder's silhouette, the ellipse of its centroid and second moments, or that ellipse fitted to the contact, the rows within contact_height above its lowest opaque row (stylised blobs that follow the same light and ground)"));
         addParam(autoDefault(floatParam("contact_height", 0, 0.5, std::nullopt, "with shape contact, the height above the bottom of the lowest opaque row of the rows the ellipse is fitted to, pixels; auto: a fifth of the silhouette's height")));
-        addParam(floatParam("transmission", 0, 0, 1, "light transmission: how much of the occluders' own colour lets light through, in [0, 1]; the light let through comes out at the output light, and the Shadow group adds it to the shadow layer; 0: none, the shadow is grey"));
+        addParam(floatParam("transmission", 0, 0, 1, "light transmission: how much of the occluders' own colour lets light through, in [0, 1]; the light let through comes out at the output light (the Shadow group's light: that times opacity, blurred, to composite over the picture with the shadow); 0: none"));
         addParam(floatParam("inflate", 0, -1000, 1000, "pixels by which the casting shape grows before it casts (negative: shrinks); 0 leaves it as it is"));
     }
 
@@ -285,9 +285,9 @@ private:
     static bool extended(const Context& ctx)
     {
         return !ctx.getBool("ground") || ctx.getBool("wall") || ctx.getBool("box") || ctx.getBool("step") || ctx.connected(kReceiverDepth) ||
-               ctx.connected(kOther) || ctx.connected(kOther2) || ctx.connected(kOther3) || ctx.getFloat("depth") != 0 || ctx.connected(kReceiverMatte) || !ctx.isAuto("fade") || !ctx.isAuto("range") ||
-               ctx.getFloat("contact_softness") > 0 || ctx.getFloat("soft_radius") > 0 || ctx.getFloat("light_radius") > 0 ||
-               ctx.getFloat("transmission") > 0;
+               ctx.connected(kOther) || ctx.connected(kOther2) || ctx.connected(kOther3) || ctx.getFloat("depth") != 0 ||
+               ctx.connected(kReceiverMatte) || !ctx.isAuto("fade") || !ctx.isAuto("range") || ctx.getFloat("contact_softness") > 0 ||
+               ctx.getFloat("soft_radius") > 0 || ctx.getFloat("light_radius") > 0 || ctx.getFloat("transmission") > 0;
     }
 
     // The occluder as it casts: as given, or its moment ellipse (of all of it or of its contact),
@@ -297,16 +297,19 @@ private:
         const std::string shape = ctx.getString("shape");
         if (shape == "ellipse") occ = std::make_shared<const Image>(momentEllipse(*occ));
         if (shape == "contact") {
-            double height = ctx.isAuto("contact_height") ? 0 : ctx.getFloat("contact_height");
-            if (ctx.isAuto("contact_height")) {
-                const AlphaStats stats = measureAlpha(*occ);
-                height = (stats.lowestRow + 1 - stats.topRow) / 5.0;
-            }
+            const double height = ctx.isAuto("contact_height") ? autoContactHeight(*occ) : ctx.getFloat("contact_height");
             occ = std::make_shared<const Image>(contactEllipse(*occ, height));
         }
         const double grow = ctx.getFloat("inflate");
         if (grow != 0) occ = std::make_shared<const Image>(inflated(*occ, grow));
         return occ;
+    }
+
+    // A fifth of the silhouette's height (its rows holding alpha >= 0.5, highest to lowest).
+    static double autoContactHeight(const Image& occ)
+    {
+        const AlphaStats stats = measureAlpha(occ);
+        return (stats.lowestRow + 1 - stats.topRow) / 5.0;
     }
 
     static ImagePtr frameInput(const Context& ctx, int input, const char* name, Box2i frame)
@@ -357,8 +360,8 @@ private:
         return out;
     }
 
-    Cast extendedShadow(const Context& ctx, const ImagePtr& occ, const Camera& cam, const Ground& ground, const LightSamples& sampled,
-                          bool overhead, double depth) const
+    Cast extendedShadow(const Context& ctx, const ImagePtr& occ, const Camera& cam, const Ground& ground, const LightSamples& sampled, bool overhead,
+                        double depth) const
     {
         const std::vector<Light>& lights = sampled.lights;
         const Box2i frame = occ->frame();
@@ -456,10 +459,10 @@ private:
         // The ground alone shades nothing it receives on; a wall, box or step can.
         const bool occluding = prims.wall || !prims.blocks.empty();
         Image out(frame, region);
-        Image light(frame, transmits ? region : Box2i{});
+        Image passed(frame, transmits ? region : Box2i{});  // the light let through
         kage::parallelFor(region.y0, region.y1, [&](int j) {
             float* o = out.row(j);
-            float* t = transmits ? light.row(j) : nullptr;
+            float* t = transmits ? passed.row(j) : nullptr;
             std::vector<double> groupSum(size_t(sampled.groups));
             std::vector<int> groupCount(size_t(sampled.groups));
             // Per channel and group, with transmission: the shadow s_c of what the layers stop.
@@ -543,8 +546,8 @@ private:
         const Box2i bounds = out.nonZeroBounds();
         Image shadow = bounds == region ? std::move(out) : out.windowed(bounds);
         if (!transmits) return {std::move(shadow), Image(frame, Box2i{})};
-        const Box2i lit = light.nonZeroBounds();
-        return {std::move(shadow), lit == region ? std::move(light) : light.windowed(lit)};
+        const Box2i lit = passed.nonZeroBounds();
+        return {std::move(shadow), lit == region ? std::move(passed) : passed.windowed(lit)};
     }
 
     static double referenceFrame(const Context& ctx)
