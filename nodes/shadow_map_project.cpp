@@ -9,7 +9,7 @@
 // layer's longer side.
 //
 // Past the paper (docs/shadow-extensions.md) the same maps serve other receivers and occluders: a
-// wall, a box, a step, a depth image and a second occluder layer at its own depth, with fade, range,
+// wall, a box, a step, a depth image and more occluder layers each at its own depth, with fade, range,
 // contact hardening, an area light and a reshaped occluder. Those take a general path that finds
 // each pixel's nearest receiver; the paper's ground-only cast keeps its own, unchanged path.
 #include "core/parallel.h"
@@ -32,7 +32,14 @@ namespace {
 using namespace shadow;
 
 // Input ports past the paper's two.
-constexpr int kReceiverDepth = 2, kOther = 3, kReceiverMatte = 4;
+constexpr int kReceiverDepth = 2, kOther = 3, kReceiverMatte = 4, kOther2 = 5, kOther3 = 6;
+
+// The occluder layers beside the character: each input with the parameter of its depth.
+struct OtherLayer {
+    int input;
+    const char *name, *depth;
+};
+constexpr OtherLayer kOtherLayers[] = {{kOther, "other", "other_depth"}, {kOther2, "other_2", "other_2_depth"}, {kOther3, "other_3", "other_3_depth"}};
 
 class ShadowMapProject final : public NodeType {
 public:
@@ -41,9 +48,12 @@ public:
         addInput({"occluder", imagePort, false, "the occluder matte in the layer plane (after simplification)"});
         addInput({"source", imagePort, true, "the raw character, whose alpha fixes the ground row and the pivot; unconnected: the occluder"});
         addInput({"receiver_depth", imagePort, true, "a background's depth: world z (toward the viewer, the layer plane 0) in the channel depth_channel, per output pixel; unprojected through the camera into receiver points"});
-        addInput({"other", imagePort, true, "a second occluder layer (its alpha) at depth other_depth; with it both layers' opaque pixels receive shadow too"});
+        addInput({"other", imagePort, true, "a second occluder layer (its alpha) at depth other_depth; with more than one layer every layer's opaque pixels receive shadow too"});
         addInput({"receiver_matte", imagePort, true, "the shadow is multiplied by this image's alpha: where the background's floor really is"});
+        addInput({"other_2", imagePort, true, "a third occluder layer (its alpha) at depth other_2_depth; it casts and receives as other does"});
+        addInput({"other_3", imagePort, true, "a fourth occluder layer (its alpha) at depth other_3_depth; it casts and receives as other does"});
         addOutput({"out", imagePort, false, "shadow coverage s in all four channels"});
+        addOutput({"light", imagePort, false, "with transmission, the light the occluders let through, s - s_c per channel c, in RGB (alpha 0); empty without"});
         ParamSpec distanceSpec = autoDefault(inPixels(floatParam("camera_distance", 0, 1, std::nullopt, "distance D of the camera from the layer plane, pixels; inf: an orthographic camera (parallel rays along -z; a level ground is then edge-on and shows nothing); auto: 3 H")));
         distanceSpec.allowInfinity = true;
         addParam(distanceSpec);
@@ -79,7 +89,27 @@ public:
         h.append(ctx.inputHash(stats, referenceFrame(ctx), 0));
     }
 
-    Result compute(const Context& ctx, int) const override
+    Result compute(const Context& ctx, int output) const override
+    {
+        if (ctx.getFloat("transmission") > 0) {
+            // One cast makes both outputs: the second one asked finds it cached.
+            Hasher h;
+            hash(ctx, -1, h);
+            const std::shared_ptr<const Cast> both = ctx.memo<Cast>(h.finish(), [&] { return cast(ctx); });
+            return Result::image(output == 0 ? both->shadow : both->light);
+        }
+        if (output == 1) return Result::image(Image(ctx.inputImage(0)->frame(), Box2i{}));
+        return Result::image(cast(ctx).shadow);
+    }
+
+private:
+    // The two outputs: the coverage, and (with transmission) the light let through.
+    struct Cast {
+        Image shadow, light;
+        size_t bytes() const { return shadow.bytes() + light.bytes(); }
+    };
+
+    Cast cast(const Context& ctx) const
     {
         const ImagePtr occ = shaped(ctx, ctx.inputImage(0));
         const double W = occ->frameWidth(), H = occ->frameHeight();
@@ -94,11 +124,23 @@ public:
         cam.H = H;
         cam.D = ctx.isAuto("camera_distance") ? 3 * H : ctx.getFloat("camera_distance");
         cam.cy = H / 2 - (ctx.isAuto("horizon_row") ? H / 2 : ctx.getFloat("horizon_row"));
-        const double groundRow = ctx.isAuto("ground_row") ? ref.lowestRow + 1 : ctx.getFloat("ground_row");
+        double groundRow = ctx.isAuto("ground_row") ? ref.lowestRow + 1 : ctx.getFloat("ground_row");
+        // The character at its own depth (docs/shadow-extensions.md): the ground passes under its
+        // feet there, through the line at world y yFeet, z `depth`; the pivot stands on that line.
+        const double depth = ctx.getFloat("depth");
+        if (!cam.orthographic() && !(depth < cam.D))
+            ctx.fail("parameter 'depth' " + std::to_string(depth) + " puts the character's layer behind the camera (camera_distance " + std::to_string(cam.D) + ")");
+        const double layerScale = cam.scaleAt(depth);
+        double yFeet = 0;
+        if (depth != 0) {
+            yFeet = cam.cy + layerScale * (H / 2 - groundRow - cam.cy);
+            const double th = glm::radians(declination);
+            groundRow = H / 2 - (yFeet + depth * std::cos(th) / std::sin(th));
+        }
         const Value shift = ctx.param("shift");
         const Ground ground = Ground::make(H, groundRow, declination, {shift.v[0], shift.v[1]});
 
-        const glm::dvec3 pivot(ref.medianU - W / 2, ground.yg, 0);
+        const glm::dvec3 pivot = depth == 0 ? glm::dvec3(ref.medianU - W / 2, ground.yg, 0) : glm::dvec3(layerScale * (ref.medianU - W / 2), yFeet, depth);
         Light light;
         light.directional = ctx.getString("light_type") == "directional";
         light.omega = Light::direction(ctx.getFloat("light_azimuth"), ctx.getFloat("light_elevation"));
@@ -128,7 +170,7 @@ public:
             // frame. An empty current frame keeps offset 0.
             const std::shared_ptr<const AlphaStats> nowStats = currentStats(ctx);
             const AlphaStats& now = *nowStats;
-            if (now.count > 0) light.position.x += now.medianU - ref.medianU;
+            if (now.count > 0) light.position.x += layerScale * (now.medianU - ref.medianU);
         }
 
         std::vector<Light> lights;
@@ -151,7 +193,7 @@ public:
         const Box2i frame = occ->frame();
         const Box2i request = frame.grown(ctx.overscan());
         const Box2i occWin = intersect(occ->dataWindow(), frame);
-        if (extended(ctx)) return extendedShadow(ctx, occ, cam, ground, areaSamples(ctx, lights, pivot, distance), overhead);
+        if (extended(ctx)) return extendedShadow(ctx, occ, cam, ground, areaSamples(ctx, lights, pivot, distance), overhead, depth);
         // The lights that reach the ground's lit side; a single light must, virtual lights each count
         // only where they do.
         std::vector<Light> lit;
@@ -159,8 +201,7 @@ public:
             if (l.lights(ground)) lit.push_back(l);
         // No shadow at all: nothing to occlude, the camera sees the ground's underside, or no light
         // is above it.
-        if (occWin.empty() || !cam.seesSide(ground.n, ground.origin()) || lit.empty())
-            return Result::image(Image(frame, Box2i{}));
+        if (occWin.empty() || !cam.seesSide(ground.n, ground.origin()) || lit.empty()) return {Image(frame, Box2i{}), Image(frame, Box2i{})};
 
         const int pcf = ctx.getInt("pcf_radius");
         const double bias = ctx.getFloat("bias");
@@ -201,13 +242,12 @@ public:
             }
         });
         const Box2i bounds = out.nonZeroBounds();
-        return Result::image(bounds == region ? std::move(out) : out.windowed(bounds));
+        return {bounds == region ? std::move(out) : out.windowed(bounds), Image(frame, Box2i{})};
     }
 
-private:
     static int statsInput(const Context& ctx) { return ctx.connected(1) ? 1 : 0; }
 
-    // Past the paper (docs/shadow-extensions.md): receivers beside the ground, a second occluder at
+    // Past the paper (docs/shadow-extensions.md): receivers beside the ground, occluder layers each at
     // its own depth, a receiver matte, and the fade and range of the cast.
     void addExtensionParams()
     {
@@ -225,14 +265,19 @@ private:
         addParam(inPixels(floatParam("step_distance", 30, std::nullopt, std::nullopt, "distance of the step's riser from the ground line along the receding direction, pixels")));
         addParam(inPixels(floatParam("step_height", 20, 0, std::nullopt, "height of the step above the ground, pixels")));
         addParam(enumParam("depth_channel", {"r", "g", "b", "a"}, "r", "the channel of receiver_depth that holds world z"));
+        addParam(inPixels(floatParam("depth", 0, std::nullopt, std::nullopt, "world z of the character's layer (the occluder and source), pixels; the layer is scaled by (D - z) / D so it projects as drawn, and the ground passes under its feet at that depth; 0: the layer plane")));
         addParam(inPixels(floatParam("other_depth", -60, std::nullopt, std::nullopt, "world z of the other occluder layer (negative: behind the character), pixels; the layer is scaled by (D - z) / D so it projects as drawn")));
+        addParam(inPixels(floatParam("other_2_depth", -120, std::nullopt, std::nullopt, "world z of the occluder layer other_2, pixels; scaled as other is")));
+        addParam(inPixels(floatParam("other_3_depth", -180, std::nullopt, std::nullopt, "world z of the occluder layer other_3, pixels; scaled as other is")));
         addParam(autoDefault(inPixels(floatParam("fade", 0, 0.001, std::nullopt, "the shadow thins linearly to nothing at this distance from the occluder point that casts it, pixels; auto: no fade"))));
         addParam(autoDefault(inPixels(floatParam("range", 0, 0, std::nullopt, "occluder points further than this from the receiver point cast nothing, pixels; auto: unlimited"))));
         addParam(floatParam("contact_softness", 0, 0, 10, "contact hardening: the shadow at G is the occluder's alpha averaged over a disc of radius soft_radius + contact_softness |G - Q| about the point Q that casts it, so it is sharp at the contact and soft far from it; 0: off"));
         addParam(inPixels(floatParam("soft_radius", 0, 0, 1000, "the uniform part of that disc's radius, pixels in the occluder's plane: alone a uniform blur, with contact_softness a blend of the two; 0: none")));
         addParam(inPixels(floatParam("light_radius", 0, 0, std::nullopt, "an area light: a disc of this radius, pixels, facing the pivot, sampled at soft_samples points (a directional light: the same disc seen at light_distance); 0: a point")));
         addParam(intParam("soft_samples", 32, 1, 1024, "samples of the area light's disc and of the contact-hardening disc"));
-        addParam(enumParam("shape", {"silhouette", "ellipse"}, "silhouette", "what casts: the occluder's silhouette, or the ellipse of its centroid and second moments (a stylised blob that follows the same light and ground)"));
+        addParam(enumParam("shape", {"silhouette", "ellipse", "contact"}, "silhouette", "what casts: the occluder's silhouette, the ellipse of its centroid and second moments, or that ellipse fitted to the contact, the rows within contact_height above its lowest opaque row (stylised blobs that follow the same light and ground)"));
+        addParam(autoDefault(inPixels(floatParam("contact_height", 0, 0.5, std::nullopt, "with shape contact, the height above the bottom of the lowest opaque row of the rows the ellipse is fitted to, pixels; auto: a fifth of the silhouette's height"))));
+        addParam(floatParam("transmission", 0, 0, 1, "light transmission: how much of the occluders' own colour lets light through, in [0, 1]; the light let through comes out at the output light (the Shadow group's light: that times opacity, blurred, to composite over the picture with the shadow); 0: none"));
         addParam(inPixels(floatParam("inflate", 0, -1000, 1000, "pixels by which the casting shape grows before it casts (negative: shrinks); 0 leaves it as it is")));
     }
 
@@ -240,17 +285,31 @@ private:
     static bool extended(const Context& ctx)
     {
         return !ctx.getBool("ground") || ctx.getBool("wall") || ctx.getBool("box") || ctx.getBool("step") || ctx.connected(kReceiverDepth) ||
-               ctx.connected(kOther) || ctx.connected(kReceiverMatte) || !ctx.isAuto("fade") || !ctx.isAuto("range") ||
-               ctx.getFloat("contact_softness") > 0 || ctx.getFloat("soft_radius") > 0 || ctx.getFloat("light_radius") > 0;
+               ctx.connected(kOther) || ctx.connected(kOther2) || ctx.connected(kOther3) || ctx.getFloat("depth") != 0 ||
+               ctx.connected(kReceiverMatte) || !ctx.isAuto("fade") || !ctx.isAuto("range") || ctx.getFloat("contact_softness") > 0 ||
+               ctx.getFloat("soft_radius") > 0 || ctx.getFloat("light_radius") > 0 || ctx.getFloat("transmission") > 0;
     }
 
-    // The occluder as it casts: as given, or its moment ellipse, inflated or deflated.
+    // The occluder as it casts: as given, or its moment ellipse (of all of it or of its contact),
+    // inflated or deflated.
     static ImagePtr shaped(const Context& ctx, ImagePtr occ)
     {
-        if (ctx.getString("shape") == "ellipse") occ = std::make_shared<const Image>(momentEllipse(*occ));
+        const std::string shape = ctx.getString("shape");
+        if (shape == "ellipse") occ = std::make_shared<const Image>(momentEllipse(*occ));
+        if (shape == "contact") {
+            const double height = ctx.isAuto("contact_height") ? autoContactHeight(*occ) : ctx.getFloat("contact_height");
+            occ = std::make_shared<const Image>(contactEllipse(*occ, height));
+        }
         const double grow = ctx.getFloat("inflate");
         if (grow != 0) occ = std::make_shared<const Image>(inflated(*occ, grow));
         return occ;
+    }
+
+    // A fifth of the silhouette's height (its rows holding alpha >= 0.5, highest to lowest).
+    static double autoContactHeight(const Image& occ)
+    {
+        const AlphaStats stats = measureAlpha(occ);
+        return (stats.lowestRow + 1 - stats.topRow) / 5.0;
     }
 
     static ImagePtr frameInput(const Context& ctx, int input, const char* name, Box2i frame)
@@ -301,28 +360,33 @@ private:
         return out;
     }
 
-    Result extendedShadow(const Context& ctx, const ImagePtr& occ, const Camera& cam, const Ground& ground, const LightSamples& sampled,
-                          bool overhead) const
+    Cast extendedShadow(const Context& ctx, const ImagePtr& occ, const Camera& cam, const Ground& ground, const LightSamples& sampled, bool overhead,
+                        double depth) const
     {
         const std::vector<Light>& lights = sampled.lights;
         const Box2i frame = occ->frame();
         const Box2i request = frame.grown(ctx.overscan());
 
-        // The occluder layers: the character in the layer plane, and the other at its depth. Each
+        // The occluder layers: the character at `depth`, and each other layer at its own. Each
         // casts with its shape (img) and receives where it is drawn (drawn: before shape and inflate).
+        // With transmission a layer's colour (the character's: the source's for the first, the
+        // layer as drawn for the others) tints the light it lets through.
         struct Layer {
             ImagePtr img, drawn;
             double z = 0;
             Box2i win;
+            ImagePtr colour;
         };
-        std::vector<Layer> layers{{occ, ctx.inputImage(0), 0, intersect(occ->dataWindow(), frame)}};
-        if (ctx.connected(kOther)) {
-            const double z = ctx.getFloat("other_depth");
+        std::vector<Layer> layers{{occ, ctx.inputImage(0), depth, intersect(occ->dataWindow(), frame), ctx.inputImage(statsInput(ctx))}};
+        for (const OtherLayer& o : kOtherLayers) {
+            if (!ctx.connected(o.input)) continue;
+            const double z = ctx.getFloat(o.depth);
             if (!cam.orthographic() && !(z < cam.D))
-                ctx.fail("parameter 'other_depth' " + std::to_string(z) + " puts the other layer behind the camera (camera_distance " + std::to_string(cam.D) + ")");
-            const ImagePtr drawn = frameInput(ctx, kOther, "other", frame);
+                ctx.fail(std::string("parameter '") + o.depth + "' " + std::to_string(z) + " puts the layer " + o.name + " behind the camera (camera_distance " +
+                         std::to_string(cam.D) + ")");
+            const ImagePtr drawn = frameInput(ctx, o.input, o.name, frame);
             const ImagePtr other = shaped(ctx, drawn);
-            layers.push_back({other, drawn, z, intersect(other->dataWindow(), frame)});
+            layers.push_back({other, drawn, z, intersect(other->dataWindow(), frame), drawn});
         }
         const bool layersReceive = layers.size() > 1;
 
@@ -352,31 +416,39 @@ private:
         // maps[l][k]: light l, layer k; a layer with nothing in the frame has no map. Every light
         // sample has its own maps, so their total is bounded (a gibibyte of texels) before any is made.
         double texels = 0;
+        const double transmission = ctx.getFloat("transmission");
+        const bool transmits = transmission > 0;
         for (const Layer& layer : layers)
-            if (!layer.win.empty()) texels += ShadowMap::layout(cam, layer.win, ctx.getInt("map_resolution"), layer.z).texels();
+            if (!layer.win.empty()) texels += ShadowMap::layout(cam, layer.win, ctx.getInt("map_resolution"), layer.z).texels() * (transmits ? 4 : 1);
         if (texels * double(lights.size()) > double(1 << 27))
             ctx.fail("parameter 'soft_samples' " + std::to_string(ctx.getInt("soft_samples")) + " with " + std::to_string(lights.size()) +
                      " light samples in all makes " + std::to_string(long(texels * double(lights.size()))) +
                      " shadow map texels; lower soft_samples, overhead_lights or map_resolution");
         std::vector<std::vector<std::optional<ShadowMap>>> maps(lights.size());
+        // With transmission, tinted[l][k][c]: the map of what layer k stops of channel c.
+        std::vector<std::vector<std::vector<ShadowMap>>> tinted(lights.size());
         bool anything = false;
         for (size_t l = 0; l < lights.size(); ++l)
             for (const Layer& layer : layers) {
+                tinted[l].emplace_back();
                 if (layer.win.empty()) {
                     maps[l].emplace_back();
                     continue;
                 }
                 maps[l].push_back(render(ctx, *layer.img, layer.win, cam, lights[l], layer.z));
+                if (transmits)
+                    for (int c = 0; c < 3; ++c) tinted[l].back().push_back(transmitted(*maps[l].back(), *layer.colour, transmission, c));
                 anything = true;
             }
-        if (!anything) return Result::image(Image(frame, Box2i{}));
+        if (!anything) return {Image(frame, Box2i{}), Image(frame, Box2i{})};
 
         // The ground alone is bounded by the cast of the maps' footprints, as in the paper's case;
         // other receivers may be anywhere in the request.
         Box2i region = request;
         // A soft shadow reaches past the hard one's footprint.
         const bool soft = extras.contactSoftness > 0 || extras.softRadius > 0 || ctx.getFloat("light_radius") > 0;
-        if (prims.ground && !prims.wall && prims.blocks.empty() && !depthImg && !layersReceive && !soft) {
+        // (The bound casts from the layer plane: a character at another depth takes the whole request.)
+        if (prims.ground && !prims.wall && prims.blocks.empty() && !depthImg && !layersReceive && !soft && layers[0].z == 0) {
             Box2i reach;
             for (size_t l = 0; l < lights.size(); ++l)
                 if (maps[l][0]) reach = unite(reach, shadowBounds(*maps[l][0], cam, ground, lights[l], request, pcf));
@@ -387,10 +459,14 @@ private:
         // The ground alone shades nothing it receives on; a wall, box or step can.
         const bool occluding = prims.wall || !prims.blocks.empty();
         Image out(frame, region);
+        Image passed(frame, transmits ? region : Box2i{});  // the light let through
         kage::parallelFor(region.y0, region.y1, [&](int j) {
             float* o = out.row(j);
+            float* t = transmits ? passed.row(j) : nullptr;
             std::vector<double> groupSum(size_t(sampled.groups));
             std::vector<int> groupCount(size_t(sampled.groups));
+            // Per channel and group, with transmission: the shadow s_c of what the layers stop.
+            std::vector<double> groupSumC(transmits ? 3 * size_t(sampled.groups) : 0);
             for (int i = region.x0; i < region.x1; ++i, o += 4) {
                 const double u = i + 0.5, v = j + 0.5;
                 // The nearest receiver: the primitives, the depth image's point, the opaque layers.
@@ -407,29 +483,35 @@ private:
                     for (size_t k = 0; k < layers.size(); ++k)
                         if (layers[k].drawn->at(i, j, 3) >= 0.5f) offer(cam.layerPointAt(u, v, layers[k].z), int(k));
                 float s = 0;
+                float sc[3] = {0, 0, 0};
                 if (hit && hit->receives) {
                     const glm::dvec3 g = hit->ground ? ground.unshift(hit->p) : hit->p;
                     // Per group (a light, or a virtual light): the mean of its samples that count.
                     std::fill(groupSum.begin(), groupSum.end(), 0.0);
                     std::fill(groupCount.begin(), groupCount.end(), 0);
+                    std::fill(groupSumC.begin(), groupSumC.end(), 0.0);
                     for (size_t l = 0; l < lights.size(); ++l) {
                         const Light& light = lights[l];
                         if (!lightsFace(light, *hit) || (occluding && prims.shades(hit->p, light, cam, ground))) continue;
                         // Light passes each layer in turn; a layer casts nothing on itself.
-                        double through = 1;
+                        double through = 1, throughC[3] = {1, 1, 1};
                         bool across = false;
                         for (size_t k = 0; k < layers.size(); ++k) {
                             if (int(k) == hit->layer || !maps[l][k]) continue;
                             const double side = light.directional ? light.omega.z : light.position.z - layers[k].z;
                             across = across || side * (g.z - layers[k].z) < 0;
                             through *= 1 - lookup<true>(*maps[l][k], light, g, pcf, bias, &extras);
+                            if (transmits)
+                                for (int c = 0; c < 3; ++c) throughC[c] *= 1 - lookup<true>(tinted[l][k][size_t(c)], light, g, pcf, bias, &extras);
                         }
                         // A virtual light counts only from the other side of an occluder's plane.
                         if (overhead && !across) continue;
                         groupSum[size_t(sampled.group[l])] += 1 - through;
                         ++groupCount[size_t(sampled.group[l])];
+                        if (transmits)
+                            for (int c = 0; c < 3; ++c) groupSumC[3 * size_t(sampled.group[l]) + size_t(c)] += 1 - throughC[c];
                     }
-                    double sum = 0, best = 0;
+                    double sum = 0, best = 0, sumC[3] = {0, 0, 0}, bestC[3] = {0, 0, 0};
                     int counted = 0;
                     for (int k = 0; k < sampled.groups; ++k) {
                         if (!groupCount[size_t(k)]) continue;
@@ -437,15 +519,36 @@ private:
                         ++counted;
                         sum += v;
                         best = std::max(best, v);
+                        if (transmits)
+                            for (int c = 0; c < 3; ++c) {
+                                const double vc = groupSumC[3 * size_t(k) + size_t(c)] / groupCount[size_t(k)];
+                                sumC[c] += vc;
+                                bestC[c] = std::max(bestC[c], vc);
+                            }
                     }
-                    if (counted) s = float(overhead && unionCombine ? best : sum / counted);
+                    if (counted) {
+                        s = float(overhead && unionCombine ? best : sum / counted);
+                        for (int c = 0; c < 3; ++c) sc[c] = float(overhead && unionCombine ? bestC[c] : sumC[c] / counted);
+                    }
                 }
-                if (matte) s *= std::clamp(matte->at(i, j, 3), 0.0f, 1.0f);
+                if (matte) {
+                    const float m = std::clamp(matte->at(i, j, 3), 0.0f, 1.0f);
+                    s *= m;
+                    for (float& v : sc) v *= m;
+                }
                 o[0] = o[1] = o[2] = o[3] = s;
+                if (t) {
+                    for (int c = 0; c < 3; ++c) t[c] = std::max(0.0f, s - sc[c]);
+                    t[3] = 0;
+                    t += 4;
+                }
             }
         });
         const Box2i bounds = out.nonZeroBounds();
-        return Result::image(bounds == region ? std::move(out) : out.windowed(bounds));
+        Image shadow = bounds == region ? std::move(out) : out.windowed(bounds);
+        if (!transmits) return {std::move(shadow), Image(frame, Box2i{})};
+        const Box2i lit = passed.nonZeroBounds();
+        return {std::move(shadow), lit == region ? std::move(passed) : passed.windowed(lit)};
     }
 
     static double referenceFrame(const Context& ctx)

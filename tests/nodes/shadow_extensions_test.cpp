@@ -15,6 +15,11 @@
 // masks s >= 0.5 and a mean absolute difference <= 0.02 over their union.
 #include "core/error.h"
 #include "core/image.h"
+#include "core/image_io.h"
+#include "graph/evaluator.h"
+#include "graph/exec.h"
+#include "graph/format.h"
+#include "graph/registry.h"
 #include "graph/testing.h"
 
 #include <gtest/gtest.h>
@@ -140,6 +145,11 @@ struct Case {
     const Image* depth = nullptr;  // world z in R
     const Image* other = nullptr;
     double otherDepth = -60;
+    double mainDepth = 0;  // the character's own depth
+    std::vector<std::pair<const Image*, double>> more;  // other_2, other_3 and their depths
+    // The overhead case forced on with this many virtual lights (0: overhead off).
+    int overheadLights = 0;
+    int mapResolution = 2048;
     const Image* matte = nullptr;
     std::optional<double> fade, range;
     int pcf = 1;
@@ -147,7 +157,10 @@ struct Case {
     double lightRadius = 0, contactSoftness = 0, softRadius = 0;
     int softSamples = 32;
     bool ellipse = false;
+    bool contact = false;  // shape contact
+    std::optional<double> contactHeight;  // nothing: auto
     double inflate = 0;
+    double transmission = 0;
 };
 
 // ---- The occluder's shape, by brute force --------------------------------------------------------
@@ -176,12 +189,13 @@ Image inflateByHand(const Image& occ, double r)
     return out;
 }
 
-// The ellipse of the alpha's centroid and second moments, (x - m)^T C^-1 (x - m) <= 4, 4 x 4 samples.
-Image ellipseByHand(const Image& occ)
+// The ellipse of the alpha's centroid and second moments, (x - m)^T C^-1 (x - m) <= 4, 4 x 4 samples,
+// of the rows from y0 down.
+Image ellipseByHand(const Image& occ, int y0 = 0)
 {
     const int W = occ.frameWidth(), H = occ.frameHeight();
     double m = 0, su = 0, sv = 0;
-    for (int y = 0; y < H; ++y)
+    for (int y = y0; y < H; ++y)
         for (int x = 0; x < W; ++x) {
             const double a = occ.at(x, y, 3);
             m += a;
@@ -190,7 +204,7 @@ Image ellipseByHand(const Image& occ)
         }
     const double cu = su / m, cv = sv / m;
     double a11 = 0, a12 = 0, a22 = 0;
-    for (int y = 0; y < H; ++y)
+    for (int y = y0; y < H; ++y)
         for (int x = 0; x < W; ++x) {
             const double a = occ.at(x, y, 3);
             a11 += a * (x + 0.5 - cu) * (x + 0.5 - cu) / m;
@@ -213,6 +227,23 @@ Image ellipseByHand(const Image& occ)
     return out;
 }
 
+// The moment ellipse of the contact: the rows whose centres lie within `height` of the bottom of
+// the lowest row with alpha >= 0.5; auto height: a fifth of the rows from the highest such row to it.
+Image contactByHand(const Image& occ, std::optional<double> height)
+{
+    int top = -1, bottom = -1;
+    for (int y = 0; y < occ.frameHeight(); ++y)
+        for (int x = 0; x < occ.frameWidth(); ++x)
+            if (occ.at(x, y, 3) >= 0.5f) {
+                if (top < 0) top = y;
+                bottom = y;
+            }
+    const double h = height.value_or((bottom + 1 - top) / 5.0);
+    int y0 = 0;
+    while (y0 + 0.5 < bottom + 1 - h) ++y0;
+    return ellipseByHand(occ, y0);
+}
+
 std::string num(double x)
 {
     if (std::isinf(x)) return "\"inf\"";
@@ -231,8 +262,9 @@ NodeHarness& apply(NodeHarness& h, const Case& c, const Image& occ)
     if (c.shiftX != 0 || c.shiftD != 0) h.set("shift", "[" + num(c.shiftX) + ", " + num(c.shiftD) + "]");
     if (c.directional) h.set("light_type", "directional");
     h.set("light_azimuth", c.azimuth).set("light_elevation", c.elevation).set("light_distance", c.lightDistance);
-    // The cases here are never the overhead case; keep it off so that an edge-on layer is not one.
-    h.set("overhead", "off");
+    // Unless a case asks for it, never the overhead case, so that an edge-on layer is not one.
+    if (c.overheadLights > 0) h.set("overhead", "on").set("overhead_lights", c.overheadLights);
+    else h.set("overhead", "off");
     if (!c.ground) h.set("ground", "false");
     if (c.wall) {
         h.set("wall", "true").set("wall_distance", c.wall->distance).set("wall_angle", c.wall->angle);
@@ -245,17 +277,26 @@ NodeHarness& apply(NodeHarness& h, const Case& c, const Image& occ)
     if (c.step) h.set("step", "true").set("step_distance", c.step->distance).set("step_height", c.step->height);
     if (c.depth) h.input("receiver_depth", *c.depth);
     if (c.other) h.input("other", *c.other).set("other_depth", c.otherDepth);
+    if (c.mainDepth != 0) h.set("depth", c.mainDepth);
+    for (size_t k = 0; k < c.more.size(); ++k) {
+        const std::string port = "other_" + std::to_string(k + 2);
+        h.input(port, *c.more[k].first).set(port + "_depth", c.more[k].second);
+    }
     if (c.matte) h.input("receiver_matte", *c.matte);
     if (c.fade) h.set("fade", *c.fade);
     if (c.range) h.set("range", *c.range);
     h.set("pcf_radius", c.pcf);
+    if (c.mapResolution != 2048) h.set("map_resolution", c.mapResolution);
     if (c.bias) h.set("bias", *c.bias);
     if (c.lightRadius > 0) h.set("light_radius", c.lightRadius);
     if (c.contactSoftness > 0) h.set("contact_softness", c.contactSoftness);
     if (c.softRadius > 0) h.set("soft_radius", c.softRadius);
     if (c.softSamples != 32) h.set("soft_samples", c.softSamples);
     if (c.ellipse) h.set("shape", "ellipse");
+    if (c.contact) h.set("shape", "contact");
+    if (c.contactHeight) h.set("contact_height", *c.contactHeight);
     if (c.inflate != 0) h.set("inflate", c.inflate);
+    if (c.transmission != 0) h.set("transmission", c.transmission);
     return h;
 }
 
@@ -276,28 +317,43 @@ struct Reference {
     double cy = 0, yg = 0;
     V3 O, ex{1, 0, 0}, d, n, L, omega;
     bool ortho = false;
-    Image castMain, castOther;  // the layers as they cast: ellipse and inflation applied
+    // The occluder layers: as drawn (they receive), as they cast (ellipse and inflation applied),
+    // and their depths; the character first.
+    struct Layer {
+        const Image* drawn;
+        Image cast;
+        double z;
+    };
+    std::vector<Layer> layers;
+    V3 pivot;
 
     Reference(const Case& cs, const Image& o) : c(cs), occ(o)
     {
         const auto shape = [&](const Image& drawn) {
-            Image img = c.ellipse ? ellipseByHand(drawn) : drawn;
+            Image img = c.ellipse ? ellipseByHand(drawn) : c.contact ? contactByHand(drawn, c.contactHeight) : drawn;
             return c.inflate != 0 ? inflateByHand(img, c.inflate) : img;
         };
-        castMain = shape(occ);
-        if (c.other) castOther = shape(*c.other);
+        layers.push_back({&occ, shape(occ), c.mainDepth});
+        if (c.other) layers.push_back({c.other, shape(*c.other), c.otherDepth});
+        for (const auto& [img, z] : c.more) layers.push_back({img, shape(*img), z});
         W = occ.frameWidth();
         H = occ.frameHeight();
         ortho = std::isinf(c.D);
         cy = H / 2.0 - c.horizonRow;
-        yg = H / 2.0 - c.groundRow.value_or(lowestOpaqueRow(occ) + 1);
-        O = {0, yg, 0};
         const double th = radians(c.declination);
         d = c.declination == 90 ? V3{0, 0, -1} : V3{0, std::cos(th), -std::sin(th)};
         n = c.declination == 90 ? V3{0, 1, 0} : V3{0, std::sin(th), std::cos(th)};
+        // The ground passes under the character's feet at its depth: through the point seen at
+        // the ground row on the character's layer, along the receding direction.
+        const double row = c.groundRow.value_or(lowestOpaqueRow(occ) + 1);
+        const V3 feet = at(medianU(occ), row, c.mainDepth);
+        const double back = c.mainDepth / std::sin(th);  // along d from the feet's line to z = 0
+        yg = feet.y + back * d.y;
+        O = {0, yg, 0};
         const double phi = radians(c.azimuth), eps = radians(c.elevation);
         omega = {std::cos(eps) * std::sin(phi), std::sin(eps), std::cos(eps) * std::cos(phi)};
-        L = V3{medianU(occ) - W / 2.0, yg, 0} + c.lightDistance * omega;
+        pivot = feet;
+        L = pivot + c.lightDistance * omega;
     }
 
     double scale(double z) const { return ortho ? 1.0 : (c.D - z) / c.D; }
@@ -365,18 +421,15 @@ struct Reference {
                 offer(h);
             }
         }
-        if (c.other) {
-            const Image* layers[2] = {&occ, c.other};
-            const double zs[2] = {0, c.otherDepth};
-            for (int k = 0; k < 2; ++k)
-                if (layers[k]->at(i, j, 3) >= 0.5f) {
+        if (layers.size() > 1)
+            for (size_t k = 0; k < layers.size(); ++k)
+                if (layers[k].drawn->at(i, j, 3) >= 0.5f) {
                     Hit h;
-                    h.p = at(u, v, zs[k]);
-                    h.z = zs[k];
-                    h.layer = k;
+                    h.p = at(u, v, layers[k].z);
+                    h.z = layers[k].z;
+                    h.layer = int(k);
                     offer(h);
                 }
-        }
         return best;
     }
 
@@ -453,34 +506,69 @@ struct Reference {
         return best;
     }
 
-    double sample(const Image& img, double u, double v) const
+    double sample(const Image& img, double u, double v, int channel = 3) const
     {
-        const auto texel = [&](int i, int j) -> double { return (i >= 0 && i < W && j >= 0 && j < H) ? double(img.at(i, j, 3)) : 0.0; };
+        const auto texel = [&](int i, int j) -> double { return (i >= 0 && i < W && j >= 0 && j < H) ? double(img.at(i, j, channel)) : 0.0; };
         const double x = u - 0.5, y = v - 0.5;
         const int i = int(std::floor(x)), j = int(std::floor(y));
         const double a = x - i, b = y - j;
         return (1 - a) * (1 - b) * texel(i, j) + a * (1 - b) * texel(i + 1, j) + (1 - a) * b * texel(i, j + 1) + a * b * texel(i + 1, j + 1);
     }
 
+    struct LightSample {
+        V3 L, omega;
+        int group;  // the virtual light it belongs to (0 without the overhead case)
+    };
+
     // The light's samples: the light itself, or an area light's disc (radius light_radius, facing
-    // the pivot) as 12 rings of 24, each sample standing for an equal area.
-    std::vector<std::pair<V3, V3>> lightSamples() const
+    // the pivot) as 12 rings of 24, each sample standing for an equal area. In the overhead case
+    // each of the N virtual lights, L + spread (cos a_k, 0, sin a_k) with a_k = (2k + 1) 180 / N and
+    // spread light_distance tan(10 degrees), is such a light (a directional one tilted by
+    // tan(10 degrees) (cos a_k, 0, sin a_k)).
+    std::vector<LightSample> lightSamples() const
     {
-        if (!(c.lightRadius > 0)) return {{L, omega}};
-        const V3 pivot = L - c.lightDistance * omega;
-        const V3 w = (1.0 / length(L - pivot)) * (L - pivot);
-        V3 e1 = cross(V3{0, 1, 0}, w);
-        e1 = (1.0 / length(e1)) * e1;
-        const V3 e2 = cross(w, e1);
-        std::vector<std::pair<V3, V3>> out;
-        for (int ring = 0; ring < 12; ++ring)
-            for (int k = 0; k < 24; ++k) {
-                const double r = c.lightRadius * std::sqrt((ring + 0.5) / 12.0), a = 2 * 3.14159265358979323846 * (k + 0.5 * (ring % 2)) / 24.0;
-                const V3 off = r * std::cos(a) * e1 + r * std::sin(a) * e2;
-                const V3 om = c.lightDistance * omega + off;
-                out.push_back({L + off, (1.0 / length(om)) * om});
+        std::vector<LightSample> out;
+        const auto disc = [&](V3 Lk, V3 omk, int group) {
+            if (!(c.lightRadius > 0)) {
+                out.push_back({Lk, omk, group});
+                return;
             }
+            const V3 axis = c.directional ? omk : Lk - pivot;
+            const V3 w = (1.0 / length(axis)) * axis;
+            V3 e1 = cross(V3{0, 1, 0}, w);
+            e1 = (1.0 / length(e1)) * e1;
+            const V3 e2 = cross(w, e1);
+            for (int ring = 0; ring < 12; ++ring)
+                for (int k = 0; k < 24; ++k) {
+                    const double r = c.lightRadius * std::sqrt((ring + 0.5) / 12.0), a = 2 * 3.14159265358979323846 * (k + 0.5 * (ring % 2)) / 24.0;
+                    const V3 off = r * std::cos(a) * e1 + r * std::sin(a) * e2;
+                    const V3 om = c.lightDistance * omk + off;
+                    out.push_back({Lk + off, (1.0 / length(om)) * om, group});
+                }
+        };
+        if (c.overheadLights == 0) {
+            disc(L, omega, 0);
+            return out;
+        }
+        const double tilt = std::tan(radians(10));
+        for (int k = 0; k < c.overheadLights; ++k) {
+            const double a = radians((2 * k + 1) * 180.0 / c.overheadLights);
+            const V3 off{std::cos(a), 0, std::sin(a)};
+            const V3 om = omega + tilt * off;
+            disc(L + c.lightDistance * tilt * off, (1.0 / length(om)) * om, k);
+        }
         return out;
+    }
+
+    // What layer k stops of channel c at Q with transmission: 1 - tau kappa_c of its alpha, kappa_c
+    // the layer's own colour there, unpremultiplied (bilinear colour over bilinear alpha, clamped).
+    double stops(int k, V3 Q, int channel) const
+    {
+        const Layer& l = layers[size_t(k)];
+        const double sc = scale(l.z), u = Q.x / sc + W / 2.0, v = H / 2.0 - cy - (Q.y - cy) / sc;
+        const double a = sample(*l.drawn, u, v);
+        const double kappa = a > 0 ? std::clamp(sample(*l.drawn, u, v, channel) / a, 0.0, 1.0) : 0.0;
+        return 1 - c.transmission * kappa;
     }
 
     // The occluder alpha that the point Q of layer k casts at g: bilinear at Q, or with
@@ -488,10 +576,8 @@ struct Reference {
     // of 20 equal-area samples).
     double cast(int k, V3 Q, V3 g) const
     {
-        const Image* layers[2] = {&castMain, &castOther};
-        const double zs[2] = {0, c.otherDepth};
-        const double sc = scale(zs[k]);
-        const auto at = [&](V3 q) { return sample(*layers[k], q.x / sc + W / 2.0, H / 2.0 - cy - (q.y - cy) / sc); };
+        const double sc = scale(layers[size_t(k)].z);
+        const auto at = [&](V3 q) { return sample(layers[size_t(k)].cast, q.x / sc + W / 2.0, H / 2.0 - cy - (q.y - cy) / sc); };
         if (!(c.contactSoftness > 0 || c.softRadius > 0)) return at(Q);
         const double radius = c.softRadius + c.contactSoftness * length(g - Q);
         double sum = 0;
@@ -503,28 +589,33 @@ struct Reference {
         return sum / 200.0;
     }
 
+    // With transmission, render() also fills this: s - s_c in RGB, the light let through.
+    mutable Image light;
+
     Image render() const
     {
         const Box2i frame{0, 0, W, H};
         Image out(frame, frame);
+        light = Image(frame, frame);
         const std::vector<Face> fs = faces();
-        const double zs[2] = {0, c.otherDepth};
-        const int count = c.other ? 2 : 1;
+        const int count = int(layers.size());
         const auto samples = lightSamples();
+        const int groups = std::max(1, c.overheadLights);
         for (int j = 0; j < H; ++j)
             for (int i = 0; i < W; ++i) {
                 const double u = i + 0.5, v = j + 0.5;
                 const Hit h = nearest(u, v, fs, i, j);
-                double sum = 0;
-                int counted = 0;
-                for (const auto& [Ls, om] : samples) {
+                std::vector<double> sum(size_t(groups), 0.0), sumC(3 * size_t(groups), 0.0);
+                std::vector<int> counted(size_t(groups), 0);
+                for (const auto& [Ls, om, group] : samples) {
                     const bool lit = !h.normal || (c.directional ? dot(*h.normal, om) > 0 : dot(*h.normal, Ls - h.p) > 0);
                     if (!(std::isfinite(h.z) && h.receives && lit && !shaded(h.p, fs, Ls, om))) continue;
                     const V3 g = h.ground ? h.p - c.shiftX * ex - c.shiftD * d : h.p;
-                    double through = 1;
+                    double through = 1, throughC[3] = {1, 1, 1};
+                    bool crosses = false;
                     for (int k = 0; k < count; ++k) {
                         if (k == h.layer) continue;
-                        const double zk = zs[k];
+                        const double zk = layers[size_t(k)].z;
                         V3 Q;
                         if (c.directional) {
                             if (om.z == 0) continue;
@@ -535,16 +626,31 @@ struct Reference {
                             if (!((g.z - zk) * (Ls.z - zk) < 0)) continue;
                             Q = g + ((zk - g.z) / (Ls.z - g.z)) * (Ls - g);
                         }
+                        crosses = true;
                         double a = cast(k, Q, g);
                         const double dist = length(Q - g);
                         if (c.range && dist > *c.range) a = 0;
                         if (c.fade) a *= std::max(0.0, 1 - dist / *c.fade);
                         through *= 1 - a;
+                        for (int ch = 0; ch < 3; ++ch) throughC[ch] *= 1 - a * stops(k, Q, ch);
                     }
-                    sum += 1 - through;
-                    ++counted;
+                    // A virtual light counts only from the other side of some occluder's plane.
+                    if (c.overheadLights > 0 && !crosses) continue;
+                    sum[size_t(group)] += 1 - through;
+                    for (int ch = 0; ch < 3; ++ch) sumC[3 * size_t(group) + size_t(ch)] += 1 - throughC[ch];
+                    ++counted[size_t(group)];
                 }
-                double s = counted ? sum / counted : 0.0;
+                double total = 0, totalC[3] = {0, 0, 0};
+                int lights = 0;
+                for (int k = 0; k < groups; ++k)
+                    if (counted[size_t(k)]) {
+                        total += sum[size_t(k)] / counted[size_t(k)];
+                        for (int ch = 0; ch < 3; ++ch) totalC[ch] += sumC[3 * size_t(k) + size_t(ch)] / counted[size_t(k)];
+                        ++lights;
+                    }
+                double s = lights ? total / lights : 0.0;
+                const double m = c.matte ? c.matte->at(i, j, 3) : 1.0;
+                for (int ch = 0; ch < 3; ++ch) light.pixel(i, j)[ch] = float(m * (s - (lights ? totalC[ch] / lights : 0.0)));
                 if (c.matte) s *= c.matte->at(i, j, 3);
                 float* p = out.pixel(i, j);
                 p[0] = p[1] = p[2] = p[3] = float(s);
@@ -560,7 +666,8 @@ struct Agreement {
     long nodeMask = 0, refMask = 0;
 };
 
-Agreement agree(const Image& node, const Image& ref)
+// The masks are s >= level: 0.5, or in the overhead case the model's 1 / (2N).
+Agreement agree(const Image& node, const Image& ref, double level = 0.5)
 {
     Agreement a;
     long inter = 0, uni = 0;
@@ -568,7 +675,7 @@ Agreement agree(const Image& node, const Image& ref)
     for (int y = 0; y < ref.frameHeight(); ++y)
         for (int x = 0; x < ref.frameWidth(); ++x) {
             const double sn = node.at(x, y, 3), sr = ref.at(x, y, 3);
-            const bool mn = sn >= 0.5, mr = sr >= 0.5;
+            const bool mn = sn >= level, mr = sr >= level;
             a.nodeMask += mn;
             a.refMask += mr;
             inter += mn && mr;
@@ -596,7 +703,7 @@ CaseRun check(const Case& c, const Image& occ = mainFigure(), bool mustBeVisible
     CaseRun r;
     r.node = h.evaluate();
     r.ref = Reference(c, occ).render();
-    r.agreement = agree(*r.node, r.ref);
+    r.agreement = agree(*r.node, r.ref, c.overheadLights > 0 ? 1.0 / (2 * c.overheadLights) : 0.5);
     std::printf("[ shadow+ ] %-40s IoU %.4f  mean|d| %.4f  mask px node %ld ref %ld\n", c.name.c_str(), r.agreement.iou, r.agreement.meanAbs,
                 r.agreement.nodeMask, r.agreement.refMask);
     EXPECT_GE(r.agreement.iou, 0.98) << c.name;
@@ -1042,6 +1149,129 @@ TEST(ShadowExtensions, TwoOccludersShadowTheGroundAndEachOther)
     check(fat, main);
 }
 
+namespace {
+
+// The world y of the ground line under a character drawn with its feet on image row `row` at
+// depth z (its lowest opaque row plus one): the point seen there at that depth.
+double groundAt(double row, double z, const Case& c)
+{
+    const double cy = kH / 2.0 - c.horizonRow, s = std::isinf(c.D) ? 1.0 : (c.D - z) / c.D;
+    return cy + s * (kH / 2.0 - row - cy);
+}
+
+// Mask pixels of the shadow on layer `k` of `drawn` where it is the nearest opaque layer.
+long onLayer(const Image& shadow, const std::vector<std::pair<const Image*, double>>& drawn, size_t k)
+{
+    long n = 0;
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) {
+            if (drawn[k].first->at(x, y, 3) < 0.5f || shadow.at(x, y, 3) < 0.5f) continue;
+            bool hidden = false;
+            for (size_t m = 0; m < drawn.size(); ++m) hidden = hidden || (drawn[m].second > drawn[k].second && drawn[m].first->at(x, y, 3) >= 0.5f);
+            n += !hidden;
+        }
+    return n;
+}
+
+} // namespace
+
+TEST(ShadowExtensions, CharacterAtItsOwnDepth)
+{
+    // The character alone at depth -50, drawn as it is seen there: the ground passes under its
+    // feet at that depth and the light's pivot stands there.
+    const Image main = mainFigure();
+    for (double declination : {90.0, 60.0}) {
+        Case c;
+        c.azimuth = 25;
+        c.elevation = 40;
+        c.mainDepth = -50;
+        c.declination = declination;
+        c.name = "depth -50, declination " + num(declination);
+        const CaseRun r = check(c, main);
+        // Not the layer-plane cast: the same drawing at depth 0 shadows elsewhere.
+        Case flat = c;
+        flat.mainDepth = 0;
+        EXPECT_LT(kage::testing::maskIoU(*r.node, *groundOnly(flat, main), 3, 0.5), 0.95) << c.name;
+    }
+    Case near;
+    near.azimuth = -30;
+    near.elevation = 35;
+    near.mainDepth = 40;
+    near.directional = true;
+    near.name = "depth +40, directional";
+    check(near, main);
+    Case ortho;
+    ortho.D = INFINITY;
+    ortho.declination = 45;
+    ortho.mainDepth = -30;
+    ortho.name = "depth -30, orthographic, declination 45";
+    check(ortho, main);
+}
+
+TEST(ShadowExtensions, ThreeOccludersAtThreeDepths)
+{
+    // Three characters, none in the layer plane: the nearest at z = +30 on the left, the character
+    // itself at -20 in the middle, the farthest at -90 on the right, each standing on the ground.
+    // Lit from the front left each casts back onto the next; lit from behind on the right the other
+    // way round. Every one casts on the ground too.
+    const Image main = mainFigure();
+    Case c;
+    c.mainDepth = -20;
+    const double yg = groundAt(lowestOpaqueRow(main) + 1, c.mainDepth, c);
+    const Image near = figure(kW, kH, 62, groundRowAt(30, c.D, c.horizonRow, yg), 95);
+    const Image far = figure(kW, kH, 168, groundRowAt(-90, c.D, c.horizonRow, yg), 80);
+    c.other = &near;
+    c.otherDepth = 30;
+    c.more = {{&far, -90}};
+    const std::vector<std::pair<const Image*, double>> drawn{{&main, -20}, {&near, 30}, {&far, -90}};
+    long received[3] = {0, 0, 0};
+    for (const auto& [azimuth, elevation] : std::vector<std::pair<double, double>>{{-35, 25}, {150, 30}}) {
+        Case lit = c;
+        lit.azimuth = azimuth;
+        lit.elevation = elevation;
+        lit.name = "three occluders, azimuth " + num(azimuth);
+        const CaseRun r = check(lit, main);
+        for (size_t k = 0; k < 3; ++k) {
+            const long n = onLayer(*r.node, drawn, k);
+            std::printf("[ shadow+ ]   on the layer at z %g: %ld shadow pixels\n", drawn[k].second, n);
+            received[k] += n;
+        }
+        // Each layer adds its own shadow: taking any one away loses mask pixels somewhere.
+        for (size_t k = 1; k < 3; ++k) {
+            Case fewer = lit;
+            fewer.more.clear();
+            if (k == 1) {  // without the nearest: the farthest takes its port
+                fewer.other = &far;
+                fewer.otherDepth = -90;
+            }
+            NodeHarness h("ShadowMapProject");
+            apply(h, fewer, main);
+            EXPECT_GT(maskGained(*r.node, *h.evaluate()), 50) << lit.name << ", layer " << k;
+        }
+    }
+    for (size_t k = 0; k < 3; ++k) EXPECT_GT(received[k], 100) << "the layer at z " << drawn[k].second << " receives shadow";
+    // A fourth layer at -40 on the far right, with a directional light.
+    const Image mid = figure(kW, kH, 205, groundRowAt(-40, c.D, c.horizonRow, yg), 70);
+    Case four = c;
+    four.more = {{&far, -90}, {&mid, -40}};
+    four.azimuth = -40;
+    four.elevation = 30;
+    four.directional = true;
+    four.name = "four occluders, directional";
+    check(four, main);
+}
+
+TEST(ShadowExtensions, LayerDepthsBehindTheCameraAreErrors)
+{
+    for (const auto& [port, param] : std::vector<std::pair<std::string, std::string>>{{"", "depth"}, {"other_2", "other_2_depth"}, {"other_3", "other_3_depth"}}) {
+        NodeHarness h("ShadowMapProject");
+        h.input("occluder", mainFigure()).set(param, 3 * kH + 10);
+        if (!port.empty()) h.input(port, mainFigure());
+        const std::string msg = kage::testing::errorMessage([&] { h.evaluate(); });
+        EXPECT_NE(msg.find(param), std::string::npos) << msg;
+    }
+}
+
 TEST(ShadowExtensions, OtherDepthBehindTheCameraIsAnError)
 {
     NodeHarness h("ShadowMapProject");
@@ -1173,6 +1403,194 @@ TEST(ShadowExtensions, AreaLight)
     check(wall);
 }
 
+namespace {
+
+// The per-channel shadow s_c = s - (the light let through), from a coverage and a light image.
+Image channelShadow(const Image& coverage, const Image& light, int ch)
+{
+    Image out(coverage.frame(), coverage.frame());
+    for (int y = 0; y < coverage.frameHeight(); ++y)
+        for (int x = 0; x < coverage.frameWidth(); ++x) {
+            float* p = out.pixel(x, y);
+            p[0] = p[1] = p[2] = p[3] = coverage.at(x, y, 3) - light.at(x, y, ch);
+        }
+    return out;
+}
+
+// Runs a transmission case: the coverage as check() does, and each channel's shadow s_c held to
+// the caster's at the same thresholds. Returns the node's light output.
+ImagePtr checkTransmission(const Case& c, const Image& occ)
+{
+    const CaseRun r = check(c, occ);
+    NodeHarness h("ShadowMapProject");
+    apply(h, c, occ);
+    const ImagePtr light = h.evaluateOutput("light");
+    Reference ref(c, occ);
+    const Image cover = ref.render();
+    double lightSum = 0;
+    long inMask = 0;
+    for (int ch = 0; ch < 3; ++ch) {
+        const Agreement a = agree(channelShadow(*r.node, *light, ch), channelShadow(cover, ref.light, ch));
+        std::printf("[ shadow+ ] %-40s channel %d: IoU %.4f  mean|d| %.4f  mask px node %ld ref %ld\n", c.name.c_str(), ch, a.iou, a.meanAbs, a.nodeMask,
+                    a.refMask);
+        EXPECT_GE(a.iou, 0.98) << c.name << ", channel " << ch;
+        EXPECT_LE(a.meanAbs, 0.02) << c.name << ", channel " << ch;
+        EXPECT_GE(a.refMask, 100) << c.name << ", channel " << ch;
+    }
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x)
+            if (r.node->at(x, y, 3) >= 0.5f) {
+                lightSum += light->at(x, y, 0);
+                ++inMask;
+            }
+    std::printf("[ shadow+ ] %-40s mean red light let through in the shadow: %.4f\n", c.name.c_str(), inMask ? lightSum / inMask : 0.0);
+    return light;
+}
+
+} // namespace
+
+TEST(ShadowExtensions, LightTransmission)
+{
+    // The figure's colour is (0.8, 0.6, 0.5): with transmission 0.5 it stops 0.6, 0.7 and 0.75 of
+    // the light in red, green and blue where it is opaque.
+    const Image main = mainFigure();
+    Case c;
+    c.azimuth = 25;
+    c.elevation = 40;
+    c.transmission = 0.5;
+    c.name = "transmission 0.5";
+    const ImagePtr light = checkTransmission(c, main);
+    // Deep in the shadow the light let through is the colour's share: red more than blue.
+    long warmer = 0, pixels = 0;
+    const ImagePtr cover = [&] {
+        NodeHarness h("ShadowMapProject");
+        apply(h, c, main);
+        return h.evaluate();
+    }();
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x)
+            if (cover->at(x, y, 3) > 0.99f) {
+                ++pixels;
+                warmer += light->at(x, y, 0) > light->at(x, y, 2) + 0.1f;
+                EXPECT_NEAR(light->at(x, y, 0), 0.4f, 0.05f) << x << ", " << y;
+            }
+    EXPECT_GT(pixels, 100);
+    EXPECT_EQ(warmer, pixels);
+    // The coverage itself does not change with transmission.
+    Case grey = c;
+    grey.transmission = 0;
+    EXPECT_EQ(maskGained(*cover, *groundOnly(grey, main)), 0);
+    EXPECT_EQ(maskGained(*groundOnly(grey, main), *cover), 0);
+    // Without transmission the light output is empty.
+    NodeHarness none("ShadowMapProject");
+    apply(none, grey, main);
+    EXPECT_TRUE(none.evaluateOutput("light")->dataWindow().empty());
+
+    // Two layers, the second a blue glass: each tints what passes it, on the ground and on the
+    // other; and with an area light.
+    const double yg = kH / 2.0 - (lowestOpaqueRow(main) + 1);
+    Image glass = figure(kW, kH, 150, groundRowAt(-60, c.D, c.horizonRow, yg), 80);
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) {
+            float* p = glass.dataWindow().contains(x, y) ? glass.pixel(x, y) : nullptr;
+            if (!p) continue;
+            p[0] = 0.1f * p[3];
+            p[1] = 0.3f * p[3];
+            p[2] = 0.9f * p[3];
+        }
+    Case two = c;
+    two.azimuth = -35;
+    two.elevation = 25;
+    two.other = &glass;
+    two.transmission = 0.4;
+    two.name = "transmission 0.4, two layers";
+    checkTransmission(two, main);
+    Case soft = c;
+    soft.lightRadius = 20;
+    soft.name = "transmission 0.5, light_radius 20";
+    checkTransmission(soft, main);
+}
+
+TEST(ShadowExtensions, ShadowGroupGivesTheLightLetThrough)
+{
+    // The group's output light is (opacity t, 0), t the node's light output (blurred as the shadow
+    // is; here blur_sigma 0): over a white background under the shadow layer (opacity s, black)
+    // it leaves exactly the light that passes, 1 - opacity s_c.
+    const Image main = mainFigure();
+    kage::testing::TempDir dir("kage_transmission_test");
+    WriteOptions exact;
+    exact.dataType = "float";
+    writeImage(dir.file("main.exr"), {{"", &main}}, exact);
+    const std::string text = R"({"kage": 1, "nodes": {
+      "character": {"type": "Read", "params": {"file": "main.exr"}},
+      "shadow": {"type": "Group", "file": "shadow.kage", "inputs": {"source": "character"},
+                 "params": {"transmission": 0.6, "overhead": "off", "opacity": 0.8}}}})";
+    const Graph graph = parseGraph(text, dir.file("shot.kage"), Registry::global());
+    const ExecGraph exec = compile(graph, Registry::global());
+    Cache cache;
+    Evaluator eval(exec, cache);
+    const ImagePtr layer = eval.pullImage(*exec.resolve("shadow"), 1, 0);
+    const ImagePtr light = eval.pullImage(*exec.resolve("shadow", "light"), 1, 0);
+    NodeHarness project("ShadowMapProject");
+    // The drawing as Read gives it (its data window may differ, and the map's texels with it).
+    const Image read = readImage(dir.file("main.exr"));
+    project.input("occluder", read).input("source", read).set("transmission", 0.6).set("overhead", "off");
+    const ImagePtr s = project.evaluate();
+    const ImagePtr t = project.evaluateOutput("light");
+    long checked = 0;
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) {
+            if (s->at(x, y, 3) < 0.5f) continue;
+            ++checked;
+            EXPECT_NEAR(layer->at(x, y, 3), 0.8f * s->at(x, y, 3), 1e-6f);
+            EXPECT_EQ(light->at(x, y, 3), 0.0f);
+            for (int ch = 0; ch < 3; ++ch) {
+                EXPECT_NEAR(light->at(x, y, ch), 0.8f * t->at(x, y, ch), 1e-6f) << x << ", " << y;
+                // White, then the shadow over it, then the light over that.
+                const float white = 1 - layer->at(x, y, 3) + layer->at(x, y, ch) + light->at(x, y, ch);
+                EXPECT_NEAR(white, 1 - 0.8f * (s->at(x, y, 3) - t->at(x, y, ch)), 1e-5f);
+            }
+        }
+    EXPECT_GT(checked, 100);
+}
+
+TEST(ShadowExtensions, OverheadAreaLights)
+{
+    // The paper's overhead case with each virtual light a disc: the light nearly in the layer
+    // plane (elevation 82, so within the 10 degree threshold), N virtual lights about it, each
+    // light_radius 12 and sampled; held to the caster at the model's overhead mask level 1 / (2N)
+    // (below every non-zero value of the mean over points; the discs' mean is continuous). A tall
+    // figure, so that the blob under it is large enough to measure.
+    const Image tall = figure(kW, kH, 115, 150, 140);
+    for (int n : {4, 6}) {
+        Case c;
+        c.azimuth = 30;
+        c.elevation = 82;
+        c.overheadLights = n;
+        c.lightRadius = 12;
+        c.softSamples = n == 4 ? 128 : 80;  // within the node's budget of map texels
+        c.mapResolution = 1024;
+        c.name = "overhead " + std::to_string(n) + " discs of radius 12";
+        const CaseRun r = check(c, tall);
+        // The discs soften the blob: more partial pixels than the same virtual lights as points.
+        Case points = c;
+        points.lightRadius = 0;
+        points.name = "overhead " + std::to_string(n) + " points";
+        const CaseRun p = check(points, tall);
+        EXPECT_GT(partialPixels(*r.node, 0, kH), partialPixels(*p.node, 0, kH) * 11 / 10) << c.name;
+    }
+    Case dir;
+    dir.azimuth = -20;
+    dir.elevation = 83;
+    dir.directional = true;
+    dir.overheadLights = 4;
+    dir.lightRadius = 12;
+    dir.softSamples = 128;
+    dir.mapResolution = 1024;
+    dir.name = "overhead 4 discs, directional";
+    check(dir, tall);
+}
+
 // ---- The casting shape ------------------------------------------------------------------------------
 
 TEST(ShadowExtensions, InflateAndDeflate)
@@ -1213,6 +1631,73 @@ TEST(ShadowExtensions, EllipseShape)
     inflatedEllipse.inflate = 3;
     inflatedEllipse.name = "shape ellipse, inflate 3";
     check(inflatedEllipse);
+}
+
+namespace {
+
+// The top and bottom rows of a mask s >= 0.5 (-1 when empty).
+std::pair<int, int> maskRows(const Image& img)
+{
+    int top = -1, bottom = -1;
+    for (int y = 0; y < img.frameHeight(); ++y)
+        for (int x = 0; x < img.frameWidth(); ++x)
+            if (img.at(x, y, 3) >= 0.5f) {
+                if (top < 0) top = y;
+                bottom = y;
+            }
+    return {top, bottom};
+}
+
+} // namespace
+
+TEST(ShadowExtensions, ContactEllipseShape)
+{
+    // The blob fitted to the contact: the ellipse of the rows near the feet only, cast by the same
+    // light. It is smaller than the whole silhouette's ellipse and starts at the feet.
+    const Image main = mainFigure();
+    Case c;
+    c.azimuth = 25;
+    c.elevation = 22;
+    c.contact = true;
+    c.name = "shape contact (auto height)";
+    const CaseRun r = check(c);
+    Case whole = c;
+    whole.contact = false;
+    whole.ellipse = true;
+    const ImagePtr w = groundOnly(whole);
+    const long contactMask = r.agreement.nodeMask;
+    long wholeMask = 0;
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) wholeMask += w->at(x, y, 3) >= 0.5f;
+    std::printf("[ shadow+ ] mask px: contact ellipse %ld, whole ellipse %ld\n", contactMask, wholeMask);
+    EXPECT_LT(contactMask, wholeMask / 2);
+    // The blob touches the ground line under the feet: its shadow's nearest row is at the feet.
+    const int feet = lowestOpaqueRow(main) + 1;
+    const auto [top, bottom] = maskRows(*r.node);
+    EXPECT_GE(bottom, feet - 4) << "the blob's shadow starts at the feet";
+    EXPECT_LT(maskRows(*w).first, top) << "the whole ellipse's shadow reaches further";
+    // An explicit height, a point light behind, and a directional light on a ground at 60 degrees.
+    Case band = c;
+    band.contactHeight = 30;
+    band.azimuth = 150;
+    band.elevation = 35;
+    band.name = "shape contact, contact_height 30";
+    check(band);
+    Case tilted = c;
+    tilted.contactHeight = 16;
+    tilted.directional = true;
+    tilted.declination = 60;
+    tilted.name = "shape contact 16, directional, 60 degrees";
+    check(tilted);
+    // The height changes the blob.
+    EXPECT_LT(kage::testing::maskIoU(*r.node, *groundOnly(band), 3, 0.5), 0.9);
+}
+
+TEST(ShadowExtensions, ContactHeightMustBePositive)
+{
+    NodeHarness h("ShadowMapProject");
+    const std::string msg = kage::testing::errorMessage([&] { h.set("contact_height", 0); });
+    EXPECT_NE(msg.find("contact_height"), std::string::npos) << msg;
 }
 
 TEST(ShadowExtensions, ReceiverMatteClipsTheShadow)
