@@ -185,7 +185,7 @@ TEST_F(Cli, InfoAndNodesDescribeTheGraphAndTheRegistry)
     for (const std::string t : {"Read", "AlphaSimplify", "ShadowMapProject", "Blur", "Composite", "Write", "Shadow (version"})
         EXPECT_TRUE(contains(r.out, t)) << t;
     r = run("nodes Blur");
-    EXPECT_TRUE(contains(r.out, "sigma (float, default 0")) << r.out;
+    EXPECT_TRUE(contains(r.out, "sigma (float, pixels, default 0")) << r.out;
     EXPECT_EQ(run("--help").code, 0);
     EXPECT_EQ(run("render --help").code, 0);
 }
