@@ -84,39 +84,52 @@ struct Recursive {
     }
 };
 
-// One line of C interleaved channels: out[i] = sum_m h(|m|) in[i + m], the input zero outside
-// [0, n). `in` and `out` step by `inStep` and `outStep` floats from one sample to the next;
-// `state` holds 2 C complex values.
-template <int C>
-void recursiveLine(const Recursive& g, const float* in, size_t inStep, int n, float* out, size_t outStep, std::complex<double>* state)
+// The recursion over n samples of `lanes` interleaved values (a pixel's channels, or the channels
+// of a block of columns): out[i] = sum_m h(|m|) in[i + m], the input zero outside [0, n). Sample i starts at
+// in + i * inStep and out + i * outStep. The complex products are written out in real arithmetic
+// (std::complex's NaN-checking product costs twice as much), with the state in double so that
+// the poles near 1 of a large sigma lose nothing. `state` holds 4 lanes doubles.
+void recursiveLines(const Recursive& g, const float* in, size_t inStep, int n, float* out, size_t outStep, int lanes, double* state)
 {
-    std::complex<double>* s0 = state;
-    std::complex<double>* s1 = state + C;
-    for (int c = 0; c < 2 * C; ++c) state[c] = 0;
-    for (int i = 0; i < n; ++i) {
-        const float* x = in + size_t(i) * inStep;
-        float* o = out + size_t(i) * outStep;
-        for (int c = 0; c < C; ++c) {
-            s0[c] = g.alpha[0] * double(x[c]) + g.z[0] * s0[c];
-            s1[c] = g.alpha[1] * double(x[c]) + g.z[1] * s1[c];
-            o[c] = float((s0[c] + s1[c]).real());
+    const double a0r = g.alpha[0].real(), a0i = g.alpha[0].imag(), a1r = g.alpha[1].real(), a1i = g.alpha[1].imag();
+    const double z0r = g.z[0].real(), z0i = g.z[0].imag(), z1r = g.z[1].real(), z1i = g.z[1].imag();
+    double* r0 = state;
+    double* i0 = state + lanes;
+    double* r1 = state + 2 * lanes;
+    double* i1 = state + 3 * lanes;
+    std::fill_n(state, 4 * lanes, 0.0);
+    for (int k = 0; k < n; ++k) {
+        const float* x = in + size_t(k) * inStep;
+        float* o = out + size_t(k) * outStep;
+        for (int c = 0; c < lanes; ++c) {
+            // s = alpha x + z s
+            const double v = x[c];
+            const double n0r = a0r * v + z0r * r0[c] - z0i * i0[c], n0i = a0i * v + z0r * i0[c] + z0i * r0[c];
+            const double n1r = a1r * v + z1r * r1[c] - z1i * i1[c], n1i = a1i * v + z1r * i1[c] + z1i * r1[c];
+            r0[c] = n0r, i0[c] = n0i, r1[c] = n1r, i1[c] = n1i;
+            o[c] = float(n0r + n1r);
         }
     }
-    for (int c = 0; c < 2 * C; ++c) state[c] = 0;
-    for (int i = n - 1; i >= 0; --i) {
-        const float* x = in + size_t(i) * inStep;
-        float* o = out + size_t(i) * outStep;
-        for (int c = 0; c < C; ++c) {
-            o[c] += float((s0[c] + s1[c]).real());
-            s0[c] = g.z[0] * (g.alpha[0] * double(x[c]) + s0[c]);
-            s1[c] = g.z[1] * (g.alpha[1] * double(x[c]) + s1[c]);
+    std::fill_n(state, 4 * lanes, 0.0);
+    for (int k = n - 1; k >= 0; --k) {
+        const float* x = in + size_t(k) * inStep;
+        float* o = out + size_t(k) * outStep;
+        for (int c = 0; c < lanes; ++c) {
+            o[c] += float(r0[c] + r1[c]);
+            // t = z (alpha x + t)
+            const double v = x[c];
+            const double u0r = a0r * v + r0[c], u0i = a0i * v + i0[c], u1r = a1r * v + r1[c], u1i = a1i * v + i1[c];
+            r0[c] = z0r * u0r - z0i * u0i, i0[c] = z0r * u0i + z0i * u0r;
+            r1[c] = z1r * u1r - z1i * u1i, i1[c] = z1r * u1i + z1i * u1r;
         }
     }
 }
 
 // The same separable blur as convolve(), recursively: each line runs over the union of the
 // source's and the destination's extent (zeros where the source has none) and the destination's
-// part is kept. Rows in parallel for the horizontal pass, blocks of columns for the vertical one.
+// part is kept. Groups of rows in parallel for the horizontal pass; for the vertical one, blocks
+// of columns in parallel, each run down the rows together so that every step reads contiguous
+// floats.
 template <int C>
 void convolveRecursive(const float* src, Box2i s, double sigma, float* dst, Box2i d)
 {
@@ -124,24 +137,36 @@ void convolveRecursive(const float* src, Box2i s, double sigma, float* dst, Box2
     const int lx0 = std::min(s.x0, d.x0), lx1 = std::max(s.x1, d.x1), ly0 = std::min(s.y0, d.y0), ly1 = std::max(s.y1, d.y1);
     const size_t tmpRow = size_t(d.width()) * C;
     PixelVector tmp(tmpRow * size_t(ly1 - ly0), 0.0f);  // rows ly0 .. ly1, the destination's columns
-    kage::parallelFor(s.y0, s.y1, [&](int y) {
-        std::vector<float> line(size_t(lx1 - lx0) * C, 0.0f), out(line.size());
-        std::copy_n(src + size_t(y - s.y0) * size_t(s.width()) * C, size_t(s.width()) * C, line.begin() + ptrdiff_t(s.x0 - lx0) * C);
-        std::complex<double> state[2 * C];
-        recursiveLine<C>(g, line.data(), C, lx1 - lx0, out.data(), C, state);
-        std::copy_n(out.begin() + ptrdiff_t(d.x0 - lx0) * C, tmpRow, tmp.begin() + ptrdiff_t(y - ly0) * ptrdiff_t(tmpRow));
+    // Horizontally, eight rows at a time interleaved into one line, so that the recursion has
+    // independent lanes to overlap instead of one chain of dependent steps.
+    constexpr int rowsTogether = 8;
+    const int groups = (s.height() + rowsTogether - 1) / rowsTogether;
+    const int lineLength = lx1 - lx0;
+    kage::parallelFor(0, groups, [&](int grp) {
+        const int y0 = s.y0 + grp * rowsTogether, rows = std::min(rowsTogether, s.y1 - y0), lanes = rows * C;
+        std::vector<float> line(size_t(lineLength) * size_t(lanes), 0.0f), out(line.size());
+        for (int r = 0; r < rows; ++r) {
+            const float* row = src + size_t(y0 + r - s.y0) * size_t(s.width()) * C;
+            for (int x = s.x0; x < s.x1; ++x)
+                std::copy_n(row + size_t(x - s.x0) * C, C, line.data() + size_t(x - lx0) * size_t(lanes) + size_t(r) * C);
+        }
+        std::vector<double> state(4 * size_t(lanes));
+        recursiveLines(g, line.data(), size_t(lanes), lineLength, out.data(), size_t(lanes), lanes, state.data());
+        for (int r = 0; r < rows; ++r) {
+            float* t = tmp.data() + size_t(y0 + r - ly0) * tmpRow;
+            for (int x = d.x0; x < d.x1; ++x)
+                std::copy_n(out.data() + size_t(x - lx0) * size_t(lanes) + size_t(r) * C, C, t + size_t(x - d.x0) * C);
+        }
     });
-    constexpr int block = 16;  // columns a task runs down
+    constexpr int block = 64;  // columns a task runs down together
     const int blocks = (d.width() + block - 1) / block;
     kage::parallelFor(0, blocks, [&](int b) {
-        const int x0 = b * block, x1 = std::min(d.width(), x0 + block);
-        std::vector<float> out(size_t(ly1 - ly0) * C);
-        std::complex<double> state[2 * C];
-        for (int x = x0; x < x1; ++x) {
-            recursiveLine<C>(g, tmp.data() + size_t(x) * C, tmpRow, ly1 - ly0, out.data(), C, state);
-            for (int y = d.y0; y < d.y1; ++y)
-                std::copy_n(out.data() + size_t(y - ly0) * C, C, dst + size_t(y - d.y0) * tmpRow + size_t(x) * C);
-        }
+        const int x0 = b * block, lanes = (std::min(d.width(), x0 + block) - x0) * C;
+        std::vector<float> out(size_t(ly1 - ly0) * size_t(lanes));
+        std::vector<double> state(4 * size_t(lanes));
+        recursiveLines(g, tmp.data() + size_t(x0) * C, tmpRow, ly1 - ly0, out.data(), size_t(lanes), lanes, state.data());
+        for (int y = d.y0; y < d.y1; ++y)
+            std::copy_n(out.data() + size_t(y - ly0) * size_t(lanes), lanes, dst + size_t(y - d.y0) * tmpRow + size_t(x0) * C);
     });
 }
 
