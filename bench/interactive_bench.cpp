@@ -11,6 +11,7 @@
 //   build/release/bench/kage_bench --benchmark_filter=coverage
 #include "core/cache.h"
 #include "core/image_io.h"
+#include "core/pixel_memory.h"
 #include "graph/evaluator.h"
 #include "graph/format.h"
 #include "graph/registry.h"
@@ -85,12 +86,15 @@ void interactive(benchmark::State& state, const std::string& param)
     // A drag's steady state: the cache is full of earlier edits' results and evicts the oldest,
     // whose blocks the pixel pool hands to the next edit. Until then every result takes fresh
     // memory from the kernel (first_write shows what that costs), as in a drag's first second.
-    for (int i = 0; i < 400 && cache.stats().evictions < 20; ++i) {
+    // Warm until three edits in a row took no fresh block (or 400 edits).
+    for (int i = 0, quiet = 0; i < 400 && quiet < 3; ++i) {
+        const size_t fresh = pixel_memory::stats().mapped;
         edit();
         exec = compile(graph, Registry::global());
         Evaluator e(exec, cache);
         e.setProxy(proxy);
         e.pullImage(preview, 1, 0);
+        quiet = cache.stats().evictions > 0 && pixel_memory::stats().mapped == fresh ? quiet + 1 : 0;
     }
     double recomputed = 0;
     std::vector<double> ms;

@@ -26,20 +26,30 @@ constexpr bool pooled = true;
 size_t roundUp(size_t bytes) { return (bytes + hugePage - 1) / hugePage * hugePage; }
 
 struct Pool {
+    struct Block {
+        void* p;
+        uint64_t released;  // when it came back, in release order
+    };
     std::mutex mutex;
-    std::multimap<size_t, void*> free;  // mapped size -> block
+    std::multimap<size_t, Block> free;  // mapped size -> block
+    uint64_t releases = 0;
     size_t limit = size_t(512) << 20;
     Stats stats;
 
-    // With mutex held: gives pooled blocks back, largest first, until at most `bytes` are kept.
+    // With mutex held: gives pooled blocks back, the longest pooled first, until at most `bytes`
+    // are kept. (Oldest first, not largest: a drag at a new size must not see its blocks dropped
+    // for the older, smaller ones of the last.) The pool holds a few hundred blocks at most, so
+    // a scan is cheap beside an munmap.
     void shrinkTo(size_t bytes)
     {
         while (stats.pooledBytes > bytes && !free.empty()) {
-            auto last = std::prev(free.end());
-            ::munmap(last->second, last->first);
-            stats.pooledBytes -= last->first;
-            stats.mappedBytes -= last->first;
-            free.erase(last);
+            auto oldest = free.begin();
+            for (auto it = free.begin(); it != free.end(); ++it)
+                if (it->second.released < oldest->second.released) oldest = it;
+            ::munmap(oldest->second.p, oldest->first);
+            stats.pooledBytes -= oldest->first;
+            stats.mappedBytes -= oldest->first;
+            free.erase(oldest);
         }
     }
 };
@@ -86,7 +96,7 @@ void* allocate(size_t bytes)
         // The smallest pooled block that fits, if it wastes at most a quarter of itself.
         auto it = pl.free.lower_bound(size);
         if (it != pl.free.end() && it->first - size <= it->first / 4) {
-            void* p = it->second;
+            void* p = it->second.p;
             pl.stats.pooledBytes -= it->first;
             pl.free.erase(it);
             ++pl.stats.reused;
@@ -113,7 +123,7 @@ void deallocate(void* p, size_t bytes) noexcept
         pl.stats.mappedBytes -= size;
         return;
     }
-    pl.free.emplace(size, p);
+    pl.free.emplace(size, Pool::Block{p, ++pl.releases});
     pl.stats.pooledBytes += size;
     pl.shrinkTo(pl.limit);
 }

@@ -106,3 +106,26 @@ TEST(PixelMemoryTest, ZeroBytesGiveAUsablePointer)
     EXPECT_NE(p, nullptr);
     pm::deallocate(p, 0);
 }
+
+TEST(PixelMemoryTest, OverItsLimitThePoolGivesBackTheBlocksPooledLongestAgo)
+{
+    if (!pooled) return;  // nothing is pooled under the sanitizers (the other tests check that)
+    pm::trim();
+    const size_t limit = pm::poolLimit();
+    pm::setPoolLimit(12 * mib);
+    // Three small blocks fill the pool; a larger one freed after them must be kept, and the
+    // oldest small ones go.
+    void* small[3];
+    for (void*& b : small) b = pm::allocate(4 * mib);
+    void* large = pm::allocate(8 * mib);
+    for (void* b : small) pm::deallocate(b, 4 * mib);
+    pm::deallocate(large, 8 * mib);
+    EXPECT_EQ(pm::stats().pooledBytes, 12 * mib);  // the large one and the newest small one
+    const pm::Stats s0 = pm::stats();
+    void* again = pm::allocate(8 * mib);
+    EXPECT_EQ(again, large);
+    EXPECT_EQ(pm::stats().reused, s0.reused + 1);
+    pm::deallocate(again, 8 * mib);
+    pm::trim();
+    pm::setPoolLimit(limit);
+}
