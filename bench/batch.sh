@@ -41,10 +41,23 @@ ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", a / b }'; }
 rm -rf "$work/out-"*
 mkdir -p "$work/out-floor"
 floor=$(seconds "$bin/bench/kage_iofloor" "$work/frames" "$work/out-floor" "$frames")
-overlap=$(seconds "$bin/apps/kage/kage" render "$work/batch.kage" --frames "1-$frames" --output-dir "$work/out-overlap")
+render_json() { "$bin/apps/kage/kage" render "$work/batch.kage" --frames "1-$frames" --output-dir "$work/out-overlap" --json > "$work/summary.jsonl"; }
+overlap=$(seconds render_json)
 serial=$(seconds "$bin/apps/kage/kage" render "$work/batch.kage" --frames "1-$frames" --output-dir "$work/out-serial" --no-overlap-encode)
+half=$((frames / 2))
+halftime=$(seconds "$bin/apps/kage/kage" render "$work/batch.kage" --frames "1-$half" --output-dir "$work/out-half")
 
 echo "batch, $frames frames of $width x $height on $(nproc) cores ($(date -u +%F)):"
 printf '  %-34s %7.2f s  %6s frames/s\n' "io-floor (decode + encode only)" "$floor" "$(fps "$floor")"
 printf '  %-34s %7.2f s  %6s frames/s  %s x the floor'"'"'s time\n' "kage render" "$overlap" "$(fps "$overlap")" "$(ratio "$overlap" "$floor")"
 printf '  %-34s %7.2f s  %6s frames/s  %s x the floor'"'"'s time\n' "kage render --no-overlap-encode" "$serial" "$(fps "$serial")" "$(ratio "$serial" "$floor")"
+printf '  %-34s %7.2f s  %6s frames/s  (%s frames: time per frame %s x the full run'"'"'s)\n' "kage render, half the frames" "$halftime" \
+  "$(awk -v n="$half" -v s="$halftime" 'BEGIN { printf "%.2f", n / s }')" "$half" \
+  "$(awk -v a="$halftime" -v n="$half" -v b="$overlap" -v m="$frames" 'BEGIN { printf "%.2f", (a / n) / (b / m) }')"
+# Memory: the --json summary's peak resident set beside the cache's peak and budget.
+python3 - "$work/summary.jsonl" <<'PY'
+import json, sys
+last = [json.loads(l) for l in open(sys.argv[1]) if l.strip()][-1]
+mib = lambda b: b / 2**20
+print("  memory: peak RSS %.0f MiB, cache peak %.0f MiB (budget 2048 MiB)" % (mib(last["peak_rss_bytes"]), mib(last["cache_peak_bytes"])))
+PY

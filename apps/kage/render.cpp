@@ -124,10 +124,12 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
     const ExecGraph exec = compile(graph, registry);
     if (exec.outputs.empty()) throw Error(options.graphPath + ": the graph has no Write node: nothing to render");
 
-    Cache cache(options.cacheBytes ? options.cacheBytes : Cache::defaultBudget);
-    // Freed pixel blocks kept for reuse (core/pixel_memory.h) count against the same memory the
-    // user budgets: at most a quarter of the cache's budget, and never more than the pool's default.
-    pixel_memory::setPoolLimit(std::min(pixel_memory::poolLimit(), cache.budget() / 4));
+    // The budget holds the cached results and the freed pixel blocks kept for reuse
+    // (core/pixel_memory.h) together: a quarter of it, and at most the pool's default, is the pool's.
+    const size_t budget = options.cacheBytes ? options.cacheBytes : Cache::defaultBudget;
+    const size_t pool = std::min(pixel_memory::poolLimit(), budget / 4);
+    pixel_memory::setPoolLimit(pool);
+    Cache cache(budget - pool);
     Evaluator eval(exec, cache);
     eval.setProxy(options.proxy);
     if (!options.outputDir.empty()) {
@@ -154,7 +156,7 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
 
     RenderSummary summary;
     summary.total = frames.size();
-    summary.cacheBudgetBytes = cache.budget();
+    summary.cacheBudgetBytes = budget;  // the whole of it, the pool's part included
     size_t done = 0;
     // A frame whose writes may still be running.
     struct Pending {
