@@ -95,6 +95,16 @@ struct GatedWorker : ::testing::Test {
         r.node = "gate";
         return r;
     }
+    // The gate, then a Tint of it: a cancel that lands while the gate computes stops the render
+    // before the Tint.
+    RenderRequest gateThenTint() const
+    {
+        RenderRequest r;
+        r.graph = std::make_shared<const Graph>(
+            parseGraph(R"({"kage": 1, "nodes": {"gate": {"type": "Gate"}, "tint": {"type": "Tint", "inputs": {"in": "gate"}}}})", "mem.kage", registry));
+        r.node = "tint";
+        return r;
+    }
 };
 
 TEST_F(GatedWorker, LatestRequestWinsAndStaleOnesAreDropped)
@@ -149,13 +159,7 @@ TEST_F(GatedWorker, DoesNotBlockTheCallerAndKeepsTheLastPicture)
 TEST_F(GatedWorker, ANewerRequestCancelsTheRenderRunning)
 {
     RenderWorker w(registry, size_t(1) << 30, 60);  // a picture finished within a minute: cancel freely
-    // The gate, then a Tint of it: the cancel lands while the gate computes, so the Tint is never
-    // computed.
-    RenderRequest slow;
-    slow.graph = std::make_shared<const Graph>(
-        parseGraph(R"({"kage": 1, "nodes": {"gate": {"type": "Gate"}, "tint": {"type": "Tint", "inputs": {"in": "gate"}}}})", "mem.kage", registry));
-    slow.node = "tint";
-    w.request(slow);
+    w.request(gateThenTint());
     while (!gateEntered) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     RenderRequest next;
     next.graph = graphWith(0.75);
@@ -176,11 +180,7 @@ TEST_F(GatedWorker, ANewerRequestCancelsTheRenderRunning)
 TEST_F(GatedWorker, WhenNoPictureFinishedForItsPatienceTheRenderRunningFinishes)
 {
     RenderWorker w(registry, size_t(1) << 30, 0);  // no patience: never cancel
-    RenderRequest slow;
-    slow.graph = std::make_shared<const Graph>(
-        parseGraph(R"({"kage": 1, "nodes": {"gate": {"type": "Gate"}, "tint": {"type": "Tint", "inputs": {"in": "gate"}}}})", "mem.kage", registry));
-    slow.node = "tint";
-    w.request(slow);
+    w.request(gateThenTint());
     while (!gateEntered) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     RenderRequest next;
     next.graph = graphWith(0.75);
