@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <map>
 #include <mutex>
+#include <unordered_map>
 #include <new>
 
 #include <sys/mman.h>
@@ -32,6 +33,9 @@ struct Pool {
     };
     std::mutex mutex;
     std::multimap<size_t, Block> free;  // mapped size -> block
+    // Every large block in use, with the size of its mapping: a pooled block handed out for a
+    // smaller request (up to a quarter smaller) comes back as that request's size.
+    std::unordered_map<void*, size_t> inUse;
     uint64_t releases = 0;
     size_t limit = size_t(512) << 20;
     Stats stats;
@@ -98,6 +102,7 @@ void* allocate(size_t bytes)
         if (it != pl.free.end() && it->first - size <= it->first / 4) {
             void* p = it->second.p;
             pl.stats.pooledBytes -= it->first;
+            pl.inUse.emplace(p, it->first);
             pl.free.erase(it);
             ++pl.stats.reused;
             return p;
@@ -105,6 +110,7 @@ void* allocate(size_t bytes)
     }
     void* p = mapFresh(size);
     std::lock_guard lock(pl.mutex);
+    pl.inUse.emplace(p, size);
     pl.stats.mappedBytes += size;
     ++pl.stats.mapped;
     return p;
@@ -115,9 +121,11 @@ void deallocate(void* p, size_t bytes) noexcept
     if (!p) return;
     if (!pooled) return std::free(p);
     if (bytes < largeBlock) return scalable_free(p);
-    const size_t size = roundUp(bytes);
     Pool& pl = pool();
     std::lock_guard lock(pl.mutex);
+    const auto it = pl.inUse.find(p);
+    const size_t size = it != pl.inUse.end() ? it->second : roundUp(bytes);
+    if (it != pl.inUse.end()) pl.inUse.erase(it);
     if (size > pl.limit) {
         ::munmap(p, size);
         pl.stats.mappedBytes -= size;

@@ -129,3 +129,21 @@ TEST(PixelMemoryTest, OverItsLimitThePoolGivesBackTheBlocksPooledLongestAgo)
     pm::trim();
     pm::setPoolLimit(limit);
 }
+
+TEST(PixelMemoryTest, ALargerBlockHandedOutComesBackWholeWhenFreed)
+{
+    if (!pooled) return;  // nothing is pooled under the sanitizers (the other tests check that)
+    pm::trim();
+    void* big = pm::allocate(16 * mib);
+    pm::deallocate(big, 16 * mib);
+    const pm::Stats s0 = pm::stats();
+    // 14 MiB fits the 16 MiB block (a waste under a quarter); freed, all 16 MiB are pooled again.
+    void* p = pm::allocate(14 * mib);
+    EXPECT_EQ(p, big);
+    pm::deallocate(p, 14 * mib);
+    const pm::Stats s1 = pm::stats();
+    EXPECT_EQ(s1.pooledBytes, 16 * mib);
+    EXPECT_EQ(s1.mappedBytes, s0.mappedBytes);
+    pm::trim();
+    EXPECT_EQ(pm::stats().mappedBytes, s0.mappedBytes - 16 * mib) << "trim gives the whole mapping back";
+}
