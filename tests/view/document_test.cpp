@@ -163,6 +163,18 @@ TEST_F(DocumentTest, AddConnectDisconnectDelete)
     EXPECT_EQ(doc.graph().find("out")->inputs.at("in").node, "blur");
 }
 
+TEST_F(DocumentTest, DeletingTheSelectionItself)
+{
+    // What the node editor's Del does: the selection, passed as it is, is emptied by the delete.
+    doc.select("blur");
+    doc.select("out", true);
+    ASSERT_EQ(doc.selection().size(), 2u);
+    doc.deleteNodes(doc.selection());
+    EXPECT_FALSE(doc.graph().find("blur"));
+    EXPECT_FALSE(doc.graph().find("out"));
+    EXPECT_TRUE(doc.selection().empty());
+}
+
 TEST_F(DocumentTest, CyclesAreRefusedWithAMessage)
 {
     const std::string msg = kage::testing::errorMessage([&] { doc.connect("blur", "", "tint", "in"); });

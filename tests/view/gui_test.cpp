@@ -297,3 +297,28 @@ TEST_F(ViewerGui, AtHalfResolutionThePictureFillsTheViewerAndTheControlsStillWor
     const int background = count(px, l.viewer, [](int r, int g, int b) { return std::abs(r - 188) <= 2 && std::abs(g - 188) <= 2 && std::abs(b - 188) <= 2; });
     EXPECT_GT(background, 100000) << "the preview's background";
 }
+
+TEST_F(ViewerGui, DeleteMoveFrameAndEnterAGroupInTheNodeEditor)
+{
+    ASSERT_TRUE(haveXvfb()) << "xvfb-run is missing: scripts/setup.sh installs xvfb";
+    // A click selects write_shadow and Del deletes it; a drag on background's title moves it; a
+    // double click on the shadow group looks inside it (its inner nodes appear), and leave comes
+    // back out; F frames the selected node in the middle of the editor.
+    const ViewRun r = view("editor", "wait-render\nclick-node write_shadow\npress delete\ndrag-node background 60 40\n"
+                                     "double-click-node shadow\nwait 2\nclick-node project\nleave\nwait 2\nclick-node preview\n"
+                                     "click-node character\npress f\nwait 2\nexpect-centered character\n");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Graph g = loadGraph((dir() / "editor.kage").string(), Registry::global());
+    const Graph before = loadGraph((dir() / "shot.kage").string(), Registry::global());
+    EXPECT_EQ(g.find("write_shadow"), nullptr) << "Del deleted the selected node";
+    EXPECT_EQ(g.nodes.size(), before.nodes.size() - 1);
+    const NodeDesc* bg = g.find("background");
+    ASSERT_NE(bg, nullptr);
+    EXPECT_FALSE(contains(before.find("background")->metadata, "\"pos\""));
+    EXPECT_TRUE(contains(bg->metadata, "\"pos\"")) << "the drag gave background a position: " << bg->metadata;
+    // The script's click on the group's inner node 'project' needed the group open, and the one on
+    // 'preview' needed it closed again; a node not on screen fails the script (exit 2).
+    const ViewRun missing = view("editor_missing", "wait-render\nclick-node project\n", false);
+    EXPECT_EQ(missing.code, 2);
+    EXPECT_TRUE(contains(missing.err, "editor_missing.txt:2: click-node: no node 'project' in the node editor")) << missing.err;
+}

@@ -159,8 +159,11 @@ void drawNodeEditor(ViewApp& app, const Rect& r)
         st.frameRequested = 0;
     }
 
-    // The ports, for the script's drag-link.
+    // The ports, for the script's drag-link; the title bars and the canvas's centre, for its
+    // click-node, drag-node and expect-centered.
+    app.anchors["nodes:centre"] = {canvasPos.x + canvasSize.x / 2, canvasPos.y + canvasSize.y / 2};
     for (const Box& b : boxes) {
+        app.anchors["node:" + b.name] = toScreen({b.pos.x + nodeW / 2, b.pos.y + headerH / 2});
         for (size_t i = 0; i < b.ins.size(); ++i) app.anchors["in:" + b.name + "." + b.ins[i].name] = inPort(b, i);
         for (size_t i = 0; i < b.outs.size(); ++i) app.anchors["out:" + b.name + "." + b.outs[i].name] = outPort(b, i);
     }

@@ -345,7 +345,12 @@ bool ViewApp::advanceScript()
 {
     if (drag_.active) {
         ++drag_.step;
-        if (drag_.step > drag_.steps + 1) drag_.active = false;  // released, and one frame after
+        if (drag_.step > drag_.steps + 1 && drag_.clicks > 1) {
+            --drag_.clicks;
+            drag_.step = -1;  // press again, within the double-click time
+        } else if (drag_.step > drag_.steps + 1) {
+            drag_.active = false;  // released, and one frame after
+        }
         return false;
     }
     if (waitFrames_ > 0) {
@@ -409,6 +414,27 @@ bool ViewApp::advanceScript()
             else doc_.saveAs(a.args[0]);
         } else if (a.verb == "screenshot") screenshot_ = a.args[0];
         else if (a.verb == "proxy") viewer_.proxy = int(a.numbers[0]);
+        else if (a.verb == "click-node" || a.verb == "double-click-node" || a.verb == "drag-node") {
+            const auto n = anchors.find("node:" + a.args[0]);
+            if (n == anchors.end()) throw Error(a.where() + ": " + a.verb + ": no node '" + a.args[0] + "' in the node editor");
+            drag_ = Drag{};
+            drag_.active = true;
+            drag_.from = drag_.to = n->second;
+            drag_.steps = 0;
+            if (a.verb == "double-click-node") drag_.clicks = 2;
+            if (a.verb == "drag-node") {
+                drag_.to = {n->second.x + float(a.numbers[0]), n->second.y + float(a.numbers[1])};
+                drag_.steps = a.numbers.size() > 2 ? std::max(1, int(a.numbers[2])) : 12;
+            }
+        } else if (a.verb == "expect-centered") {
+            const auto n = anchors.find("node:" + a.args[0]), c = anchors.find("nodes:centre");
+            if (n == anchors.end() || c == anchors.end()) throw Error(a.where() + ": expect-centered: no node '" + a.args[0] + "' in the node editor");
+            const float dx = n->second.x - c->second.x, dy = n->second.y - c->second.y;
+            // Framing centres the node's box; its title bar is half a box above the centre.
+            if (std::abs(dx) > 4 || std::abs(dy) > 60)
+                throw Error(a.where() + ": expect-centered: node '" + a.args[0] + "' is " + std::to_string(int(dx)) + ", " + std::to_string(int(dy)) +
+                            " pixels from the node editor's centre");
+        }
         else if (a.verb == "press") {
             // Modifiers go down first and up last, as fingers do; the release comes a frame later.
             const KeyChord k = parseKeyChord(a.args[0]);

@@ -166,6 +166,7 @@ private:
         int steps = 12, step = -2;  // -2: hover at `from`; -1: press; 0..steps: move; then release
         bool active = false;
         bool click = false;
+        int clicks = 1;  // 2: a double click (the press and release again at once)
     };
     Drag drag_;
     int waitFrames_ = 0;

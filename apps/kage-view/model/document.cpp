@@ -367,7 +367,8 @@ std::string Document::addNode(const std::string& type, const std::string& wanted
     return name;
 }
 
-void Document::deleteNodes(const std::set<std::string>& nodes)
+// By value: the node editor deletes the selection itself, which this empties as it goes.
+void Document::deleteNodes(std::set<std::string> nodes)
 {
     if (insideGroup()) throw Error("delete: a group's inside is read-only here; leave the group first");
     for (const std::string& n : nodes) node(n);

@@ -106,7 +106,7 @@ public:
     // find theirs. Returns the new node's name: `name`, or the type's name in lower case, made
     // unique with a number.
     std::string addNode(const std::string& type, const std::string& name = "", std::optional<NodePosition> pos = std::nullopt);
-    void deleteNodes(const std::set<std::string>& nodes);
+    void deleteNodes(std::set<std::string> nodes);
     void renameNode(const std::string& from, const std::string& to);
     void moveNode(const std::string& node, NodePosition pos);
     std::optional<NodePosition> position(const std::string& node) const;

@@ -42,6 +42,10 @@ const std::map<std::string, Verb>& verbs()
         {"save", {0, 1, false, "save [PATH]"}},
         {"screenshot", {1, 1, false, "screenshot PATH"}},
         {"proxy", {1, 1, true, "proxy 1|2|4"}},
+        {"click-node", {1, 1, false, "click-node NODE"}},
+        {"double-click-node", {1, 1, false, "double-click-node NODE"}},
+        {"drag-node", {3, 4, false, "drag-node NODE DX DY [STEPS]"}},
+        {"expect-centered", {1, 1, false, "expect-centered NODE"}},
         {"press", {1, 1, false, "press [ctrl+][shift+][alt+]KEY (a-z, 0-9, tab, enter, escape, delete, backspace, space, f1-f12)"}},
         {"type", {1, 1, false, "type TEXT"}},
         {"close", {0, 0, false, "close"}},
@@ -119,6 +123,7 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::string
                 throw Error(a.where() + ": drag " + a.args[0] + " takes " + std::to_string(t->second) + " coordinates and optionally STEPS");
             firstNumber = 1;
         }
+        if (a.verb == "drag-node") firstNumber = 1;
         if (a.verb == "drag-link") {
             if (a.args[1].find('.') == std::string::npos) throw Error(a.where() + ": drag-link: '" + a.args[1] + "' is NODE.INPUT");
             firstNumber = 2;

@@ -27,6 +27,10 @@
 //   close                         # the window's close button (asks first when unsaved)
 //   expect-dialog Unsaved changes # fails unless that dialog is open
 //   press-button Quit without saving  # a click on a dialog's button
+//   click-node shadow             # a click, a double click, a drag by (DX, DY) screen pixels on
+//   double-click-node shadow      #   a node's title bar in the node editor
+//   drag-node background 60 40
+//   expect-centered shadow        # fails unless the node's title is at the node editor's centre
 //
 // Parsing checks every line before anything runs; errors name the file and line.
 #include <string>
