@@ -60,7 +60,9 @@ protected:
     {
         std::ofstream(dir() / (name + ".txt")) << script;
         const std::string out = (dir() / name).string();
-        const std::string cmd = "cd '" + dir().string() + "' && xvfb-run -a -s '-screen 0 " + std::to_string(screenW) + "x" +
+        // The X authority file in our own folder (-f): without it xvfb-run makes a temporary
+        // folder of its own and exits 5, hiding kage-view's status, when removing that fails.
+        const std::string cmd = "cd '" + dir().string() + "' && xvfb-run -a -f '" + out + ".xauth' -s '-screen 0 " + std::to_string(screenW) + "x" +
                                 std::to_string(screenH) + "x24' " + KAGE_VIEW_BINARY + " " + graph + " --script " + name + ".txt" +
                                 (withOutputs ? " --screenshot '" + out + ".png' --save '" + out + ".kage'" : "") + " > '" + out +
                                 ".log' 2>&1";
