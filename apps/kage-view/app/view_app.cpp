@@ -255,6 +255,10 @@ void ViewApp::drawToasts()
 
 void ViewApp::feedScriptInput(ImGuiIO& io)
 {
+    // A scripted double click is two clicks three UI frames apart, which a slow build (the
+    // sanitizers, software OpenGL) can stretch past ImGui's 0.3 s; single clicks keep the default,
+    // so two separate clicks of a script are never taken for one double click.
+    io.MouseDoubleClickTime = drag_.active && drag_.doubleClick ? 60.0f : 0.30f;
     if (!drag_.active) {
         // Keep the real pointer out of the way: only the script moves the mouse.
         io.MouseDown[0] = false;
@@ -421,7 +425,7 @@ bool ViewApp::advanceScript()
             drag_.active = true;
             drag_.from = drag_.to = n->second;
             drag_.steps = 0;
-            if (a.verb == "double-click-node") drag_.clicks = 2;
+            if (a.verb == "double-click-node") drag_.clicks = 2, drag_.doubleClick = true;
             if (a.verb == "drag-node") {
                 drag_.to = {n->second.x + float(a.numbers[0]), n->second.y + float(a.numbers[1])};
                 drag_.steps = a.numbers.size() > 2 ? std::max(1, int(a.numbers[2])) : 12;

@@ -167,6 +167,7 @@ private:
         bool active = false;
         bool click = false;
         int clicks = 1;  // 2: a double click (the press and release again at once)
+        bool doubleClick = false;
     };
     Drag drag_;
     int waitFrames_ = 0;
