@@ -16,6 +16,7 @@
 #include <fcntl.h>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -188,6 +189,62 @@ void checkPngChunks(const std::string& path)
     }
 }
 
+// OpenImageIO 2.4's JPEG reader decodes a Photoshop APP13 segment's IPTC records trusting the
+// sizes they claim: a resource block or a record longer than the segment makes it read past the
+// segment's memory (the fuzzer found it). So the segments before the image data are walked
+// first, and an APP13 whose resource blocks or IPTC records overrun it is refused.
+void checkJpegSegments(const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return;  // the reader reports it
+    const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    const auto u8 = [&](size_t i) { return static_cast<unsigned char>(bytes[i]); };
+    const auto bad = [&](size_t at, const std::string& what) {
+        throw Error(path + ": cannot read image: corrupt JPEG: the APP13 segment at byte " + std::to_string(at) + " " + what);
+    };
+    size_t at = 2;  // after SOI
+    while (at + 4 <= bytes.size()) {
+        if (u8(at) != 0xff) return;  // not a marker: left to libjpeg
+        const unsigned char marker = u8(at + 1);
+        if (marker == 0xff) {  // fill byte
+            ++at;
+            continue;
+        }
+        if (marker == 0xda || marker == 0xd9) return;  // the image data, or the end
+        if ((marker >= 0xd0 && marker <= 0xd8) || marker == 0x01) {
+            at += 2;
+            continue;
+        }
+        const size_t length = size_t(u8(at + 2)) << 8 | u8(at + 3);
+        const size_t begin = at + 4, end = std::min(bytes.size(), at + 2 + length);
+        if (length < 2) return;
+        if (marker == 0xed && end - begin >= 14 && bytes.compare(begin, 14, std::string("Photoshop 3.0\0", 14)) == 0) {
+            size_t p = begin + 14;
+            while (p + 4 <= end && bytes.compare(p, 4, "8BIM") == 0) {
+                if (p + 7 > end) bad(at, "ends inside a resource block");
+                const unsigned id = unsigned(u8(p + 4)) << 8 | u8(p + 5);
+                const size_t name = 1 + size_t(u8(p + 6));
+                size_t q = p + 6 + name + (name & 1);
+                if (q + 4 > end) bad(at, "ends inside a resource block");
+                const size_t size = size_t(u8(q)) << 24 | size_t(u8(q + 1)) << 16 | size_t(u8(q + 2)) << 8 | u8(q + 3);
+                q += 4;
+                if (size > end - q) bad(at, "holds a resource block of " + std::to_string(size) + " bytes with " + std::to_string(end - q) + " left");
+                if (id == 0x0404) {  // IPTC-NAA records: 0x1c, record, dataset, a 16-bit size
+                    for (size_t r = q; r < q + size && u8(r) == 0x1c;) {
+                        if (r + 5 > q + size) bad(at, "ends inside an IPTC record");
+                        const size_t n = size_t(u8(r + 3)) << 8 | u8(r + 4);
+                        if (n > q + size - (r + 5))
+                            bad(at, "holds an IPTC record of " + std::to_string(n) + " bytes with " + std::to_string(q + size - (r + 5)) + " left");
+                        r += 5 + n;
+                    }
+                }
+                p = q + size + (size & 1);
+            }
+        }
+        at += 2 + length;
+    }
+}
+
 std::unique_ptr<OIIO::ImageInput> openInput(const std::string& path, const OIIO::ImageSpec& config)
 {
     std::error_code ec;
@@ -205,6 +262,7 @@ std::unique_ptr<OIIO::ImageInput> openInput(const std::string& path, const OIIO:
     // By their first bytes: a file that only has the extension is left to the plugin to refuse.
     if (sniffed == "openexr") checkExrHeader(path);
     if (sniffed == "png") checkPngChunks(path);
+    if (sniffed == "jpeg") checkJpegSegments(path);
     // create() with a format name makes that plugin without looking at the file.
     std::unique_ptr<OIIO::ImageInput> in = format.empty() ? nullptr : OIIO::ImageInput::create(format, false);
     if (!in) {

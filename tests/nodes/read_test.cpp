@@ -136,3 +136,28 @@ TEST_F(ReadTest, AnUnreadableFileIsAnErrorNamingIt)
     n.set("file", file("none.png"));
     EXPECT_THROW(n.evaluate(), Error);
 }
+
+// A JPEG whose Photoshop APP13 segment claims an IPTC block longer than itself (found by the
+// fuzzer: OpenImageIO 2.4 reads past the segment) is refused before OpenImageIO sees it; a
+// well-formed JPEG with IPTC data still reads.
+TEST_F(ReadTest, AJpegWhoseIptcDataOverrunsItsSegmentIsRefused)
+{
+    std::ifstream in(fs::path(KAGE_SOURCE_DIR) / "tests/fuzz/corpus/read_image/48b4e5e082b08e82bbfc3b57e4f9300db86abd57", std::ios::binary);
+    const std::string entry((std::istreambuf_iterator<char>(in)), {});
+    ASSERT_GT(entry.size(), 100u);
+    std::ofstream(file("iptc.jpg"), std::ios::binary) << entry.substr(1);  // the corpus's first byte picks the extension
+    kage::testing::NodeHarness read("Read");
+    read.set("file", "\"" + file("iptc.jpg") + "\"");
+    const std::string msg = errorMessage([&] { read.evaluate(); });
+    EXPECT_NE(msg.find("iptc.jpg: cannot read image: corrupt JPEG: the APP13 segment at byte 246 holds a resource block of 77 bytes"), std::string::npos) << msg;
+
+    const std::string good = file("good.jpg");
+    auto out = OIIO::ImageOutput::create(good);
+    OIIO::ImageSpec spec(8, 6, 3, OIIO::TypeDesc::UINT8);
+    spec.attribute("IPTC:Caption", "a caption long enough to fill a record");
+    std::vector<unsigned char> px(8 * 6 * 3, 128);
+    ASSERT_TRUE(out && out->open(good, spec) && out->write_image(OIIO::TypeDesc::UINT8, px.data()) && out->close());
+    kage::testing::NodeHarness ok("Read");
+    ok.set("file", "\"" + good + "\"");
+    EXPECT_EQ(ok.evaluate()->frameWidth(), 8);
+}
