@@ -1,6 +1,7 @@
 #include "core/colour.h"
 
 #include "core/error.h"
+#include "core/parallel.h"
 
 #include <OpenColorIO/OpenColorIO.h>
 
@@ -8,6 +9,7 @@
 #include <map>
 #include <mutex>
 #include <sstream>
+#include <tuple>
 
 namespace OCIO = OCIO_NAMESPACE;
 
@@ -60,7 +62,8 @@ struct State {
     std::mutex mutex;
     OCIO::ConstConfigRcPtr config;
     std::string name;
-    std::map<std::pair<std::string, std::string>, OCIO::ConstCPUProcessorRcPtr> processors;
+    // by source space, destination space and the source's bit depth (0 for float)
+    std::map<std::tuple<std::string, std::string, int>, OCIO::ConstCPUProcessorRcPtr> processors;
 };
 
 State& state()
@@ -138,30 +141,70 @@ bool hasSpace(const std::string& name)
     return s.config->getColorSpace(name.c_str()) != nullptr;
 }
 
+namespace {
+
+// The CPU processor from one space to another for a source of `bits` unsigned integer bits (8 or
+// 16) or float (0), with float out; null when the conversion does nothing. For an integer source
+// OpenColorIO's default optimisation folds the per-channel part of the conversion into a table
+// over the source's values (OPTIMIZATION_COMP_SEPARABLE_PREFIX), instead of a pow per value.
+OCIO::ConstCPUProcessorRcPtr processor(const std::string& from, const std::string& to, int bits)
+{
+    State& s = state();
+    std::lock_guard lock(s.mutex);
+    ensureConfig(s);
+    auto& slot = s.processors[{from, to, bits}];
+    if (!slot) {
+        for (const std::string& n : {from, to})
+            if (!s.config->getColorSpace(n.c_str())) throw Error("unknown colour space '" + n + "' in OpenColorIO config " + s.name);
+        const OCIO::BitDepth depth = bits == 8 ? OCIO::BIT_DEPTH_UINT8 : bits == 16 ? OCIO::BIT_DEPTH_UINT16 : OCIO::BIT_DEPTH_F32;
+        try {
+            slot = s.config->getProcessor(from.c_str(), to.c_str())->getOptimizedCPUProcessor(depth, OCIO::BIT_DEPTH_F32, OCIO::OPTIMIZATION_DEFAULT);
+        } catch (const OCIO::Exception& e) {
+            throw Error("no OpenColorIO conversion from '" + from + "' to '" + to + "': " + e.what());
+        }
+    }
+    return slot;
+}
+
+// OpenColorIO applies a processor on the calling thread; a frame is cut into runs of pixels
+// converted on every core. `apply(first, count)` converts one run.
+template <class Apply>
+void inRuns(size_t pixels, const Apply& apply)
+{
+    constexpr size_t run = 16384;
+    parallelFor(0, int((pixels + run - 1) / run), [&](int i) {
+        const size_t first = size_t(i) * run;
+        apply(first, std::min(run, pixels - first));
+    });
+}
+
+} // namespace
+
 void convert(float* rgba, size_t pixels, const std::string& from, const std::string& to)
 {
     if (pixels == 0 || from == to) return;
-    OCIO::ConstCPUProcessorRcPtr cpu;
-    {
-        State& s = state();
-        std::lock_guard lock(s.mutex);
-        ensureConfig(s);
-        auto& slot = s.processors[{from, to}];
-        if (!slot) {
-            for (const std::string& n : {from, to})
-                if (!s.config->getColorSpace(n.c_str()))
-                    throw Error("unknown colour space '" + n + "' in OpenColorIO config " + s.name);
-            try {
-                slot = s.config->getProcessor(from.c_str(), to.c_str())->getDefaultCPUProcessor();
-            } catch (const OCIO::Exception& e) {
-                throw Error("no OpenColorIO conversion from '" + from + "' to '" + to + "': " + e.what());
-            }
-        }
-        cpu = slot;
-    }
+    const OCIO::ConstCPUProcessorRcPtr cpu = processor(from, to, 0);
     if (cpu->isNoOp()) return;
-    OCIO::PackedImageDesc desc(rgba, long(pixels), 1, 4);
-    cpu->apply(desc);
+    inRuns(pixels, [&](size_t first, size_t count) {
+        OCIO::PackedImageDesc desc(rgba + 4 * first, long(count), 1, 4);
+        cpu->apply(desc);
+    });
+}
+
+void convert(const void* src, int bits, int channels, float* dst, size_t pixels, const std::string& from, const std::string& to)
+{
+    if (pixels == 0) return;
+    if (bits != 8 && bits != 16) throw Error("colour conversion from " + std::to_string(bits) + "-bit values is not supported");
+    if (channels != 3 && channels != 4) throw Error("colour conversion of " + std::to_string(channels) + " channels is not supported");
+    const OCIO::ConstCPUProcessorRcPtr cpu = processor(from, to, bits);
+    const OCIO::BitDepth depth = bits == 8 ? OCIO::BIT_DEPTH_UINT8 : OCIO::BIT_DEPTH_UINT16;
+    const ptrdiff_t valueBytes = bits / 8, pixelBytes = valueBytes * channels;
+    inRuns(pixels, [&](size_t first, size_t count) {
+        auto* in = const_cast<unsigned char*>(static_cast<const unsigned char*>(src)) + ptrdiff_t(first) * pixelBytes;
+        OCIO::PackedImageDesc srcDesc(in, long(count), 1, channels, depth, valueBytes, pixelBytes, pixelBytes * ptrdiff_t(count));
+        OCIO::PackedImageDesc dstDesc(dst + size_t(channels) * first, long(count), 1, channels);
+        cpu->apply(srcDesc, dstDesc);
+    });
 }
 
 } // namespace kage::colour

@@ -22,5 +22,10 @@ bool hasSpace(const std::string& name);
 // must be unassociated (not premultiplied); alpha is left as it is. Throws kage::Error naming an
 // unknown space.
 void convert(float* rgba, size_t pixels, const std::string& from, const std::string& to);
+// The same from `pixels` packed pixels of unsigned `bits`-bit integers (8 or 16) with `channels`
+// channels (3, RGB, or 4, RGBA; alpha scaled to [0, 1] and otherwise left as it is) into as many
+// float channels in `dst`, converted from one space to another. Even with from == to this
+// converts the values to float.
+void convert(const void* src, int bits, int channels, float* dst, size_t pixels, const std::string& from, const std::string& to);
 
 } // namespace kage::colour

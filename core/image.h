@@ -56,6 +56,8 @@ struct PixelAllocator {
 
 // A float buffer from the same storage, for a kernel's large intermediates.
 using PixelVector = std::vector<float, PixelAllocator<float>>;
+// And bytes (pixels in a file's own type, on their way to or from a codec).
+using ByteVector = std::vector<unsigned char, PixelAllocator<unsigned char>>;
 
 class Image {
 public:

@@ -2,6 +2,7 @@
 
 #include "core/colour.h"
 #include "core/error.h"
+#include "core/parallel.h"
 
 #include <OpenImageIO/imageio.h>
 
@@ -337,10 +338,10 @@ Image readImage(const std::string& path, const std::string& colourSpace, ReadInf
     const size_t pixelBytes = readType.size() * size_t(readChannels);
     const size_t rowBytes = size_t(spec.width) * pixelBytes;
     const int band = spec.tile_height > 0 ? spec.tile_height : int(std::clamp<size_t>((size_t(1) << 22) / std::max<size_t>(rowBytes, 1), 1, size_t(spec.height)));
-    std::vector<std::vector<unsigned char>> bands;
+    std::vector<ByteVector> bands;
     for (int y = 0; y < spec.height; y += band) {
         const int rows = std::min(band, spec.height - y);
-        std::vector<unsigned char> buf(rowBytes * size_t(rows));
+        ByteVector buf(rowBytes * size_t(rows));
         const bool ok = spec.tile_width > 0
                             ? in->read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + y, spec.y + y + rows, spec.z, spec.z + 1, 0, readChannels,
                                              readType, buf.data())
@@ -353,32 +354,6 @@ Image readImage(const std::string& path, const std::string& colourSpace, ReadInf
         bands.push_back(std::move(buf));
     }
     const bool unassoc = spec.get_int_attribute("oiio:UnassociatedAlpha", 0) != 0;
-
-    const Box2i frame{0, 0, spec.full_width, spec.full_height};
-    const Box2i window{int(wx0), int(wy0), int(wx0) + spec.width, int(wy0) + spec.height};
-    Image img = Image::uninitialized(frame, window);  // every pixel is written below
-    const size_t n = size_t(spec.width) * spec.height;
-    float* dst = img.data();
-    size_t i = 0;
-    std::vector<float> values;
-    for (std::vector<unsigned char>& raw : bands) {
-        const size_t count = raw.size() / pixelBytes;
-        values.resize(count * size_t(readChannels));
-        if (!OIIO::convert_pixel_values(readType, raw.data(), OIIO::TypeDesc::FLOAT, values.data(), int(values.size())))
-            throw Error(path + ": cannot read image: cannot convert its " + std::string(readType.c_str()) + " pixels");
-        for (size_t k = 0; k < count; ++k, ++i) {
-            const float* px = values.data() + k * size_t(readChannels);
-            dst[4 * i + 0] = r >= 0 ? px[r] : 0;
-            dst[4 * i + 1] = g >= 0 ? px[g] : 0;
-            dst[4 * i + 2] = b >= 0 ? px[b] : 0;
-            dst[4 * i + 3] = a >= 0 ? px[a] : 1;
-        }
-        std::vector<unsigned char>().swap(raw);
-    }
-    // Non-finite values (a corrupt float file) would poison every filter downstream.
-    for (size_t k = 0; k < 4 * n; ++k)
-        if (!std::isfinite(dst[k])) dst[k] = 0;
-
     std::string from = colourSpace;
     if (from.empty() || from == "auto") {
         const std::string tagged = spec.get_string_attribute("oiio:ColorSpace");
@@ -389,7 +364,43 @@ Image readImage(const std::string& path, const std::string& colourSpace, ReadInf
         throw Error(path + ": colour space '" + from + "' is not in the OpenColorIO config " + colour::configName());
     }
     const std::string to = colour::sceneLinear();
-    if (from != to) {
+    // 8- and 16-bit RGB or RGBA with straight colour (PNG's) is converted straight from its
+    // integers, which OpenColorIO does with a table over them; the rest is converted in float.
+    const int bits = readType == OIIO::TypeDesc::UINT8 ? 8 : readType == OIIO::TypeDesc::UINT16 ? 16 : 0;
+    const bool fromIntegers = bits != 0 && from != to && r == 0 && g == 1 && b == 2 &&
+                              ((readChannels == 4 && a == 3 && unassoc) || (readChannels == 3 && a < 0));
+
+    const Box2i frame{0, 0, spec.full_width, spec.full_height};
+    const Box2i window{int(wx0), int(wy0), int(wx0) + spec.width, int(wy0) + spec.height};
+    Image img = Image::uninitialized(frame, window);  // every pixel is written below
+    const size_t n = size_t(spec.width) * spec.height;
+    float* dst = img.data();
+    size_t i = 0;
+    PixelVector values;
+    for (ByteVector& raw : bands) {
+        const size_t count = raw.size() / pixelBytes;
+        values.resize(count * size_t(readChannels));
+        if (fromIntegers)
+            colour::convert(raw.data(), bits, readChannels, values.data(), count, from, to);
+        else if (!OIIO::convert_pixel_values(readType, raw.data(), OIIO::TypeDesc::FLOAT, values.data(), int(values.size())))
+            throw Error(path + ": cannot read image: cannot convert its " + std::string(readType.c_str()) + " pixels");
+        for (size_t k = 0; k < count; ++k, ++i) {
+            const float* px = values.data() + k * size_t(readChannels);
+            dst[4 * i + 0] = r >= 0 ? px[r] : 0;
+            dst[4 * i + 1] = g >= 0 ? px[g] : 0;
+            dst[4 * i + 2] = b >= 0 ? px[b] : 0;
+            dst[4 * i + 3] = a >= 0 ? px[a] : 1;
+        }
+        ByteVector().swap(raw);
+    }
+    // Non-finite values (a corrupt float file) would poison every filter downstream.
+    if (isFloat(readType))
+        for (size_t k = 0; k < 4 * n; ++k)
+            if (!std::isfinite(dst[k])) dst[k] = 0;
+
+    if (fromIntegers) {
+        premultiply(dst, n);
+    } else if (from != to) {
         if (!unassoc) unpremultiply(dst, n);
         colour::convert(dst, n, from, to);
         premultiply(dst, n);
@@ -413,6 +424,37 @@ OIIO::TypeDesc pickType(const std::string& dataType, const std::string& format)
     if (format == "openexr") return OIIO::TypeDesc::HALF;
     if (format == "tiff") return OIIO::TypeDesc::UINT16;
     return OIIO::TypeDesc::UINT8;
+}
+
+// The frame's pixels in the file's own type, RGBA. Converted here, in bands of rows on every core,
+// into pooled memory: handed float pixels of another type, OpenImageIO converts on the calling
+// thread through a scratch buffer it allocates afresh for every image, and the first writes to
+// that fresh memory cost more than the conversion (the kernel maps and zeroes it a page at a
+// time; see core/pixel_memory.h). With `display` set the colour is unpremultiplied and converted
+// to that space first.
+ByteVector toFilePixels(const Image& image, OIIO::TypeDesc type, const std::string& display)
+{
+    const Box2i frame = image.frame(), window = image.dataWindow();
+    const int width = frame.width(), height = frame.height();
+    const size_t rowValues = size_t(width) * 4, rowBytes = rowValues * type.size();
+    ByteVector pixels(rowBytes * size_t(height));
+    constexpr int bandRows = 16;
+    parallelFor(0, (height + bandRows - 1) / bandRows, [&](int band) {
+        const int y0 = frame.y0 + band * bandRows, y1 = std::min(frame.y1, y0 + bandRows);
+        PixelVector rows(rowValues * size_t(y1 - y0), 0.0f);
+        for (int y = std::max(y0, window.y0); y < std::min(y1, window.y1); ++y) {
+            const int x0 = std::max(frame.x0, window.x0), x1 = std::min(frame.x1, window.x1);
+            if (x0 < x1)
+                std::copy(image.pixel(x0, y), image.pixel(x0, y) + 4 * size_t(x1 - x0), rows.data() + rowValues * size_t(y - y0) + 4 * size_t(x0 - frame.x0));
+        }
+        const size_t n = size_t(width) * size_t(y1 - y0);
+        if (!display.empty()) {
+            unpremultiply(rows.data(), n);
+            colour::convert(rows.data(), n, colour::sceneLinear(), display);
+        }
+        OIIO::convert_pixel_values(OIIO::TypeDesc::FLOAT, rows.data(), type, pixels.data() + rowBytes * size_t(y0 - frame.y0), int(4 * n));
+    });
+    return pixels;
 }
 
 } // namespace
@@ -572,7 +614,7 @@ void writeImage(const std::string& path, const std::vector<Layer>& layers, const
     const Box2i frame = layers[0].image->frame();
     if (frame.width() <= 0 || frame.height() <= 0) throw Error(path + ": the image to write has zero size");
     std::vector<OIIO::ImageSpec> specs;
-    std::vector<std::vector<float>> pixels;
+    std::vector<ByteVector> pixels;
     for (const Layer& layer : layers) {
         if (layer.image->frame() != frame)
             throw Error(path + ": layer '" + layer.name + "' is " + std::to_string(layer.image->frame().width()) + " x " +
@@ -591,14 +633,7 @@ void writeImage(const std::string& path, const std::vector<Layer>& layers, const
         if (options.threads > 0) spec.attribute("oiio:threads", options.threads);
         specs.push_back(spec);
 
-        Image full = layer.image->windowed(frame);
-        std::vector<float> buf(full.data(), full.data() + full.rowFloats() * size_t(frame.height()));
-        if (display) {
-            const size_t n = buf.size() / 4;
-            unpremultiply(buf.data(), n);
-            colour::convert(buf.data(), n, colour::sceneLinear(), space);
-        }
-        pixels.push_back(std::move(buf));
+        pixels.push_back(toFilePixels(*layer.image, type, display ? space : std::string()));
     }
 
     // PNG, JPEG and single-part OpenEXR are written through a checked file. (OpenImageIO 2.4
@@ -630,7 +665,7 @@ void writeImage(const std::string& path, const std::vector<Layer>& layers, const
     if (!ok) fail(out->geterror());
     for (size_t i = 0; i < specs.size(); ++i) {
         if (i > 0 && !out->open(tmp.string(), specs[i], OIIO::ImageOutput::AppendSubimage)) fail(out->geterror());
-        if (!out->write_image(OIIO::TypeDesc::FLOAT, pixels[i].data())) fail(out->geterror());
+        if (!out->write_image(type, pixels[i].data())) fail(out->geterror());
     }
     if (!out->close()) fail(out->geterror());
     out.reset();

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 using namespace kage;
 namespace fs = std::filesystem;
@@ -23,6 +24,44 @@ TEST(Colour, TheBuiltInConfigDecodesSRGB)
     EXPECT_EQ(px[3], 0.25f);  // alpha untouched
     colour::convert(px, 1, "linear", "sRGB");
     EXPECT_NEAR(px[0], 0.5, 1e-5);
+}
+
+// 8- and 16-bit values are converted through OpenColorIO's table over the integers (Read's path
+// for PNG); every value must land where the float conversion puts it, in every run of pixels.
+TEST(Colour, IntegerSourcesConvertAsTheirFloatValuesDo)
+{
+    colour::useConfig("");
+    for (int channels : {3, 4}) {
+        const size_t pixels = 70000;  // several runs of the parallel conversion
+        std::vector<uint8_t> bytes(pixels * channels);
+        std::vector<uint16_t> words(pixels * channels);
+        for (size_t i = 0; i < bytes.size(); ++i) {
+            bytes[i] = uint8_t((i * 37 + i / 7) % 256);
+            words[i] = uint16_t((i * 2654435761u) % 65536);
+        }
+        for (int bits : {8, 16}) {
+            std::vector<float> fromInts(pixels * channels), expected(pixels * 4);
+            colour::convert(bits == 8 ? (const void*)bytes.data() : (const void*)words.data(), bits, channels, fromInts.data(), pixels, "sRGB", "linear");
+            const double scale = bits == 8 ? 255.0 : 65535.0;
+            for (size_t p = 0; p < pixels; ++p)
+                for (int c = 0; c < 4; ++c)
+                    expected[4 * p + c] = c < channels ? float((bits == 8 ? bytes[p * channels + c] : words[p * channels + c]) / scale) : 1.0f;
+            colour::convert(expected.data(), pixels, "sRGB", "linear");
+            double worst = 0;
+            for (size_t p = 0; p < pixels; ++p)
+                for (int c = 0; c < channels; ++c) worst = std::max(worst, double(std::abs(fromInts[p * channels + c] - expected[4 * p + c])));
+            EXPECT_LT(worst, 2e-6) << bits << "-bit, " << channels << " channels";
+            if (channels == 4) {
+                EXPECT_NEAR(fromInts[3], (bits == 8 ? bytes[3] : words[3]) / scale, 1e-7);  // alpha only scaled
+            }
+        }
+    }
+    // the same space still turns integers into float
+    const uint8_t grey[3] = {0, 128, 255};
+    float out[3];
+    colour::convert(grey, 8, 3, out, 1, "linear", "linear");
+    EXPECT_FLOAT_EQ(out[1], 128.0f / 255.0f);
+    EXPECT_FLOAT_EQ(out[2], 1.0f);
 }
 
 TEST(Colour, UnknownSpacesAreErrorsNamingThem)

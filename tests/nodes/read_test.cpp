@@ -52,6 +52,41 @@ TEST_F(ReadTest, DecodesSRGBToSceneLinearAndPremultiplies)
     EXPECT_NEAR(img->at(3, 3, 2), 0.0, 1e-6);
 }
 
+// 16-bit and alpha-less files take the same conversion from integers (colour::convert's table
+// over the values) as 8-bit RGBA does above.
+TEST_F(ReadTest, Decodes16BitAndRGBFilesToo)
+{
+    const int w = 300, h = 200;  // more pixels than one run of the parallel conversion
+    for (const bool sixteen : {false, true}) {
+        const std::string path = file(sixteen ? "rgb16.png" : "rgb8.png");
+        const OIIO::TypeDesc type = sixteen ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8;
+        const double top = sixteen ? 65535.0 : 255.0;
+        std::vector<uint16_t> words(size_t(w) * h * 3);
+        std::vector<uint8_t> bytes(words.size());
+        for (size_t i = 0; i < words.size(); ++i) {
+            words[i] = uint16_t((i * 977) % 65536);
+            bytes[i] = uint8_t((i * 31) % 256);
+        }
+        auto out = OIIO::ImageOutput::create(path);
+        OIIO::ImageSpec spec(w, h, 3, type);
+        ASSERT_TRUE(out && out->open(path, spec) && out->write_image(type, sixteen ? (const void*)words.data() : (const void*)bytes.data()) && out->close());
+        NodeHarness n("Read");
+        n.set("file", path);
+        const ImagePtr img = n.evaluate();
+        double worst = 0;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                for (int c = 0; c < 3; ++c) {
+                    const size_t i = (size_t(y) * w + x) * 3 + size_t(c);
+                    const double v = (sixteen ? words[i] : bytes[i]) / top;
+                    worst = std::max(worst, std::abs(img->at(x, y, c) - srgbToLinear(v)));
+                }
+                ASSERT_EQ(img->at(x, y, 3), 1.0f);
+            }
+        EXPECT_LT(worst, 1e-5) << path;
+    }
+}
+
 TEST_F(ReadTest, AColourSpaceParameterOverridesTheDefault)
 {
     png("a.png", 4, 4, {128, 128, 128, 255}, Box2i{0, 0, 4, 4});
