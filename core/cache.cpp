@@ -13,6 +13,7 @@ std::shared_ptr<const void> Cache::find(const Hash& key)
         return nullptr;
     }
     ++stats_.hits;
+    it->second->used = generation_;
     lru_.splice(lru_.begin(), lru_, it->second);
     return it->second->value;
 }
@@ -27,7 +28,7 @@ void Cache::insert(const Hash& key, std::shared_ptr<const void> value, size_t by
         index_.erase(it);
     }
     evictTo(budget_ - bytes);
-    lru_.push_front({key, std::move(value), bytes});
+    lru_.push_front({key, std::move(value), bytes, generation_});
     index_[key] = lru_.begin();
     bytes_ += bytes;
     stats_.peakBytes = std::max(stats_.peakBytes, bytes_);
@@ -39,6 +40,33 @@ void Cache::evictTo(size_t limit)
         bytes_ -= lru_.back().bytes;
         index_.erase(lru_.back().key);
         lru_.pop_back();
+        ++stats_.evictions;
+    }
+}
+
+uint64_t Cache::nextGeneration()
+{
+    std::lock_guard lock(mutex_);
+    return ++generation_;
+}
+
+uint64_t Cache::generation() const
+{
+    std::lock_guard lock(mutex_);
+    return generation_;
+}
+
+void Cache::evictIf(const std::function<bool(const Hash&, uint64_t)>& drop)
+{
+    std::lock_guard lock(mutex_);
+    for (auto it = lru_.begin(); it != lru_.end();) {
+        if (!drop(it->key, it->used)) {
+            ++it;
+            continue;
+        }
+        bytes_ -= it->bytes;
+        index_.erase(it->key);
+        it = lru_.erase(it);
         ++stats_.evictions;
     }
 }

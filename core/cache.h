@@ -5,6 +5,8 @@
 #include "core/hash.h"
 
 #include <cstddef>
+#include <cstdint>
+#include <functional>
 #include <list>
 #include <memory>
 #include <mutex>
@@ -27,6 +29,13 @@ public:
     size_t bytes() const;
     size_t entries() const;
 
+    // Generations (a batch render counts its frames with them): every entry remembers the
+    // generation it was last found or inserted in.
+    uint64_t nextGeneration();
+    uint64_t generation() const;
+    // Drops every entry for which drop(key, generation last used) is true.
+    void evictIf(const std::function<bool(const Hash&, uint64_t)>& drop);
+
     struct Stats {
         size_t hits = 0, misses = 0, evictions = 0, peakBytes = 0;
     };
@@ -39,10 +48,12 @@ private:
         Hash key;
         std::shared_ptr<const void> value;
         size_t bytes;
+        uint64_t used;
     };
     mutable std::mutex mutex_;
     size_t budget_;
     size_t bytes_ = 0;
+    uint64_t generation_ = 0;
     Stats stats_;
     std::list<Entry> lru_;  // most recently used first
     std::unordered_map<Hash, std::list<Entry>::iterator, HashHasher> index_;

@@ -253,6 +253,20 @@ std::vector<std::string> Evaluator::outputFiles(int node, double frame) const
     return graph_.nodes[size_t(node)].type->outputFiles(Context(*this, node, frame, 0));
 }
 
+std::vector<Hash> Evaluator::hashesAt(int node, double frame) const
+{
+    invalidate();
+    const Context ctx(*this, node, frame, 0);
+    for (int i = 0; i < int(graph_.nodes[size_t(node)].inputs.size()); ++i)
+        if (ctx.connected(i)) (void)ctx.inputHash(i);
+    std::lock_guard lock(memoMutex_);
+    std::vector<Hash> out;
+    out.reserve(hashMemo_.size());
+    for (const auto& entry : hashMemo_) out.push_back(entry.second);
+    hashMemo_.clear();
+    return out;
+}
+
 void Evaluator::invalidate() const
 {
     std::lock_guard lock(memoMutex_);

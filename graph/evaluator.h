@@ -110,6 +110,12 @@ public:
     // cached, so the next render starts from them.
     void setCancel(const std::atomic<bool>* flag) { cancel_ = flag; }
 
+    // The key of every result an output node's inputs need at a frame, from hashing alone (no
+    // computing): what a batch render plans its cache with. Side results a node keeps with
+    // Context::memo, and inputs a node asks for only while it computes, are not among them.
+    // Forgets memoised hashes, as invalidate() does.
+    std::vector<Hash> hashesAt(int node, double frame) const;
+
     // Forgets memoised hashes: call after editing a parameter value in place.
     void invalidate() const;
 

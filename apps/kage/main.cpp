@@ -325,6 +325,9 @@ int main(int argc, char** argv)
         ->check(CLI::IsMember({1, 2, 4}));
     render->add_flag("--overlap-encode,!--no-overlap-encode", ro.overlapEncode,
                      "encode and write each frame while the next evaluates (the default; off with --threads 1)");
+    render->add_flag("--plan-cache,!--no-plan-cache", ro.planCache,
+                     "drop each cached result once no later frame needs it, planned from every frame's hashes (the default); "
+                     "off: keep results until the cache budget is full");
 
     std::string path;
     auto* validate = app.add_subcommand("validate", "load and check a graph; exits 0 when it is sound");

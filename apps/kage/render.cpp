@@ -15,6 +15,7 @@
 #include <future>
 #include <map>
 #include <optional>
+#include <unordered_map>
 
 namespace kage {
 
@@ -154,6 +155,21 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
     checkOutputsAreNotInputs(exec, eval, frames);
     eval.invalidate();
 
+    // The cache plan (RenderOptions::planCache): the last frame (by its place in the list) that
+    // needs each result.
+    std::unordered_map<Hash, size_t, HashHasher> lastNeed;
+    if (options.planCache) {
+        for (size_t i = 0; i < frames.size(); ++i)
+            for (int w : exec.outputs) {
+                try {
+                    for (const Hash& h : eval.hashesAt(w, frames[i])) lastNeed[h] = i;
+                } catch (const Error&) {
+                    // the frame reports its own error when its turn comes
+                }
+            }
+        eval.invalidate();
+    }
+
     RenderSummary summary;
     summary.total = frames.size();
     summary.cacheBudgetBytes = budget;  // the whole of it, the pool's part included
@@ -182,7 +198,9 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
         if (onFrame) onFrame(p.report, done, frames.size());
         if (!p.report.ok && !options.skipBadFrames) halt = true;
     };
-    for (int f : frames) {
+    for (size_t index = 0; index < frames.size(); ++index) {
+        const int f = frames[index];
+        const uint64_t generation = cache.nextGeneration();
         if (options.stop && options.stop->load() != 0) {
             summary.interruptedBy = options.stop->load();
             break;
@@ -204,6 +222,11 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
             }
             // Hashes of finished frames are not needed again: keep the memo small on long shots.
             eval.invalidate();
+            if (options.planCache)
+                cache.evictIf([&](const Hash& key, uint64_t used) {
+                    const auto it = lastNeed.find(key);
+                    return it != lastNeed.end() ? it->second <= index : used + 1 < generation;
+                });
         }
         if (inFlight) {
             finish(*inFlight);

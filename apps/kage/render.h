@@ -27,6 +27,14 @@ struct RenderOptions {
     bool overlapEncode = true;
     // Proxy render (Evaluator::setProxy): 2 or 4 writes every image that many times smaller.
     int proxy = 1;
+    // Planned caching: before the first frame the render hashes every frame's graph (without
+    // computing it), and after each frame it drops the results no later frame needs: a drawing
+    // held over frames or repeated in a cycle, and a constant background, stay; the rest goes
+    // at once, so memory holds about two frames' work and is reused instead of growing to the
+    // budget (fresh memory is what costs here: core/pixel_memory.h). Results the plan cannot
+    // see (side results, inputs asked for only while computing) stay while the frame or the
+    // one before used them. Off: least recently used results go only when the budget is full.
+    bool planCache = true;
 };
 
 struct FrameReport {

@@ -25,6 +25,9 @@ protected:
         dir = scratch("kage_memory");
         makeShot("shot.kage", "frames", 64, 48, 300);
         makeShot("big.kage", "big", 320, 180, 8);
+        // a cycle: frame 7 is frame 1's drawing again
+        makeShot("cycle.kage", "cycle", 320, 180, 6);
+        fs::copy_file(dir / "cycle" / "walk.0001.png", dir / "cycle" / "walk.0007.png");
     }
     static void makeShot(const std::string& graph, const std::string& frames, int w, int h, int count)
     {
@@ -74,8 +77,10 @@ fs::path Memory::dir;
 TEST_F(Memory, ALongSequenceStaysWithinTheCacheBudgetAndPeakMemoryIsFlat)
 {
     const size_t budget = size_t(4) << 20;
-    const json shortRun = render("--frames 1-30 --cache-mb 4", "short");
-    const json longRun = render("--frames 1-300 --cache-mb 4", "long");
+    // Without the cache plan, so that results stay until the budget is full (the plan would drop
+    // each frame's results before the cache came near it: the next test).
+    const json shortRun = render("--frames 1-30 --cache-mb 4 --no-plan-cache", "short");
+    const json longRun = render("--frames 1-300 --cache-mb 4 --no-plan-cache", "long");
     ASSERT_FALSE(shortRun.is_null() || longRun.is_null());
     EXPECT_EQ(longRun["frames"].get<int>(), 300);
     EXPECT_EQ(longRun["cache_budget_bytes"].get<size_t>(), budget);
@@ -109,4 +114,29 @@ TEST_F(Memory, ATinyBudgetGivesTheSamePixels)
         ++compared;
     }
     EXPECT_EQ(compared, 16);
+}
+
+// The cache plan (kage render's default): results no later frame needs are dropped after their
+// frame, so the cache holds about two frames' work instead of growing to the budget, and what a
+// later frame does need (frame 1's drawing, back at frame 7; the constant background) is still
+// found: exactly the hits of a cache that keeps everything.
+TEST_F(Memory, ThePlannedCacheKeepsWhatALaterFrameNeedsAndDropsTheRest)
+{
+    const json planned = render("--frames 1-7", "planned", "cycle.kage");
+    const json kept = render("--frames 1-7 --no-plan-cache", "kept", "cycle.kage");
+    ASSERT_FALSE(planned.is_null() || kept.is_null());
+    EXPECT_EQ(planned["cache_hits"].get<int>(), kept["cache_hits"].get<int>());
+    EXPECT_EQ(planned["cache_misses"].get<int>(), kept["cache_misses"].get<int>());
+    // frame 7 computed nothing: the misses are those of frames 1-6
+    const json six = render("--frames 1-6 --no-plan-cache", "six", "cycle.kage");
+    ASSERT_FALSE(six.is_null());
+    EXPECT_EQ(planned["cache_misses"].get<int>(), six["cache_misses"].get<int>());
+    // seven frames' results kept, against the last two frames' and frame 1's
+    const size_t plannedPeak = planned["cache_peak_bytes"].get<size_t>(), keptPeak = kept["cache_peak_bytes"].get<size_t>();
+    EXPECT_LT(plannedPeak, keptPeak / 2) << "planned " << plannedPeak << " bytes, kept " << keptPeak;
+    RecordProperty("cache_peak_planned", std::to_string(plannedPeak));
+    RecordProperty("cache_peak_kept", std::to_string(keptPeak));
+    std::string why;
+    EXPECT_TRUE(sameImages(dir / "planned" / "preview.0007.png", dir / "kept" / "preview.0007.png", why)) << why;
+    EXPECT_TRUE(sameImages(dir / "planned" / "preview.0001.png", dir / "planned" / "preview.0007.png", why)) << why;
 }

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+
 using namespace kage;
 
 namespace {
@@ -69,4 +71,28 @@ TEST(Cache, ReinsertingAKeyReplacesIt)
     c.insert(key(1), value(7), 500);
     EXPECT_EQ(c.bytes(), 500u);
     EXPECT_EQ(*std::static_pointer_cast<const int>(c.find(key(1))), 7);
+}
+
+TEST(Cache, EntriesRememberTheGenerationTheyWereLastUsedIn)
+{
+    Cache c(1000);
+    EXPECT_EQ(c.nextGeneration(), 1u);
+    c.insert(key(1), value(1), 100);
+    c.insert(key(2), value(2), 100);
+    EXPECT_EQ(c.nextGeneration(), 2u);
+    ASSERT_TRUE(c.find(key(1)));  // 1 used again in generation 2, 2 not
+    c.insert(key(3), value(3), 100);
+    std::map<int, uint64_t> seen;
+    c.evictIf([&](const Hash& k, uint64_t used) {
+        for (int i = 1; i <= 3; ++i)
+            if (k == key(i)) seen[i] = used;
+        return used < 2;
+    });
+    EXPECT_EQ(seen, (std::map<int, uint64_t>{{1, 2}, {2, 1}, {3, 2}}));
+    EXPECT_TRUE(c.find(key(1)));
+    EXPECT_FALSE(c.find(key(2)));
+    EXPECT_TRUE(c.find(key(3)));
+    EXPECT_EQ(c.bytes(), 200u);
+    EXPECT_EQ(c.entries(), 2u);
+    EXPECT_EQ(c.stats().evictions, 1u);
 }
