@@ -98,6 +98,7 @@ void interactive(benchmark::State& state, const std::string& param)
     }
     double recomputed = 0;
     std::vector<double> ms;
+    std::map<std::string, double> nodeSeconds;
     for (auto _ : state) {
         edit();
         exec = compile(graph, Registry::global());
@@ -109,7 +110,12 @@ void interactive(benchmark::State& state, const std::string& param)
         state.SetIterationTime(s);
         ms.push_back(s * 1e3);
         for (const auto& [path, n] : eval.computeCounts()) recomputed += n;
+        for (const auto& [path, seconds] : eval.computeSeconds()) nodeSeconds[path] += seconds;
     }
+    // With the threads given: each node's own time per edit, to see which scales and which not.
+    if (state.range(3) > 0)
+        for (const auto& [path, seconds] : nodeSeconds)
+            state.counters[path + "_ms"] = 1e3 * seconds / double(ms.size());
     std::sort(ms.begin(), ms.end());
     state.counters["edit_median_ms"] = ms[ms.size() / 2];
     state.counters["edit_p90_ms"] = ms[ms.size() * 9 / 10];

@@ -4,13 +4,30 @@
 
 #include <algorithm>
 #include <cstring>
+#include <vector>
 
 namespace kage {
 
-Image::Image(Box2i frame, Box2i dataWindow)
-    : frame_(frame), window_(dataWindow.empty() ? Box2i{} : dataWindow),
-      pixels_(size_t(window_.area()) * channels, 0.0f)
+namespace {
+
+// The row loops below run on every core once an image is large enough to pay for it: a result is
+// zeroed, cropped or measured on the way out of nearly every node, and done on one thread these
+// passes kept the second core idle for a fifth of an interactive edit.
+template <class Body>
+void forRows(const Box2i& window, const Body& body)
 {
+    if (window.area() < (1 << 15)) {
+        for (int y = window.y0; y < window.y1; ++y) body(y);
+    } else {
+        kage::parallelFor(window.y0, window.y1, body);
+    }
+}
+
+} // namespace
+
+Image::Image(Box2i frame, Box2i dataWindow) : Image(uninitialized(frame, dataWindow))
+{
+    forRows(window_, [&](int y) { std::memset(row(y), 0, rowFloats() * sizeof(float)); });
 }
 
 Image Image::uninitialized(Box2i frame, Box2i dataWindow)
@@ -24,29 +41,48 @@ Image Image::uninitialized(Box2i frame, Box2i dataWindow)
 
 Image Image::windowed(Box2i window) const
 {
-    Image out(frame_, window);
+    Image out = uninitialized(frame_, window);
     const Box2i common = intersect(window_, out.window_);
-    for (int y = common.y0; y < common.y1; ++y)
-        std::memcpy(out.pixel(common.x0, y), pixel(common.x0, y),
-                    size_t(common.width()) * channels * sizeof(float));
+    forRows(out.window_, [&](int y) {
+        float* o = out.row(y);
+        const size_t width = size_t(out.window_.width()) * channels;
+        if (common.empty() || y < common.y0 || y >= common.y1) {
+            std::memset(o, 0, width * sizeof(float));
+            return;
+        }
+        const size_t before = size_t(common.x0 - out.window_.x0) * channels, inside = size_t(common.width()) * channels;
+        std::memset(o, 0, before * sizeof(float));
+        std::memcpy(o + before, pixel(common.x0, y), inside * sizeof(float));
+        std::memset(o + before + inside, 0, (width - before - inside) * sizeof(float));
+    });
     return out;
 }
 
 Box2i Image::nonZeroBounds() const
 {
+    // Each row's first and last non-zero pixel (x1 <= x0 for an empty row), then their union.
+    struct Span {
+        int x0, x1;
+    };
+    std::vector<Span> spans(size_t(std::max(window_.height(), 0)));
+    const auto nonZero = [](const float* p) { return p[0] != 0.0f || p[1] != 0.0f || p[2] != 0.0f || p[3] != 0.0f; };
+    forRows(window_, [&](int y) {
+        const float* p = row(y);
+        int x0 = window_.x0, x1 = window_.x1;
+        while (x0 < x1 && !nonZero(p + size_t(x0 - window_.x0) * channels)) ++x0;
+        while (x1 > x0 && !nonZero(p + size_t(x1 - 1 - window_.x0) * channels)) --x1;
+        spans[size_t(y - window_.y0)] = {x0, x1};
+    });
     Box2i b{window_.x1, window_.y1, window_.x0, window_.y0};
     bool any = false;
     for (int y = window_.y0; y < window_.y1; ++y) {
-        const float* p = row(y);
-        for (int x = window_.x0; x < window_.x1; ++x, p += channels) {
-            if (p[0] != 0.0f || p[1] != 0.0f || p[2] != 0.0f || p[3] != 0.0f) {
-                any = true;
-                b.x0 = std::min(b.x0, x);
-                b.x1 = std::max(b.x1, x + 1);
-                b.y0 = std::min(b.y0, y);
-                b.y1 = std::max(b.y1, y + 1);
-            }
-        }
+        const Span& s = spans[size_t(y - window_.y0)];
+        if (s.x1 <= s.x0) continue;
+        any = true;
+        b.x0 = std::min(b.x0, s.x0);
+        b.x1 = std::max(b.x1, s.x1);
+        b.y0 = std::min(b.y0, y);
+        b.y1 = std::max(b.y1, y + 1);
     }
     return any ? b : Box2i{};
 }

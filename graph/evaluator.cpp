@@ -3,10 +3,12 @@
 #include "core/error.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 namespace kage {
 
@@ -125,7 +127,7 @@ size_t Evaluator::MemoKeyHash::operator()(const MemoKey& k) const
 }
 
 Evaluator::Evaluator(const ExecGraph& graph, Cache& cache)
-    : graph_(graph), cache_(cache), counts_(graph.nodes.size(), 0)
+    : graph_(graph), cache_(cache), counts_(graph.nodes.size(), 0), seconds_(graph.nodes.size(), 0.0)
 {
 }
 
@@ -148,6 +150,11 @@ Source Evaluator::passThroughSource(Source s, double frame, int overscan, int& i
         s = *n.inputs[size_t(*p)];
     }
 }
+
+namespace {
+// The time the inputs of the node computing on this thread took (Evaluator::pull).
+thread_local double inputSecondsOnThisThread = 0;
+} // namespace
 
 Hash Evaluator::hash(Source s, double frame, int overscan) const
 {
@@ -177,18 +184,28 @@ Result Evaluator::pull(Source s, double frame, int overscan) const
     if (cancel_ && cancel_->load(std::memory_order_relaxed)) throw Cancelled();
     const ExecNode& n = graph_.nodes[size_t(leaf.node)];
     Result out;
+    // A node's own time: its inputs are pulled inside compute (on this thread), so what they took
+    // is subtracted.
+    const double outerInputs = std::exchange(inputSecondsOnThisThread, 0.0);
+    const auto start = std::chrono::steady_clock::now();
     try {
         out = n.type->compute(Context(*this, leaf.node, frame, r), leaf.output);
     } catch (const Error&) {
+        inputSecondsOnThisThread = outerInputs;
         throw;
     } catch (const std::exception& e) {
+        inputSecondsOnThisThread = outerInputs;
         std::ostringstream os;
         os << "node '" << n.path << "' at frame " << frame << ": " << e.what();
         throw Error(os.str());
     }
+    const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double own = took - inputSecondsOnThisThread;
+    inputSecondsOnThisThread = outerInputs + took;
     {
         std::lock_guard lock(countMutex_);
         ++counts_[size_t(leaf.node)];
+        seconds_[size_t(leaf.node)] += own;
     }
     cache_.insert(key, out.data, out.bytes);
     // Checked again here, once the result is kept: a node computing when the cancel came (and
@@ -281,10 +298,20 @@ std::map<std::string, int> Evaluator::computeCounts() const
     return out;
 }
 
+std::map<std::string, double> Evaluator::computeSeconds() const
+{
+    std::lock_guard lock(countMutex_);
+    std::map<std::string, double> out;
+    for (size_t i = 0; i < seconds_.size(); ++i)
+        if (counts_[i] > 0) out[graph_.nodes[i].path] += seconds_[i];
+    return out;
+}
+
 void Evaluator::resetCounts() const
 {
     std::lock_guard lock(countMutex_);
     std::fill(counts_.begin(), counts_.end(), 0);
+    std::fill(seconds_.begin(), seconds_.end(), 0.0);
 }
 
 } // namespace kage

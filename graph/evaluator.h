@@ -124,6 +124,9 @@ public:
 
     // How often each node (by path) was computed: what the invalidation tests count.
     std::map<std::string, int> computeCounts() const;
+    // And the seconds each computed node took itself (its inputs' time not counted), wall clock,
+    // summed over its computes: where a render's time goes (kage render --json's node times).
+    std::map<std::string, double> computeSeconds() const;
     void resetCounts() const;
 
 private:
@@ -149,6 +152,7 @@ private:
     mutable std::unordered_map<MemoKey, Hash, MemoKeyHash> hashMemo_;
     mutable std::mutex countMutex_;
     mutable std::vector<int> counts_;
+    mutable std::vector<double> seconds_;
 };
 
 } // namespace kage

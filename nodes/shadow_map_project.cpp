@@ -213,7 +213,7 @@ private:
         }
         const Box2i region = intersect(request, reach);
         const bool unionCombine = ctx.getString("overhead_combine") == "union";
-        Image out(frame, region);
+        Image out = Image::uninitialized(frame, region);  // every pixel is written below
         kage::parallelFor(region.y0, region.y1, [&](int j) {
             float* o = out.row(j);
             for (int i = region.x0; i < region.x1; ++i, o += 4) {

@@ -284,6 +284,7 @@ int cmdRender(RenderOptions options, int threads, bool jsonProgress)
                {"seconds", s.seconds}, {"cache_hits", s.cacheHits}, {"cache_misses", s.cacheMisses}, {"cache_peak_bytes", s.cachePeakBytes},
                {"cache_budget_bytes", s.cacheBudgetBytes}, {"peak_rss_bytes", peakRssBytes()}};
         j["interrupted"] = s.interruptedBy ? json(signalName(s.interruptedBy)) : json(nullptr);
+        j["node_seconds"] = s.nodeSeconds;
         std::cout << j.dump() << std::endl;
     } else {
         std::cout << "rendered " << rendered << " frames in " << formatSeconds(s.seconds) << " (" << std::fixed << std::setprecision(2)

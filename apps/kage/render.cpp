@@ -249,6 +249,7 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
     summary.cacheHits = s.hits;
     summary.cacheMisses = s.misses;
     summary.cachePeakBytes = s.peakBytes;
+    summary.nodeSeconds = eval.computeSeconds();
     return summary;
 }
 

@@ -3,6 +3,7 @@
 // tests and other front ends drive the same code.
 #include <atomic>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,8 @@ struct RenderSummary {
     std::vector<FrameReport> frames;
     double seconds = 0;
     size_t cacheHits = 0, cacheMisses = 0, cachePeakBytes = 0, cacheBudgetBytes = 0;
+    // Seconds each node computed for, its inputs not counted (Evaluator::computeSeconds).
+    std::map<std::string, double> nodeSeconds;
     size_t total = 0;       // frames asked for
     int interruptedBy = 0;  // the signal that stopped the render early, or 0
     int failed() const;

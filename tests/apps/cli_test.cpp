@@ -2,6 +2,7 @@
 // the documented exit code (0 done, 1 a frame failed, 2 usage or graph error).
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <array>
 #include <cstdio>
@@ -136,6 +137,20 @@ TEST_F(Cli, JsonProgressIsOneObjectALine)
     EXPECT_TRUE(contains(r.out, "{\"done\":1,\"event\":\"frame\"")) << r.out;
     EXPECT_TRUE(contains(r.out, "\"event\":\"summary\"")) << r.out;
     EXPECT_TRUE(contains(r.out, "\"failed\":0")) << r.out;
+    // the summary says where the time went: every node computed, with its own seconds
+    const std::string last = r.out.substr(r.out.rfind("{\"cache_budget_bytes"));
+    const nlohmann::json summary = nlohmann::json::parse(last);
+    const nlohmann::json& nodes = summary.at("node_seconds");
+    ASSERT_TRUE(nodes.is_object()) << last;
+    double total = 0;
+    for (const auto& [node, seconds] : nodes.items()) {
+        EXPECT_GE(seconds.get<double>(), 0.0) << node;
+        total += seconds.get<double>();
+    }
+    EXPECT_TRUE(nodes.contains("character")) << last;
+    EXPECT_TRUE(nodes.contains("shadow/project")) << last;
+    EXPECT_GT(total, 0.0);
+    EXPECT_LT(total, summary.at("seconds").get<double>());  // own times, inputs not counted twice
 }
 
 TEST_F(Cli, UsageErrorsExitTwoAndNameWhatIsWrong)
