@@ -2,8 +2,10 @@
 # batch and io-floor, side by side in one run: a 48-frame 1920 x 1080 shot (PNG drawings in; per
 # frame a three-part OpenEXR of character, shadow and preview and a PNG preview out), rendered by
 # `kage render` with encoding overlapped with the next frame's evaluation (the default) and without
-# (--no-overlap-encode), and the same frames only decoded and encoded (kage_iofloor, no graph).
-# Prints each one's frames per second and kage's ratio to the floor.
+# (--no-overlap-encode) and without the cache plan (--no-plan-cache: results kept until the budget
+# is full), and the same frames only decoded and encoded (kage_iofloor, no graph). Prints each
+# one's frames per second and kage's ratio to the floor; then linearity: the median of three
+# renders of a quarter, half and all the frames, as time per frame; then memory.
 #
 #   bench/batch.sh [FRAMES] [WIDTH] [HEIGHT]     (defaults 48 1920 1080)
 set -euo pipefail
@@ -44,20 +46,34 @@ floor=$(seconds "$bin/bench/kage_iofloor" "$work/frames" "$work/out-floor" "$fra
 render_json() { "$bin/apps/kage/kage" render "$work/batch.kage" --frames "1-$frames" --output-dir "$work/out-overlap" --json > "$work/summary.jsonl"; }
 overlap=$(seconds render_json)
 serial=$(seconds "$bin/apps/kage/kage" render "$work/batch.kage" --frames "1-$frames" --output-dir "$work/out-serial" --no-overlap-encode)
-half=$((frames / 2))
-halftime=$(seconds "$bin/apps/kage/kage" render "$work/batch.kage" --frames "1-$half" --output-dir "$work/out-half")
+nocache=$(seconds "$bin/apps/kage/kage" render "$work/batch.kage" --frames "1-$frames" --output-dir "$work/out-nocache" --no-plan-cache)
 
-echo "batch, $frames frames of $width x $height on $(nproc) cores ($(date -u +%F)):"
+echo "batch, $frames frames of $width x $height on $(nproc) cores ($(date -u '+%F %H:%M UTC'), load $(cut -d' ' -f1-3 /proc/loadavg)):"
 printf '  %-34s %7.2f s  %6s frames/s\n' "io-floor (decode + encode only)" "$floor" "$(fps "$floor")"
 printf '  %-34s %7.2f s  %6s frames/s  %s x the floor'"'"'s time\n' "kage render" "$overlap" "$(fps "$overlap")" "$(ratio "$overlap" "$floor")"
 printf '  %-34s %7.2f s  %6s frames/s  %s x the floor'"'"'s time\n' "kage render --no-overlap-encode" "$serial" "$(fps "$serial")" "$(ratio "$serial" "$floor")"
-printf '  %-34s %7.2f s  %6s frames/s  (%s frames: time per frame %s x the full run'"'"'s)\n' "kage render, half the frames" "$halftime" \
-  "$(awk -v n="$half" -v s="$halftime" 'BEGIN { printf "%.2f", n / s }')" "$half" \
-  "$(awk -v a="$halftime" -v n="$half" -v b="$overlap" -v m="$frames" 'BEGIN { printf "%.2f", (a / n) / (b / m) }')"
+printf '  %-34s %7.2f s  %6s frames/s  %s x the floor'"'"'s time\n' "kage render --no-plan-cache" "$nocache" "$(fps "$nocache")" "$(ratio "$nocache" "$floor")"
+
+# Linearity: time per frame at a quarter, half and all the frames (median of three renders each).
+median3() { printf '%s\n' "$@" | sort -g | sed -n 2p; }
+declare -A per
+for n in $((frames / 4)) $((frames / 2)) "$frames"; do
+  runs=()
+  for _ in 1 2 3; do
+    rm -rf "$work/out-lin"
+    runs+=("$(seconds "$bin/apps/kage/kage" render "$work/batch.kage" --frames "1-$n" --output-dir "$work/out-lin")")
+  done
+  t=$(median3 "${runs[@]}")
+  per[$n]=$(awk -v s="$t" -v n="$n" 'BEGIN { printf "%.4f", s / n }')
+  printf '  linearity: %3d frames  %6.2f s (runs %s)  %.3f s/frame\n' "$n" "$t" "${runs[*]}" "${per[$n]}"
+done
+echo "  time per frame at $((frames / 4)) and $((frames / 2)) frames: $(ratio "${per[$((frames / 4))]}" "${per[$frames]}") x and $(ratio "${per[$((frames / 2))]}" "${per[$frames]}") x that at $frames"
 # Memory: the --json summary's peak resident set beside the cache's peak and budget.
 python3 - "$work/summary.jsonl" <<'PY'
 import json, sys
 last = [json.loads(l) for l in open(sys.argv[1]) if l.strip()][-1]
 mib = lambda b: b / 2**20
-print("  memory: peak RSS %.0f MiB, cache peak %.0f MiB (budget 2048 MiB)" % (mib(last["peak_rss_bytes"]), mib(last["cache_peak_bytes"])))
+print("  memory: peak RSS %.0f MiB, cache peak %.0f MiB (budget %.0f MiB)" % (mib(last["peak_rss_bytes"]), mib(last["cache_peak_bytes"]), mib(last["cache_budget_bytes"])))
+own = sorted(last["node_seconds"].items(), key=lambda kv: -kv[1])
+print("  where the graph's time went (own seconds, all frames): " + ", ".join("%s %.2f" % kv for kv in own))
 PY

@@ -171,6 +171,9 @@ done
 # 2. timing
 mkdir -p "$work/out-kage"
 kage_s=$(seconds "$bin/apps/kage/kage" render "$work/peers.kage" --frames "1-$frames" --output-dir "$work/out-kage")
+# the same without the cache plan (results kept until the budget is full), for comparison
+rm -rf "$work/out-kage-kept"
+kept_s=$(seconds "$bin/apps/kage/kage" render "$work/peers.kage" --frames "1-$frames" --output-dir "$work/out-kage-kept" --no-plan-cache)
 declare -A peer_s
 for tool in "${agreed[@]}"; do
   mkdir -p "$work/out-$tool"
@@ -182,6 +185,7 @@ fps() { awk -v s="$1" -v n="$frames" 'BEGIN { printf "%.2f", n / s }'; }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", a / b }'; }
 echo "  time, $frames frames, EXR out: kage, oiiotool RGBA half ZIP; ImageMagick RGB half ZIP; G'MIC RGB half PIZ (its only choice):"
 printf '    %-34s %8s s  %7s s/frame  %6s frames/s\n' "kage render (1 process, $(nproc) threads)" "$kage_s" "$(per_frame "$kage_s")" "$(fps "$kage_s")"
+printf '    %-34s %8s s  %7s s/frame  %6s frames/s\n' "kage render --no-plan-cache" "$kept_s" "$(per_frame "$kept_s")" "$(fps "$kept_s")"
 fastest=""
 for tool in "${agreed[@]}"; do
   s=${peer_s[$tool]}
