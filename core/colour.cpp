@@ -144,7 +144,7 @@ bool hasSpace(const std::string& name)
 namespace {
 
 // The CPU processor from one space to another for a source of `bits` unsigned integer bits (8 or
-// 16) or float (0), with float out; null when the conversion does nothing. For an integer source
+// 16) or float (0), with float out (isNoOp() when a float conversion does nothing). For an integer source
 // OpenColorIO's default optimisation folds the per-channel part of the conversion into a table
 // over the source's values (OPTIMIZATION_COMP_SEPARABLE_PREFIX), instead of a pow per value.
 OCIO::ConstCPUProcessorRcPtr processor(const std::string& from, const std::string& to, int bits)
