@@ -39,22 +39,25 @@ Image Image::uninitialized(Box2i frame, Box2i dataWindow)
     return img;
 }
 
+void Image::copyRow(int y, int x0, int x1, float* out) const
+{
+    if (x1 <= x0) return;
+    const size_t width = size_t(x1 - x0) * channels;
+    const int c0 = std::clamp(window_.x0, x0, x1), c1 = std::clamp(window_.x1, c0, x1);
+    if (y < window_.y0 || y >= window_.y1 || c0 == c1) {
+        std::memset(out, 0, width * sizeof(float));
+        return;
+    }
+    const size_t before = size_t(c0 - x0) * channels, inside = size_t(c1 - c0) * channels;
+    std::memset(out, 0, before * sizeof(float));
+    std::memcpy(out + before, pixel(c0, y), inside * sizeof(float));
+    std::memset(out + before + inside, 0, (width - before - inside) * sizeof(float));
+}
+
 Image Image::windowed(Box2i window) const
 {
     Image out = uninitialized(frame_, window);
-    const Box2i common = intersect(window_, out.window_);
-    forRows(out.window_, [&](int y) {
-        float* o = out.row(y);
-        const size_t width = size_t(out.window_.width()) * channels;
-        if (common.empty() || y < common.y0 || y >= common.y1) {
-            std::memset(o, 0, width * sizeof(float));
-            return;
-        }
-        const size_t before = size_t(common.x0 - out.window_.x0) * channels, inside = size_t(common.width()) * channels;
-        std::memset(o, 0, before * sizeof(float));
-        std::memcpy(o + before, pixel(common.x0, y), inside * sizeof(float));
-        std::memset(o + before + inside, 0, (width - before - inside) * sizeof(float));
-    });
+    forRows(out.window_, [&](int y) { copyRow(y, out.window_.x0, out.window_.x1, out.row(y)); });
     return out;
 }
 

@@ -88,6 +88,8 @@ public:
     float* data() { return pixels_.data(); }
     const float* data() const { return pixels_.data(); }
 
+    // Columns [x0, x1) of row y, 4 floats a pixel, into `out`: zero outside the data window.
+    void copyRow(int y, int x0, int x1, float* out) const;
     // A copy restricted (or zero-extended) to `window`.
     Image windowed(Box2i window) const;
     // The smallest box holding every pixel with a non-zero channel.

@@ -434,19 +434,15 @@ OIIO::TypeDesc pickType(const std::string& dataType, const std::string& format)
 // to that space first.
 ByteVector toFilePixels(const Image& image, OIIO::TypeDesc type, const std::string& display)
 {
-    const Box2i frame = image.frame(), window = image.dataWindow();
+    const Box2i frame = image.frame();
     const int width = frame.width(), height = frame.height();
     const size_t rowValues = size_t(width) * 4, rowBytes = rowValues * type.size();
     ByteVector pixels(rowBytes * size_t(height));
     constexpr int bandRows = 16;
     parallelFor(0, (height + bandRows - 1) / bandRows, [&](int band) {
         const int y0 = frame.y0 + band * bandRows, y1 = std::min(frame.y1, y0 + bandRows);
-        PixelVector rows(rowValues * size_t(y1 - y0), 0.0f);
-        for (int y = std::max(y0, window.y0); y < std::min(y1, window.y1); ++y) {
-            const int x0 = std::max(frame.x0, window.x0), x1 = std::min(frame.x1, window.x1);
-            if (x0 < x1)
-                std::copy(image.pixel(x0, y), image.pixel(x0, y) + 4 * size_t(x1 - x0), rows.data() + rowValues * size_t(y - y0) + 4 * size_t(x0 - frame.x0));
-        }
+        PixelVector rows(rowValues * size_t(y1 - y0));
+        for (int y = y0; y < y1; ++y) image.copyRow(y, frame.x0, frame.x1, rows.data() + rowValues * size_t(y - y0));
         const size_t n = size_t(width) * size_t(y1 - y0);
         if (!display.empty()) {
             unpremultiply(rows.data(), n);
