@@ -303,7 +303,8 @@ std::map<std::string, double> Evaluator::computeSeconds() const
     std::lock_guard lock(countMutex_);
     std::map<std::string, double> out;
     for (size_t i = 0; i < seconds_.size(); ++i)
-        if (counts_[i] > 0) out[graph_.nodes[i].path] += seconds_[i];
+        if (counts_[i] > 0 && std::find(graph_.outputs.begin(), graph_.outputs.end(), int(i)) == graph_.outputs.end())
+            out[graph_.nodes[i].path] += seconds_[i];
     return out;
 }
 

@@ -125,7 +125,8 @@ public:
     // How often each node (by path) was computed: what the invalidation tests count.
     std::map<std::string, int> computeCounts() const;
     // And the seconds each computed node took itself (its inputs' time not counted), wall clock,
-    // summed over its computes: where a render's time goes (kage render --json's node times).
+    // summed over its computes: where a render's time goes (kage render --json's node_seconds).
+    // Output nodes are not computed but executed, and are not listed.
     std::map<std::string, double> computeSeconds() const;
     void resetCounts() const;
 

@@ -285,6 +285,7 @@ int cmdRender(RenderOptions options, int threads, bool jsonProgress)
                {"cache_budget_bytes", s.cacheBudgetBytes}, {"peak_rss_bytes", peakRssBytes()}};
         j["interrupted"] = s.interruptedBy ? json(signalName(s.interruptedBy)) : json(nullptr);
         j["node_seconds"] = s.nodeSeconds;
+        j["write_seconds"] = s.writeSeconds;
         std::cout << j.dump() << std::endl;
     } else {
         std::cout << "rendered " << rendered << " frames in " << formatSeconds(s.seconds) << " (" << std::fixed << std::setprecision(2)

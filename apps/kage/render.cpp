@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <future>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <unordered_map>
 
@@ -171,6 +172,7 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
     }
 
     RenderSummary summary;
+    std::mutex writeSecondsMutex;  // writes run beside the next frame's evaluation
     summary.total = frames.size();
     summary.cacheBudgetBytes = budget;  // the whole of it, the pool's part included
     size_t done = 0;
@@ -214,7 +216,13 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
             // This frame's graph evaluates while the previous frame encodes.
             try {
                 for (int w : exec.outputs)
-                    if (std::function<void()> write = eval.prepare(w, f)) p.writes.push_back(std::move(write));
+                    if (std::function<void()> write = eval.prepare(w, f))
+                        p.writes.push_back([&, write = std::move(write), path = exec.nodes[size_t(w)].path] {
+                            const auto t0 = clock_type::now();
+                            write();
+                            const std::lock_guard lock(writeSecondsMutex);
+                            summary.writeSeconds[path] += since(t0);
+                        });
             } catch (const Error& e) {
                 p.report.ok = false;
                 p.report.error = e.what();

@@ -52,6 +52,10 @@ struct RenderSummary {
     size_t cacheHits = 0, cacheMisses = 0, cachePeakBytes = 0, cacheBudgetBytes = 0;
     // Seconds each node computed for, its inputs not counted (Evaluator::computeSeconds).
     std::map<std::string, double> nodeSeconds;
+    // Seconds each Write node spent encoding and writing its files, summed over the frames; with
+    // overlapped encoding this runs beside the next frame's evaluation, so it is not part of the
+    // frames' evaluation time.
+    std::map<std::string, double> writeSeconds;
     size_t total = 0;       // frames asked for
     int interruptedBy = 0;  // the signal that stopped the render early, or 0
     int failed() const;

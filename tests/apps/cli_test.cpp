@@ -151,6 +151,12 @@ TEST_F(Cli, JsonProgressIsOneObjectALine)
     EXPECT_TRUE(nodes.contains("shadow/project")) << last;
     EXPECT_GT(total, 0.0);
     EXPECT_LT(total, summary.at("seconds").get<double>());  // own times, inputs not counted twice
+    // the Write nodes are not computed: their encoding and writing has its own entry
+    const nlohmann::json& writes = summary.at("write_seconds");
+    EXPECT_FALSE(nodes.contains("write_preview")) << last;
+    ASSERT_TRUE(writes.contains("write_preview")) << last;
+    EXPECT_GT(writes.at("write_preview").get<double>(), 0.0);
+    for (const auto& [node, seconds] : writes.items()) EXPECT_FALSE(nodes.contains(node)) << node;
 }
 
 TEST_F(Cli, UsageErrorsExitTwoAndNameWhatIsWrong)
