@@ -46,7 +46,8 @@ floor=$(seconds "$bin/bench/kage_iofloor" "$work/frames" "$work/out-floor" "$fra
 render_json() { "$bin/apps/kage/kage" render "$work/batch.kage" --frames "1-$frames" --output-dir "$work/out-overlap" --json > "$work/summary.jsonl"; }
 overlap=$(seconds render_json)
 serial=$(seconds "$bin/apps/kage/kage" render "$work/batch.kage" --frames "1-$frames" --output-dir "$work/out-serial" --no-overlap-encode)
-nocache=$(seconds "$bin/apps/kage/kage" render "$work/batch.kage" --frames "1-$frames" --output-dir "$work/out-nocache" --no-plan-cache)
+nocache_json() { "$bin/apps/kage/kage" render "$work/batch.kage" --frames "1-$frames" --output-dir "$work/out-nocache" --no-plan-cache --json > "$work/summary-nocache.jsonl"; }
+nocache=$(seconds nocache_json)
 
 echo "batch, $frames frames of $width x $height on $(nproc) cores ($(date -u '+%F %H:%M UTC'), load $(cut -d' ' -f1-3 /proc/loadavg)):"
 printf '  %-34s %7.2f s  %6s frames/s\n' "io-floor (decode + encode only)" "$floor" "$(fps "$floor")"
@@ -56,7 +57,7 @@ printf '  %-34s %7.2f s  %6s frames/s  %s x the floor'"'"'s time\n' "kage render
 
 # Linearity: time per frame at a quarter, half and all the frames (median of three renders each).
 median3() { printf '%s\n' "$@" | sort -g | sed -n 2p; }
-declare -A per
+declare -A per med
 for n in $((frames / 4)) $((frames / 2)) "$frames"; do
   runs=()
   for _ in 1 2 3; do
@@ -64,16 +65,30 @@ for n in $((frames / 4)) $((frames / 2)) "$frames"; do
     runs+=("$(seconds "$bin/apps/kage/kage" render "$work/batch.kage" --frames "1-$n" --output-dir "$work/out-lin")")
   done
   t=$(median3 "${runs[@]}")
+  med[$n]=$t
   per[$n]=$(awk -v s="$t" -v n="$n" 'BEGIN { printf "%.4f", s / n }')
   printf '  linearity: %3d frames  %6.2f s (runs %s)  %.3f s/frame\n' "$n" "$t" "${runs[*]}" "${per[$n]}"
 done
 echo "  time per frame at $((frames / 4)) and $((frames / 2)) frames: $(ratio "${per[$((frames / 4))]}" "${per[$frames]}") x and $(ratio "${per[$((frames / 2))]}" "${per[$frames]}") x that at $frames"
+# Linear means time = start-up + frames x cost per frame: the least-squares line through the three
+# medians, and how far each lies from it.
+awk -v n1=$((frames / 4)) -v t1="${med[$((frames / 4))]}" -v n2=$((frames / 2)) -v t2="${med[$((frames / 2))]}" -v n3="$frames" -v t3="${med[$frames]}" 'BEGIN {
+  mn = (n1 + n2 + n3) / 3; mt = (t1 + t2 + t3) / 3
+  r = ((n1 - mn) * (t1 - mt) + (n2 - mn) * (t2 - mt) + (n3 - mn) * (t3 - mt)) / ((n1 - mn) ^ 2 + (n2 - mn) ^ 2 + (n3 - mn) ^ 2)
+  c = mt - r * mn; worst = 0
+  split(n1 " " n2 " " n3, n, " "); split(t1 " " t2 " " t3, t, " ")
+  for (i = 1; i <= 3; ++i) { d = (t[i] - (c + r * n[i])) / t[i]; if (d < 0) d = -d; if (d > worst) worst = d }
+  printf "  linear fit: %.2f s start-up + %.3f s a frame; the medians lie within %.1f %% of it\n", c, r, 100 * worst }'
 # Memory: the --json summary's peak resident set beside the cache's peak and budget.
-python3 - "$work/summary.jsonl" <<'PY'
+python3 - "$work/summary.jsonl" "$work/summary-nocache.jsonl" <<'PY'
 import json, sys
-last = [json.loads(l) for l in open(sys.argv[1]) if l.strip()][-1]
+last = lambda path: [json.loads(l) for l in open(path) if l.strip()][-1]
 mib = lambda b: b / 2**20
-print("  memory: peak RSS %.0f MiB, cache peak %.0f MiB (budget %.0f MiB)" % (mib(last["peak_rss_bytes"]), mib(last["cache_peak_bytes"]), mib(last["cache_budget_bytes"])))
-own = sorted(last["node_seconds"].items(), key=lambda kv: -kv[1])
+for name, path in (("kage render", sys.argv[1]), ("--no-plan-cache", sys.argv[2])):
+    s = last(path)
+    print("  memory, %s: peak RSS %.0f MiB, cache peak %.0f MiB (budget %.0f MiB)" % (name, mib(s["peak_rss_bytes"]), mib(s["cache_peak_bytes"]), mib(s["cache_budget_bytes"])))
+s = last(sys.argv[1])
+own = sorted(s["node_seconds"].items(), key=lambda kv: -kv[1])
 print("  where the graph's time went (own seconds, all frames): " + ", ".join("%s %.2f" % kv for kv in own))
+print("  encoding and writing (on its own thread, beside the next frame): " + ", ".join("%s %.2f" % kv for kv in sorted(s["write_seconds"].items())))
 PY
