@@ -192,8 +192,11 @@ void checkPngChunks(const std::string& path)
 
 // OpenImageIO 2.4's JPEG reader decodes a Photoshop APP13 segment's IPTC records trusting the
 // sizes they claim: a resource block or a record longer than the segment makes it read past the
-// segment's memory (the fuzzer found it). So the segments before the image data are walked
-// first, and an APP13 whose resource blocks or IPTC records overrun it is refused.
+// segment's memory (the fuzzer found it, twice). So the segments before the image data are walked
+// first, finding markers as libjpeg does (skipping stray bytes, fill bytes and FF 00 between
+// them), and an APP13 whose IPTC block overruns it is refused: both as its resource blocks say,
+// and as OpenImageIO reads them (it takes the first block to be IPTC with a name of two bytes and
+// reads only the low 16 bits of its size).
 void checkJpegSegments(const std::string& path)
 {
     std::ifstream in(path, std::ios::binary);
@@ -203,46 +206,55 @@ void checkJpegSegments(const std::string& path)
     const auto bad = [&](size_t at, const std::string& what) {
         throw Error(path + ": cannot read image: corrupt JPEG: the APP13 segment at byte " + std::to_string(at) + " " + what);
     };
+    // IPTC-NAA records in [r, end): 0x1c, record, dataset, a 16-bit size, the data.
+    const auto checkRecords = [&](size_t at, size_t r, size_t end) {
+        while (r < end && u8(r) == 0x1c) {
+            if (r + 5 > end) bad(at, "ends inside an IPTC record");
+            const size_t n = size_t(u8(r + 3)) << 8 | u8(r + 4);
+            if (n > end - (r + 5)) bad(at, "holds an IPTC record of " + std::to_string(n) + " bytes with " + std::to_string(end - (r + 5)) + " left");
+            r += 5 + n;
+        }
+    };
     size_t at = 2;  // after SOI
-    while (at + 4 <= bytes.size()) {
-        if (u8(at) != 0xff) return;  // not a marker: left to libjpeg
-        const unsigned char marker = u8(at + 1);
-        if (marker == 0xff) {  // fill byte
-            ++at;
-            continue;
-        }
+    while (at < bytes.size()) {
+        // The next marker, as libjpeg's next_marker finds it.
+        while (at < bytes.size() && u8(at) != 0xff) ++at;
+        const size_t markerAt = at;
+        while (at < bytes.size() && u8(at) == 0xff) ++at;
+        if (at >= bytes.size()) return;
+        const unsigned char marker = u8(at++);
+        if (marker == 0x00) continue;  // a stuffed zero, not a marker
         if (marker == 0xda || marker == 0xd9) return;  // the image data, or the end
-        if ((marker >= 0xd0 && marker <= 0xd8) || marker == 0x01) {
-            at += 2;
-            continue;
-        }
-        const size_t length = size_t(u8(at + 2)) << 8 | u8(at + 3);
-        const size_t begin = at + 4, end = std::min(bytes.size(), at + 2 + length);
+        if ((marker >= 0xd0 && marker <= 0xd8) || marker == 0x01) continue;
+        if (at + 2 > bytes.size()) return;
+        const size_t length = size_t(u8(at)) << 8 | u8(at + 1);
         if (length < 2) return;
+        const size_t begin = at + 2, end = std::min(bytes.size(), at + length);
         if (marker == 0xed && end - begin >= 14 && bytes.compare(begin, 14, std::string("Photoshop 3.0\0", 14)) == 0) {
-            size_t p = begin + 14;
+            const size_t p0 = begin + 14;
+            // The resource blocks as they are: "8BIM", id, a padded Pascal name, a 32-bit size.
+            size_t p = p0;
             while (p + 4 <= end && bytes.compare(p, 4, "8BIM") == 0) {
-                if (p + 7 > end) bad(at, "ends inside a resource block");
+                if (p + 7 > end) bad(markerAt, "ends inside a resource block");
                 const unsigned id = unsigned(u8(p + 4)) << 8 | u8(p + 5);
                 const size_t name = 1 + size_t(u8(p + 6));
                 size_t q = p + 6 + name + (name & 1);
-                if (q + 4 > end) bad(at, "ends inside a resource block");
+                if (q + 4 > end) bad(markerAt, "ends inside a resource block");
                 const size_t size = size_t(u8(q)) << 24 | size_t(u8(q + 1)) << 16 | size_t(u8(q + 2)) << 8 | u8(q + 3);
                 q += 4;
-                if (size > end - q) bad(at, "holds a resource block of " + std::to_string(size) + " bytes with " + std::to_string(end - q) + " left");
-                if (id == 0x0404) {  // IPTC-NAA records: 0x1c, record, dataset, a 16-bit size
-                    for (size_t r = q; r < q + size && u8(r) == 0x1c;) {
-                        if (r + 5 > q + size) bad(at, "ends inside an IPTC record");
-                        const size_t n = size_t(u8(r + 3)) << 8 | u8(r + 4);
-                        if (n > q + size - (r + 5))
-                            bad(at, "holds an IPTC record of " + std::to_string(n) + " bytes with " + std::to_string(q + size - (r + 5)) + " left");
-                        r += 5 + n;
-                    }
-                }
+                if (size > end - q) bad(markerAt, "holds a resource block of " + std::to_string(size) + " bytes with " + std::to_string(end - q) + " left");
+                if (id == 0x0404) checkRecords(markerAt, q, q + size);
                 p = q + size + (size & 1);
             }
+            // OpenImageIO's reading: "8BIM", 0x0404, four bytes skipped, a 16-bit size, the records.
+            if (p0 + 6 <= end && bytes.compare(p0, 4, "8BIM") == 0 && (size_t(u8(p0 + 4)) << 8 | u8(p0 + 5)) == 0x0404) {
+                if (p0 + 12 > end) bad(markerAt, "ends inside its IPTC block's header");
+                const size_t size = size_t(u8(p0 + 10)) << 8 | u8(p0 + 11);
+                if (size > end - (p0 + 12)) bad(markerAt, "holds an IPTC block of " + std::to_string(size) + " bytes with " + std::to_string(end - (p0 + 12)) + " left");
+                checkRecords(markerAt, p0 + 12, p0 + 12 + size);
+            }
         }
-        at += 2 + length;
+        at += length;
     }
 }
 

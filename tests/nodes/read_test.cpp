@@ -185,6 +185,15 @@ TEST_F(ReadTest, AJpegWhoseIptcDataOverrunsItsSegmentIsRefused)
     read.set("file", "\"" + file("iptc.jpg") + "\"");
     const std::string msg = errorMessage([&] { read.evaluate(); });
     EXPECT_NE(msg.find("iptc.jpg: cannot read image: corrupt JPEG: the APP13 segment at byte 246 holds a resource block of 77 bytes"), std::string::npos) << msg;
+    // The same overrun after stray bytes between two segments, which libjpeg skips to find the
+    // APP13 (the fuzzer's second find): the walk finds markers as libjpeg does.
+    std::ifstream in2(fs::path(KAGE_SOURCE_DIR) / "tests/fuzz/corpus/read_image/a206828ca32cb6e92751390e62cfea40f4457c47", std::ios::binary);
+    const std::string entry2((std::istreambuf_iterator<char>(in2)), {});
+    ASSERT_GT(entry2.size(), 100u);
+    std::ofstream(file("iptc2.jpg"), std::ios::binary) << entry2.substr(1);
+    read.set("file", "\"" + file("iptc2.jpg") + "\"");
+    const std::string msg2 = errorMessage([&] { read.evaluate(); });
+    EXPECT_NE(msg2.find("iptc2.jpg: cannot read image: corrupt JPEG: the APP13 segment at byte 370 holds a resource block of 77 bytes"), std::string::npos) << msg2;
 
     const std::string good = file("good.jpg");
     auto out = OIIO::ImageOutput::create(good);
@@ -195,4 +204,15 @@ TEST_F(ReadTest, AJpegWhoseIptcDataOverrunsItsSegmentIsRefused)
     kage::testing::NodeHarness ok("Read");
     ok.set("file", "\"" + good + "\"");
     EXPECT_EQ(ok.evaluate()->frameWidth(), 8);
+
+    // A resource block that is sound as Photoshop lays it out (a four-character name, an empty
+    // block), but OpenImageIO reads a two-byte name and takes the IPTC size from the name's last
+    // bytes: 65280 bytes, past the segment. Refused as OpenImageIO would read it.
+    std::ifstream goodIn(good, std::ios::binary);
+    const std::string jpeg((std::istreambuf_iterator<char>(goodIn)), {});
+    const std::string app13 = std::string("\xff\xed\x00\x20Photoshop 3.0\0", 18) + "8BIM" + std::string("\x04\x04\x04" "ab\xff\xff" "\x00" "\x00\x00\x00\x00", 12);
+    std::ofstream(file("iptc3.jpg"), std::ios::binary) << jpeg.substr(0, 2) + app13 + jpeg.substr(2);
+    read.set("file", "\"" + file("iptc3.jpg") + "\"");
+    const std::string msg3 = errorMessage([&] { read.evaluate(); });
+    EXPECT_NE(msg3.find("iptc3.jpg: cannot read image: corrupt JPEG: the APP13 segment at byte 2 holds an IPTC block of 65280 bytes with 4 left"), std::string::npos) << msg3;
 }
