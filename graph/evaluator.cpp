@@ -16,11 +16,18 @@ namespace kage {
 
 const ExecNode& Context::node() const { return eval_->graph_.nodes[size_t(node_)]; }
 
+const NodeType& Context::type() const { return *node().type; }
+
 Value Context::param(const std::string& name) const
 {
+    const int i = node().type->paramIndex(name);
+    if (i < 0) fail("no parameter '" + name + "'");
+    return value(i);
+}
+
+Value Context::value(int i) const
+{
     const ExecNode& n = node();
-    const int i = n.type->paramIndex(name);
-    if (i < 0) fail("internal: no parameter '" + name + "'");
     const ParamValue& pv = *n.params[size_t(i)];
     Value v = pv.at(frame_);
     // A keyed value is checked key by key as it loads, but a spline between keys can overshoot

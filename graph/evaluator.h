@@ -22,7 +22,7 @@ namespace kage {
 class Evaluator;
 
 // What a node sees while it hashes or computes one output at one frame and overscan.
-class Context {
+class Context final : public ParamSource {
 public:
     double frame() const { return frame_; }
     int overscan() const { return overscan_; }
@@ -32,12 +32,14 @@ public:
     const ExecNode& node() const;
     const std::string& path() const { return node().path; }
 
+    // Parameters: a node reads its own through the handles it declared (ParamSource::get, isAuto,
+    // unlessAuto). Values are at the frame, keyed values held to the parameter's range, and
+    // lengths in pixels divided by the proxy factor.
+    const NodeType& type() const override;
+    Value value(int index) const override;
+    // By name, for code that knows no handles (the testing harness, generic tools); throws
+    // kage::Error naming the node when the type has no such parameter.
     Value param(const std::string& name) const;
-    double getFloat(const std::string& name) const { return param(name).v[0]; }
-    int getInt(const std::string& name) const { return int(param(name).v[0]); }
-    bool getBool(const std::string& name) const { return param(name).v[0] != 0; }
-    std::string getString(const std::string& name) const { return param(name).s; }
-    bool isAuto(const std::string& name) const { return param(name).automatic; }
 
     bool connected(int input) const;
     // An input's hash and result at the current frame and the overscan this node asks of it

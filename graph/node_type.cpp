@@ -1,5 +1,6 @@
 #include "graph/node_type.h"
 
+#include "core/error.h"
 #include "graph/evaluator.h"
 
 namespace kage {
@@ -24,10 +25,27 @@ const ParamSpec* NodeType::param(const std::string& name) const
     return i < 0 ? nullptr : &params_[size_t(i)];
 }
 
+int NodeType::declare(ParamSpec p)
+{
+    if (paramIndex(p.name) >= 0) throw Error("node type " + name_ + " declares parameter '" + p.name + "' twice");
+    std::string why;
+    if (!p.accepts(p.defaultValue, why)) throw Error("node type " + name_ + ": the default of parameter '" + p.name + "' " + why);
+    params_.push_back(std::move(p));
+    return int(params_.size()) - 1;
+}
+
+int ParamSource::checkedIndex(const NodeType* owner, int index) const
+{
+    const NodeType& t = type();
+    if (owner != &t || index < 0 || size_t(index) >= t.params().size())
+        throw Error("internal: a parameter handle read on node type " + t.name() + " that did not declare it");
+    return index;
+}
+
 void NodeType::hashParamsAndInputs(const Context& ctx, Hasher& h) const
 {
     h.append(name_).append(version_);
-    for (const ParamSpec& p : params_) hashValue(h, p.type, ctx.param(p.name));
+    for (size_t i = 0; i < params_.size(); ++i) hashValue(h, params_[i].type, ctx.value(int(i)));
     for (size_t i = 0; i < inputs_.size(); ++i) {
         if (ctx.connected(int(i))) h.append(ctx.inputHash(int(i)));
         else h.append("unconnected");

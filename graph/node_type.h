@@ -21,6 +21,59 @@
 namespace kage {
 
 class Context;
+class NodeType;
+
+// A parameter as its node type declared it (NodeType::add): where it sits in the type's
+// parameters, and the C++ type it is read as. Only the declaring type makes one, so a handle that
+// compiles names a parameter that exists.
+template <class T>
+class Param {
+public:
+    Param() = default;
+    int index() const { return index_; }
+    const NodeType* owner() const { return owner_; }
+
+private:
+    friend class NodeType;
+    Param(const NodeType* owner, int index) : owner_(owner), index_(index) {}
+    const NodeType* owner_ = nullptr;
+    int index_ = -1;
+};
+
+// The values of one node's parameters at one frame, read typed through its type's handles: the
+// evaluator's Context while the node hashes or computes, or a document's values where an app
+// needs what the node will see (the viewer's shadow controls build the same scene as the node).
+class ParamSource {
+public:
+    virtual ~ParamSource() = default;
+    virtual const NodeType& type() const = 0;
+    // The value of parameter `index` (of type()), as the node sees it.
+    virtual Value value(int index) const = 0;
+
+    template <class T>
+    T get(const Param<T>& p) const;
+    template <class T>
+    bool isAuto(const Param<T>& p) const
+    {
+        return value(checked(p)).automatic;
+    }
+    // The value, or nothing where it is "auto".
+    template <class T>
+    std::optional<T> unlessAuto(const Param<T>& p) const
+    {
+        if (isAuto(p)) return std::nullopt;
+        return get(p);
+    }
+
+private:
+    // The handle's index; throws kage::Error when the handle is not one of type()'s.
+    int checkedIndex(const NodeType* owner, int index) const;
+    template <class T>
+    int checked(const Param<T>& p) const
+    {
+        return checkedIndex(p.owner(), p.index());
+    }
+};
 
 // Port types are names, so that user node types can pass their own kinds of data; built-in nodes
 // pass "image".
@@ -100,18 +153,54 @@ public:
     virtual std::vector<std::string> outputFiles(const Context&) const { return {}; }
 
 protected:
-    void addInput(PortSpec p) { inputs_.push_back(std::move(p)); }
-    void addOutput(PortSpec p) { outputs_.push_back(std::move(p)); }
-    void addParam(ParamSpec p) { params_.push_back(std::move(p)); }
+    int addInput(PortSpec p)
+    {
+        inputs_.push_back(std::move(p));
+        return int(inputs_.size()) - 1;
+    }
+    int addOutput(PortSpec p)
+    {
+        outputs_.push_back(std::move(p));
+        return int(outputs_.size()) - 1;
+    }
+    // Declares a parameter, in `section` for the viewer (ParamSpec::section), and returns the
+    // handle compute() reads it with. Throws kage::Error when the type already has a parameter of
+    // that name, or the default is not a legal value: the type then fails to register.
+    template <class T>
+    Param<T> add(ParamDecl<T> p)
+    {
+        static_assert(readableAs<T>(ParamType::Float) || readableAs<T>(ParamType::Int) || readableAs<T>(ParamType::Bool) ||
+                          readableAs<T>(ParamType::String) || readableAs<T>(ParamType::Vec2) || readableAs<T>(ParamType::Vec3) ||
+                          readableAs<T>(ParamType::Enum),
+                      "a parameter is read as double, int, bool, std::string, Vec2, Vec3 or an enum");
+        return Param<T>(this, declare(std::move(p)));
+    }
+    template <class T>
+    Param<T> add(std::string section, ParamDecl<T> p)
+    {
+        p.section = std::move(section);
+        return add(std::move(p));
+    }
+    // A parameter without a handle (the testing harness's feeds read theirs by index).
+    void addParam(ParamSpec p) { declare(std::move(p)); }
     // Appends every parameter at the frame and every input's hash: the default hash's body.
     void hashParamsAndInputs(const Context& ctx, Hasher& h) const;
 
 private:
+    int declare(ParamSpec p);
+
     std::string name_;
     int version_;
     std::string doc_;
     std::vector<PortSpec> inputs_, outputs_;
     std::vector<ParamSpec> params_;
 };
+
+template <class T>
+T ParamSource::get(const Param<T>& p) const
+{
+    const int i = checked(p);
+    return valueAs<T>(type().params()[size_t(i)], value(i));
+}
 
 } // namespace kage

@@ -135,69 +135,68 @@ ParamSpec make(std::string name, ParamType t, Value def, std::string doc)
 }
 Value num(double a, double b = 0, double c = 0) { return Value{{a, b, c}, {}, false}; }
 Value str(std::string s) { return Value{{0, 0, 0}, std::move(s), false}; }
+
+template <class T>
+ParamDecl<T> decl(ParamSpec s)
+{
+    ParamDecl<T> d;
+    static_cast<ParamSpec&>(d) = std::move(s);
+    return d;
+}
 } // namespace
 
-ParamSpec floatParam(std::string name, double def, std::optional<double> min, std::optional<double> max,
-                     std::string doc)
+int choiceIndex(const ParamSpec& spec, const std::string& choice)
+{
+    const auto it = std::find(spec.choices.begin(), spec.choices.end(), choice);
+    return it == spec.choices.end() ? -1 : int(it - spec.choices.begin());
+}
+
+ParamDecl<double> floatParam(std::string name, double def, std::optional<double> min, std::optional<double> max, std::string doc)
 {
     ParamSpec s = make(std::move(name), ParamType::Float, num(def), std::move(doc));
     s.min = min;
     s.max = max;
-    return s;
+    return decl<double>(std::move(s));
 }
 
-ParamSpec intParam(std::string name, int def, std::optional<double> min, std::optional<double> max,
-                   std::string doc)
+ParamDecl<int> intParam(std::string name, int def, std::optional<double> min, std::optional<double> max, std::string doc)
 {
     ParamSpec s = make(std::move(name), ParamType::Int, num(def), std::move(doc));
     s.min = min;
     s.max = max;
-    return s;
+    return decl<int>(std::move(s));
 }
 
-ParamSpec boolParam(std::string name, bool def, std::string doc)
+ParamDecl<bool> boolParam(std::string name, bool def, std::string doc)
 {
-    return make(std::move(name), ParamType::Bool, num(def ? 1 : 0), std::move(doc));
+    return decl<bool>(make(std::move(name), ParamType::Bool, num(def ? 1 : 0), std::move(doc)));
 }
 
-ParamSpec enumParam(std::string name, std::vector<std::string> choices, std::string def, std::string doc)
+ParamDecl<std::string> enumParam(std::string name, std::vector<std::string> choices, std::string def, std::string doc)
 {
     ParamSpec s = make(std::move(name), ParamType::Enum, str(std::move(def)), std::move(doc));
     s.choices = std::move(choices);
-    return s;
+    return decl<std::string>(std::move(s));
 }
 
-ParamSpec stringParam(std::string name, std::string def, std::string doc, ParamType t)
+ParamDecl<std::string> stringParam(std::string name, std::string def, std::string doc, ParamType t)
 {
-    return make(std::move(name), t, str(std::move(def)), std::move(doc));
+    return decl<std::string>(make(std::move(name), t, str(std::move(def)), std::move(doc)));
 }
 
-ParamSpec vec2Param(std::string name, std::array<double, 2> def, std::string doc)
+ParamDecl<Vec2> vec2Param(std::string name, Vec2 def, std::string doc)
 {
-    return make(std::move(name), ParamType::Vec2, num(def[0], def[1]), std::move(doc));
+    return decl<Vec2>(make(std::move(name), ParamType::Vec2, num(def[0], def[1]), std::move(doc)));
 }
 
-ParamSpec vec3Param(std::string name, std::array<double, 3> def, std::string doc)
+ParamDecl<Vec3> vec3Param(std::string name, Vec3 def, std::string doc)
 {
-    return make(std::move(name), ParamType::Vec3, num(def[0], def[1], def[2]), std::move(doc));
+    return decl<Vec3>(make(std::move(name), ParamType::Vec3, num(def[0], def[1], def[2]), std::move(doc)));
 }
 
-ParamSpec colorParam(std::string name, std::array<double, 3> def, std::string doc)
+ParamDecl<Vec3> colorParam(std::string name, Vec3 def, std::string doc)
 {
-    return make(std::move(name), ParamType::Color, num(def[0], def[1], def[2]), std::move(doc));
-}
-
-ParamSpec inPixels(ParamSpec spec)
-{
-    spec.pixels = true;
-    return spec;
-}
-
-ParamSpec autoDefault(ParamSpec spec)
-{
-    spec.allowAuto = true;
-    spec.defaultValue.automatic = true;
-    return spec;
+    return decl<Vec3>(make(std::move(name), ParamType::Color, num(def[0], def[1], def[2]), std::move(doc)));
 }
 
 } // namespace kage

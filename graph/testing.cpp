@@ -31,15 +31,15 @@ public:
         : NodeType("kage_testing_HarnessInput", 1, "an image given by a test"), feeds_(feeds)
     {
         addOutput({"out", imagePort, false, "the image"});
-        addParam(stringParam("port", "", "which feed"));
     }
     void hash(const Context& ctx, int, Hasher& h) const override { h.append(imageHash(image(ctx))); }
     Result compute(const Context& ctx, int) const override { return Result::image(image(ctx)); }
-    std::optional<FrameRange> frameRange(const Context& ctx) const override { return feeds_.at(ctx.getString("port")).range; }
+    std::optional<FrameRange> frameRange(const Context& ctx) const override { return feeds_.at(ctx.get(port_)).range; }
 
 private:
-    Image image(const Context& ctx) const { return feeds_.at(ctx.getString("port")).sequence(ctx.frame()); }
+    Image image(const Context& ctx) const { return feeds_.at(ctx.get(port_)).sequence(ctx.frame()); }
     const std::map<std::string, Feed>& feeds_;
+    const Param<std::string> port_ = add(stringParam("port", "", "which feed"));
 };
 
 } // namespace

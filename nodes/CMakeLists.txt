@@ -10,8 +10,10 @@ add_library(kage_nodes STATIC
   read.cpp
   shadow_geometry.cpp
   shadow_map.cpp
+  shadow_cast.cpp
   shadow_map_project.cpp
   shadow_receivers.cpp
+  shadow_scene.cpp
   shuffle.cpp
   tint.cpp
   write.cpp

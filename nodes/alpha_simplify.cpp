@@ -18,21 +18,19 @@ public:
     {
         addInput({"in", imagePort, false, "the occluder (its alpha is used)"});
         addOutput({"out", imagePort, false, "the simplified matte, A' in all four channels"});
-        addParam(inPixels(floatParam("sigma", 0, 0, 1000, "Gaussian sigma in pixels; 0 passes the input through, with no threshold")));
-        addParam(floatParam("threshold", 0.5, 0, 1, "the level of the blurred alpha that becomes the new edge"));
     }
 
     std::optional<int> passThrough(const Context& ctx) const override
     {
-        if (ctx.getFloat("sigma") == 0) return 0;
+        if (ctx.get(sigma_) == 0) return 0;
         return std::nullopt;
     }
 
     Result compute(const Context& ctx, int) const override
     {
         const ImagePtr in = ctx.inputImage(0);
-        const double sigma = ctx.getFloat("sigma");
-        const float t = float(ctx.getFloat("threshold"));
+        const double sigma = ctx.get(sigma_);
+        const float t = float(ctx.get(threshold_));
         const Box2i frame = in->frame();
         // Zeros outside the layer: only the part of the alpha inside the frame takes part.
         const Box2i src = intersect(in->dataWindow(), frame);
@@ -63,6 +61,10 @@ public:
         const Box2i bounds = out.nonZeroBounds();
         return Result::image(bounds == win ? std::move(out) : out.windowed(bounds));
     }
+
+private:
+    const Param<double> sigma_ = add(inPixels(floatParam("sigma", 0, 0, 1000, "Gaussian sigma in pixels; 0 passes the input through, with no threshold")));
+    const Param<double> threshold_ = add(floatParam("threshold", 0.5, 0, 1, "the level of the blurred alpha that becomes the new edge"));
 };
 
 } // namespace

@@ -14,12 +14,11 @@ public:
     {
         addInput({"in", imagePort, false, "the image to blur"});
         addOutput({"out", imagePort, false, "the blurred image"});
-        addParam(inPixels(floatParam("sigma", 0, 0, 1000, "standard deviation in pixels; 0 passes the input through")));
     }
 
     std::optional<int> passThrough(const Context& ctx) const override
     {
-        if (ctx.getFloat("sigma") == 0) return 0;
+        if (ctx.get(sigma_) == 0) return 0;
         return std::nullopt;
     }
 
@@ -32,14 +31,17 @@ public:
 
     int inputOverscan(const Context& ctx, int) const override
     {
-        return ctx.overscan() + gaussianRadius(ctx.getFloat("sigma"));
+        return ctx.overscan() + gaussianRadius(ctx.get(sigma_));
     }
 
     Result compute(const Context& ctx, int) const override
     {
         const ImagePtr in = ctx.inputImage(0);
-        return Result::image(gaussianBlur(*in, ctx.getFloat("sigma"), in->frame().grown(ctx.overscan())));
+        return Result::image(gaussianBlur(*in, ctx.get(sigma_), in->frame().grown(ctx.overscan())));
     }
+
+private:
+    const Param<double> sigma_ = add(inPixels(floatParam("sigma", 0, 0, 1000, "standard deviation in pixels; 0 passes the input through")));
 };
 
 } // namespace

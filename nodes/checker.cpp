@@ -11,31 +11,33 @@ public:
     Checker() : NodeType("Checker", 1, "A checkerboard of two opaque colours, for judging transparency.")
     {
         addOutput({"out", imagePort, false, "the checkerboard"});
-        addParam(colorParam("color1", {0.18, 0.18, 0.18}, "scene-linear RGB of the square at the top-left"));
-        addParam(colorParam("color2", {0.5, 0.5, 0.5}, "scene-linear RGB of the other squares"));
-        addParam(inPixels(intParam("size", 32, 1, 4096, "square size in pixels")));
-        addParam(inPixels(intParam("width", 1920, 1, 16384, "frame width in pixels")));
-        addParam(inPixels(intParam("height", 1080, 1, 16384, "frame height in pixels")));
     }
 
     Result compute(const Context& ctx, int) const override
     {
-        const Box2i frame{0, 0, ctx.getInt("width"), ctx.getInt("height")};
-        const Value c1 = ctx.param("color1"), c2 = ctx.param("color2");
-        const int size = ctx.getInt("size");
+        const Box2i frame{0, 0, ctx.get(width_), ctx.get(height_)};
+        const Vec3 c1 = ctx.get(color1_), c2 = ctx.get(color2_);
+        const int size = ctx.get(size_);
         Image out = Image::uninitialized(frame, frame);
         kage::parallelFor(0, frame.y1, [&](int y) {
             float* o = out.row(y);
             for (int x = 0; x < frame.x1; ++x, o += 4) {
-                const Value& c = ((x / size + y / size) % 2 == 0) ? c1 : c2;
-                o[0] = float(c.v[0]);
-                o[1] = float(c.v[1]);
-                o[2] = float(c.v[2]);
+                const Vec3& c = ((x / size + y / size) % 2 == 0) ? c1 : c2;
+                o[0] = float(c[0]);
+                o[1] = float(c[1]);
+                o[2] = float(c[2]);
                 o[3] = 1;
             }
         });
         return Result::image(std::move(out));
     }
+
+private:
+    const Param<Vec3> color1_ = add(colorParam("color1", {0.18, 0.18, 0.18}, "scene-linear RGB of the square at the top-left"));
+    const Param<Vec3> color2_ = add(colorParam("color2", {0.5, 0.5, 0.5}, "scene-linear RGB of the other squares"));
+    const Param<int> size_ = add(inPixels(intParam("size", 32, 1, 4096, "square size in pixels")));
+    const Param<int> width_ = add(inPixels(intParam("width", 1920, 1, 16384, "frame width in pixels")));
+    const Param<int> height_ = add(inPixels(intParam("height", 1080, 1, 16384, "frame height in pixels")));
 };
 
 } // namespace

@@ -14,16 +14,8 @@
 namespace kage {
 namespace {
 
+// In the order of the operation parameter's choices.
 enum class Op { Over, Under, Multiply, Screen, Plus };
-
-Op toOp(const std::string& s)
-{
-    if (s == "under") return Op::Under;
-    if (s == "multiply") return Op::Multiply;
-    if (s == "screen") return Op::Screen;
-    if (s == "plus") return Op::Plus;
-    return Op::Over;
-}
 
 template <Op op>
 inline void mix(const float* A, const float* B, float* o)
@@ -80,7 +72,6 @@ public:
         addInput({"A", imagePort, true, "the foreground; unconnected, B passes through"});
         addInput({"B", imagePort, false, "the background; its frame is the output's"});
         addOutput({"out", imagePort, false, "the composite"});
-        addParam(enumParam("operation", {"over", "under", "multiply", "screen", "plus"}, "over", "how A combines with B"));
     }
 
     std::optional<int> passThrough(const Context& ctx) const override
@@ -99,7 +90,7 @@ public:
             const auto size = [](const Image& i) { return std::to_string(i.frameWidth()) + " x " + std::to_string(i.frameHeight()); };
             ctx.fail("input A is " + size(*a) + " but input B is " + size(*b) + ": both inputs must have the same frame size");
         }
-        const Op op = toOp(ctx.getString("operation"));
+        const Op op = ctx.get(operation_);
         const Box2i win = unite(a->dataWindow(), b->dataWindow());
         Image out = Image::uninitialized(b->frame(), win);
         switch (op) {
@@ -111,6 +102,9 @@ public:
         }
         return Result::image(std::move(out));
     }
+
+private:
+    const Param<Op> operation_ = add(enumParam("operation", {"over", "under", "multiply", "screen", "plus"}, Op::Over, "how A combines with B"));
 };
 
 } // namespace

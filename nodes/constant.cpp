@@ -11,18 +11,14 @@ public:
     Constant() : NodeType("Constant", 1, "A frame of one premultiplied colour.")
     {
         addOutput({"out", imagePort, false, "the filled frame"});
-        addParam(colorParam("color", {0.5, 0.5, 0.5}, "scene-linear RGB (unpremultiplied)"));
-        addParam(floatParam("alpha", 1, 0, 1, "opacity"));
-        addParam(inPixels(intParam("width", 1920, 1, 16384, "frame width in pixels")));
-        addParam(inPixels(intParam("height", 1080, 1, 16384, "frame height in pixels")));
     }
 
     Result compute(const Context& ctx, int) const override
     {
-        const Box2i frame{0, 0, ctx.getInt("width"), ctx.getInt("height")};
-        const Value c = ctx.param("color");
-        const float a = float(ctx.getFloat("alpha"));
-        const float px[4] = {float(c.v[0]) * a, float(c.v[1]) * a, float(c.v[2]) * a, a};
+        const Box2i frame{0, 0, ctx.get(width_), ctx.get(height_)};
+        const Vec3 c = ctx.get(color_);
+        const float a = float(ctx.get(alpha_));
+        const float px[4] = {float(c[0]) * a, float(c[1]) * a, float(c[2]) * a, a};
         Image out = Image::uninitialized(frame, a == 0 ? Box2i{} : frame);
         kage::parallelFor(out.dataWindow().y0, out.dataWindow().y1, [&](int y) {
             float* o = out.row(y);
@@ -31,6 +27,12 @@ public:
         });
         return Result::image(std::move(out));
     }
+
+private:
+    const Param<Vec3> color_ = add(colorParam("color", {0.5, 0.5, 0.5}, "scene-linear RGB (unpremultiplied)"));
+    const Param<double> alpha_ = add(floatParam("alpha", 1, 0, 1, "opacity"));
+    const Param<int> width_ = add(inPixels(intParam("width", 1920, 1, 16384, "frame width in pixels")));
+    const Param<int> height_ = add(inPixels(intParam("height", 1080, 1, 16384, "frame height in pixels")));
 };
 
 } // namespace

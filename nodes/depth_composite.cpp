@@ -6,6 +6,7 @@
 #include "core/parallel.h"
 #include "graph/evaluator.h"
 #include "graph/registry.h"
+#include "nodes/occluder_layers.h"
 
 #include <algorithm>
 #include <string>
@@ -14,31 +15,25 @@
 namespace kage {
 namespace {
 
-struct LayerPort {
-    int input;
-    const char *name, *depth;
-};
-constexpr LayerPort kLayers[] = {{1, "character", "depth"}, {2, "other", "other_depth"}, {3, "other_2", "other_2_depth"}, {4, "other_3", "other_3_depth"}};
-
 class DepthComposite final : public NodeType {
 public:
     DepthComposite() : NodeType("DepthComposite", 1, "Stacks character layers over a background by depth: the farthest first, each over what is behind it.")
     {
         addInput({"background", imagePort, false, "the bottom of the stack; its frame is the output's"});
-        addInput({"character", imagePort, true, "a premultiplied layer at depth depth"});
-        addInput({"other", imagePort, true, "a premultiplied layer at depth other_depth"});
-        addInput({"other_2", imagePort, true, "a premultiplied layer at depth other_2_depth"});
-        addInput({"other_3", imagePort, true, "a premultiplied layer at depth other_3_depth"});
+        layers_.push_back({addInput({"character", imagePort, true, "a premultiplied layer at depth depth"}), "character",
+                           add(inPixels(floatParam("depth", 0, std::nullopt, std::nullopt,
+                                                   "world z of character (toward the viewer: larger is nearer), as ShadowMapProject's depth")))});
+        for (int k = 0; k < shadow::kOtherLayers; ++k) {
+            const std::string port = shadow::otherLayerInput(k), depth = shadow::otherLayerDepth(k);
+            const int input = addInput({port, imagePort, true, "a premultiplied layer at depth " + depth});
+            layers_.push_back({input, port, add(inPixels(floatParam(depth, shadow::otherLayerDefaultDepth(k), std::nullopt, std::nullopt, "world z of " + port)))});
+        }
         addOutput({"out", imagePort, false, "the layers over the background, nearer over farther"});
-        addParam(inPixels(floatParam("depth", 0, std::nullopt, std::nullopt, "world z of character (toward the viewer: larger is nearer), as ShadowMapProject's depth")));
-        addParam(inPixels(floatParam("other_depth", -60, std::nullopt, std::nullopt, "world z of other")));
-        addParam(inPixels(floatParam("other_2_depth", -120, std::nullopt, std::nullopt, "world z of other_2")));
-        addParam(inPixels(floatParam("other_3_depth", -180, std::nullopt, std::nullopt, "world z of other_3")));
     }
 
     std::optional<int> passThrough(const Context& ctx) const override
     {
-        for (const LayerPort& l : kLayers)
+        for (const LayerPort& l : layers_)
             if (ctx.connected(l.input)) return std::nullopt;
         return 0;
     }
@@ -52,16 +47,16 @@ public:
         };
         std::vector<Layer> layers;
         Box2i win = background->dataWindow();
-        for (const LayerPort& l : kLayers) {
+        for (const LayerPort& l : layers_) {
             if (!ctx.connected(l.input)) continue;
             ImagePtr img = ctx.inputImage(l.input);
             // Layers of different frame sizes do not line up (as in Composite).
             if (img->frame() != background->frame())
-                ctx.fail(std::string("input ") + l.name + " is " + std::to_string(img->frameWidth()) + " x " + std::to_string(img->frameHeight()) +
+                ctx.fail("input " + l.name + " is " + std::to_string(img->frameWidth()) + " x " + std::to_string(img->frameHeight()) +
                          " but input background is " + std::to_string(background->frameWidth()) + " x " + std::to_string(background->frameHeight()) +
                          ": every layer must have the background's frame size");
             win = unite(win, img->dataWindow());
-            layers.push_back({std::move(img), ctx.getFloat(l.depth)});
+            layers.push_back({std::move(img), ctx.get(l.depth)});
         }
         // Farthest (smallest z) first; equal depths keep the order of the inputs, the later on top.
         std::stable_sort(layers.begin(), layers.end(), [](const Layer& a, const Layer& b) { return a.z < b.z; });
@@ -81,6 +76,14 @@ public:
         });
         return Result::image(std::move(out));
     }
+
+private:
+    struct LayerPort {
+        int input;
+        std::string name;
+        Param<double> depth;
+    };
+    std::vector<LayerPort> layers_;
 };
 
 } // namespace

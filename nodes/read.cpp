@@ -95,10 +95,6 @@ public:
     Read() : NodeType("Read", 1, "Reads an image or an image sequence, into scene-linear premultiplied float.")
     {
         addOutput({"out", imagePort, false, "the image at the frame"});
-        addParam(stringParam("file", "", "image file, or a sequence: frames/walk.####.png, walk.%04d.png, walk.@@@@.png; relative to the graph file", ParamType::Path));
-        addParam(stringParam("colorspace", "auto", "OpenColorIO colour space of the file; auto: its tag, else sRGB for 8/16-bit and scene-linear for float"));
-        addParam(intParam("frame_offset", 0, -1000000, 1000000, "added to the shot frame to give the file's frame number"));
-        addParam(enumParam("missing", {"error", "hold", "black"}, "error", "a frame missing from the sequence: an error, the nearest earlier frame held, or black"));
     }
 
     // The file's content, not its name: a drawing held over several frames (animation on twos)
@@ -106,7 +102,7 @@ public:
     void hash(const Context& ctx, int output, Hasher& h) const override
     {
         // Not the file name, frame offset or missing policy: they only choose which file it is.
-        h.append(name()).append(version()).append(output).append(ctx.getString("colorspace"));
+        h.append(name()).append(version()).append(output).append(ctx.get(colorspace_));
         const Resolved r = resolve(ctx);
         h.append(r.black);
         h.append(fileFingerprint(r.path));
@@ -123,7 +119,7 @@ public:
             return Result::image(Image(Box2i{0, 0, (s.full_width + f - 1) / f, (s.full_height + f - 1) / f}, Box2i{}));
         }
         try {
-            Image img = readImage(r.path, ctx.getString("colorspace"));
+            Image img = readImage(r.path, ctx.get(colorspace_));
             if (ctx.proxy() != 1) img = downsample(img, ctx.proxy());
             return Result::image(std::move(img));
         } catch (const Error& e) {
@@ -139,36 +135,47 @@ public:
         if (!hasFramePattern(pattern)) return std::nullopt;
         const std::set<int> frames = scanSequence(pattern);
         if (frames.empty()) return std::nullopt;
-        const int offset = ctx.getInt("frame_offset");
+        const int offset = ctx.get(frameOffset_);
         return FrameRange{*frames.begin() - offset, *frames.rbegin() - offset};
     }
 
 private:
-    static std::string filePattern(const Context& ctx)
+    // In the order of the missing parameter's choices.
+    enum class Missing { Error, Hold, Black };
+
+    const Param<std::string> file_ = add(
+        stringParam("file", "", "image file, or a sequence: frames/walk.####.png, walk.%04d.png, walk.@@@@.png; relative to the graph file", ParamType::Path));
+    const Param<std::string> colorspace_ =
+        add(stringParam("colorspace", "auto", "OpenColorIO colour space of the file; auto: its tag, else sRGB for 8/16-bit and scene-linear for float"));
+    const Param<int> frameOffset_ = add(intParam("frame_offset", 0, -1000000, 1000000, "added to the shot frame to give the file's frame number"));
+    const Param<Missing> missing_ = add(enumParam("missing", {"error", "hold", "black"}, Missing::Error,
+                                                  "a frame missing from the sequence: an error, the nearest earlier frame held, or black"));
+
+    std::string filePattern(const Context& ctx) const
     {
-        const std::string file = ctx.getString("file");
+        const std::string file = ctx.get(file_);
         if (file.empty()) ctx.fail("parameter 'file' is empty");
         const fs::path p(file);
         return p.is_absolute() ? file : (fs::path(ctx.node().directory) / p).string();
     }
 
-    static Resolved resolve(const Context& ctx)
+    Resolved resolve(const Context& ctx) const
     {
         const std::string pattern = filePattern(ctx);
         if (!hasFramePattern(pattern)) return {pattern, false};
-        const int fileFrame = int(std::lround(ctx.frame())) + ctx.getInt("frame_offset");
+        const int fileFrame = int(std::lround(ctx.frame())) + ctx.get(frameOffset_);
         const std::string path = expandFramePattern(pattern, fileFrame);
         std::error_code ec;
         if (fs::exists(path, ec)) return {path, false};
-        const std::string policy = ctx.getString("missing");
+        const Missing policy = ctx.get(missing_);
         const std::set<int> frames = scanSequence(pattern);
-        if (policy == "error" || frames.empty())
+        if (policy == Missing::Error || frames.empty())
             ctx.fail("missing frame " + std::to_string(fileFrame) + ": " + path + " does not exist" +
                      (frames.empty() ? "" : " (the sequence has " + std::to_string(*frames.begin()) + "-" + std::to_string(*frames.rbegin()) + "; set missing to hold or black to render past gaps)"));
         // Hold: the nearest earlier frame, or the first one when the gap is before the sequence.
         auto it = frames.upper_bound(fileFrame);
         const int held = it == frames.begin() ? *frames.begin() : *std::prev(it);
-        return {expandFramePattern(pattern, held), policy == "black"};
+        return {expandFramePattern(pattern, held), policy == Missing::Black};
     }
 };
 

@@ -48,6 +48,7 @@ struct Falloff {
         if (t > range) return 0;
         return std::isinf(fade) ? 1.0 : std::max(0.0, 1 - t / fade);
     }
+    bool operator==(const Falloff&) const = default;
 };
 
 // What the general receiver path adds to a lookup.

@@ -25,12 +25,14 @@ struct ReceiverHit {
 // A box in the ground frame, [a0, a1] x [b0, b1] x [h0, h1]; bounds may be infinite (a step).
 struct Block {
     double a0, a1, b0, b1, h0, h1;
+    bool operator==(const Block&) const = default;
 };
 
 // A wall: the plane through the line on the ground at distance `distance` along d, turned by
 // `angle` degrees about n from e_x, perpendicular to the ground, from h = 0 up to `height`.
 struct Wall {
     double distance = 0, angle = 0, height = INFINITY;
+    bool operator==(const Wall&) const = default;
 };
 
 struct Primitives {

@@ -7,14 +7,10 @@
 namespace kage {
 namespace {
 
+// What an output channel takes: an input channel (its index), zero or one; in the order of the
+// channel parameters' choices.
+enum class Source { Red, Green, Blue, Alpha, Zero, One };
 const std::vector<std::string> sources{"red", "green", "blue", "alpha", "zero", "one"};
-
-int sourceIndex(const std::string& s)
-{
-    for (size_t i = 0; i < sources.size(); ++i)
-        if (sources[i] == s) return int(i);
-    return 4;
-}
 
 class Shuffle final : public NodeType {
 public:
@@ -22,37 +18,38 @@ public:
     {
         addInput({"in", imagePort, false, "the image"});
         addOutput({"out", imagePort, false, "the image with its channels rearranged"});
-        addParam(enumParam("red", sources, "red", "what the output's R is"));
-        addParam(enumParam("green", sources, "green", "what the output's G is"));
-        addParam(enumParam("blue", sources, "blue", "what the output's B is"));
-        addParam(enumParam("alpha", sources, "alpha", "what the output's A is"));
     }
 
     std::optional<int> passThrough(const Context& ctx) const override
     {
-        if (ctx.getString("red") == "red" && ctx.getString("green") == "green" && ctx.getString("blue") == "blue" &&
-            ctx.getString("alpha") == "alpha")
-            return 0;
-        return std::nullopt;
+        for (int c = 0; c < 4; ++c)
+            if (ctx.get(channels_[c]) != Source(c)) return std::nullopt;
+        return 0;
     }
 
     Result compute(const Context& ctx, int) const override
     {
         const ImagePtr in = ctx.inputImage(0);
-        const int pick[4] = {sourceIndex(ctx.getString("red")), sourceIndex(ctx.getString("green")),
-                             sourceIndex(ctx.getString("blue")), sourceIndex(ctx.getString("alpha"))};
+        Source pick[4];
+        for (int c = 0; c < 4; ++c) pick[c] = ctx.get(channels_[c]);
         // "one" fills the whole frame; otherwise nothing leaves the input's data window.
         bool fills = false;
-        for (int p : pick) fills |= p == 5;
+        for (Source p : pick) fills |= p == Source::One;
         const Box2i win = fills ? unite(in->frame(), in->dataWindow()) : in->dataWindow();
         Image out = Image::uninitialized(in->frame(), win);
         kage::parallelFor(win.y0, win.y1, [&](int y) {
             float* o = out.row(y);
             for (int x = win.x0; x < win.x1; ++x, o += 4)
-                for (int c = 0; c < 4; ++c) o[c] = pick[c] == 5 ? 1.0f : pick[c] == 4 ? 0.0f : in->at(x, y, pick[c]);
+                for (int c = 0; c < 4; ++c) o[c] = pick[c] == Source::One ? 1.0f : pick[c] == Source::Zero ? 0.0f : in->at(x, y, int(pick[c]));
         });
         return Result::image(std::move(out));
     }
+
+private:
+    const Param<Source> channels_[4] = {add(enumParam("red", sources, Source::Red, "what the output's R is")),
+                                        add(enumParam("green", sources, Source::Green, "what the output's G is")),
+                                        add(enumParam("blue", sources, Source::Blue, "what the output's B is")),
+                                        add(enumParam("alpha", sources, Source::Alpha, "what the output's A is"))};
 };
 
 } // namespace

@@ -13,23 +13,20 @@ public:
     {
         addInput({"in", imagePort, false, "a premultiplied image"});
         addOutput({"out", imagePort, false, "the tinted image"});
-        addParam(colorParam("color", {1, 1, 1}, "scene-linear RGB factor"));
-        addParam(floatParam("opacity", 1, 0, 1, "factor for all four channels"));
     }
 
     std::optional<int> passThrough(const Context& ctx) const override
     {
-        const Value c = ctx.param("color");
-        if (c.v[0] == 1 && c.v[1] == 1 && c.v[2] == 1 && ctx.getFloat("opacity") == 1) return 0;
+        if (ctx.get(color_) == Vec3{1, 1, 1} && ctx.get(opacity_) == 1) return 0;
         return std::nullopt;
     }
 
     Result compute(const Context& ctx, int) const override
     {
         const ImagePtr in = ctx.inputImage(0);
-        const Value c = ctx.param("color");
-        const float o = float(ctx.getFloat("opacity"));
-        const float f[4] = {float(c.v[0]) * o, float(c.v[1]) * o, float(c.v[2]) * o, o};
+        const Vec3 c = ctx.get(color_);
+        const float o = float(ctx.get(opacity_));
+        const float f[4] = {float(c[0]) * o, float(c[1]) * o, float(c[2]) * o, o};
         Image out = Image::uninitialized(in->frame(), o == 0 ? Box2i{} : in->dataWindow());
         const Box2i win = out.dataWindow();
         kage::parallelFor(win.y0, win.y1, [&](int y) {
@@ -39,6 +36,10 @@ public:
         });
         return Result::image(std::move(out));
     }
+
+private:
+    const Param<Vec3> color_ = add(colorParam("color", {1, 1, 1}, "scene-linear RGB factor"));
+    const Param<double> opacity_ = add(floatParam("opacity", 1, 0, 1, "factor for all four channels"));
 };
 
 } // namespace

@@ -33,19 +33,13 @@ public:
         addInput({"in2", imagePort, true, "the second layer"});
         addInput({"in3", imagePort, true, "the third layer"});
         addInput({"in4", imagePort, true, "the fourth layer"});
-        addParam(stringParam("file", "", "output file, with the frame as ####, @@@@ or %04d; relative to --output-dir", ParamType::Path));
-        addParam(stringParam("layers", "", "layer names for in, in2, ... joined by commas (\"character,shadow,preview\"); empty: plain RGBA of in"));
-        addParam(stringParam("colorspace", "auto", "OpenColorIO colour space of the file; auto: sRGB for integer data, scene-linear for float"));
-        addParam(enumParam("data_type", {"auto", "uint8", "uint16", "half", "float"}, "auto", "pixel type; auto: half for EXR, uint16 for TIFF, uint8 otherwise"));
-        addParam(stringParam("compression", "auto", "the format's compression; auto: zip for EXR"));
-        addParam(intParam("png_level", 3, 0, 9, "zlib level for PNG: 1 is fastest, 9 smallest"));
     }
 
     bool isOutput() const override { return true; }
 
-    static std::string path(const Context& ctx)
+    std::string path(const Context& ctx) const
     {
-        const std::string file = ctx.getString("file");
+        const std::string file = ctx.get(file_);
         if (file.empty()) ctx.fail("parameter 'file' is empty");
         return ctx.outputPath(expandFramePattern(file, int(std::lround(ctx.frame()))));
     }
@@ -58,7 +52,7 @@ public:
     std::function<void()> prepare(const Context& ctx) const override
     {
         const std::string path = this->path(ctx);
-        const std::vector<std::string> names = splitNames(ctx.getString("layers"));
+        const std::vector<std::string> names = splitNames(ctx.get(layers_));
         int connected = 0;
         for (int i = 0; i < maxLayers; ++i) connected += ctx.connected(i) ? 1 : 0;
         if (names.empty() && connected > 1)
@@ -73,10 +67,10 @@ public:
             layers.push_back({names.empty() ? "" : names[layers.size()], images.back().get()});
         }
         WriteOptions options;
-        options.colourSpace = ctx.getString("colorspace");
-        options.dataType = ctx.getString("data_type");
-        options.compression = ctx.getString("compression");
-        options.pngLevel = ctx.getInt("png_level");
+        options.colourSpace = ctx.get(colorspace_);
+        options.dataType = ctx.get(dataType_);
+        options.compression = ctx.get(compression_);
+        options.pngLevel = ctx.get(pngLevel_);
         return [path, images = std::move(images), layers = std::move(layers), options, where = ctx.where()] {
             try {
                 writeImage(path, layers, options);
@@ -85,6 +79,19 @@ public:
             }
         };
     }
+
+private:
+    const Param<std::string> file_ =
+        add(stringParam("file", "", "output file, with the frame as ####, @@@@ or %04d; relative to --output-dir", ParamType::Path));
+    const Param<std::string> layers_ =
+        add(stringParam("layers", "", "layer names for in, in2, ... joined by commas (\"character,shadow,preview\"); empty: plain RGBA of in"));
+    const Param<std::string> colorspace_ =
+        add(stringParam("colorspace", "auto", "OpenColorIO colour space of the file; auto: sRGB for integer data, scene-linear for float"));
+    // Passed to image_io by name (WriteOptions::dataType), so read as the choice's name.
+    const Param<std::string> dataType_ =
+        add(enumParam("data_type", {"auto", "uint8", "uint16", "half", "float"}, "auto", "pixel type; auto: half for EXR, uint16 for TIFF, uint8 otherwise"));
+    const Param<std::string> compression_ = add(stringParam("compression", "auto", "the format's compression; auto: zip for EXR"));
+    const Param<int> pngLevel_ = add(intParam("png_level", 3, 0, 9, "zlib level for PNG: 1 is fastest, 9 smallest"));
 };
 
 } // namespace

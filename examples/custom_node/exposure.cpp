@@ -15,20 +15,19 @@ public:
     {
         addInput({"in", imagePort, false, "a premultiplied image"});
         addOutput({"out", imagePort, false, "the image, brighter or darker"});
-        addParam(floatParam("stops", 0, -20, 20, "exposure change in stops"));
     }
 
     // At 0 stops the node is its input: same hash, nothing computed or cached twice.
     std::optional<int> passThrough(const Context& ctx) const override
     {
-        if (ctx.getFloat("stops") == 0) return 0;
+        if (ctx.get(stops_) == 0) return 0;
         return std::nullopt;
     }
 
     Result compute(const Context& ctx, int) const override
     {
         const ImagePtr in = ctx.inputImage(0);
-        const float gain = float(std::exp2(ctx.getFloat("stops")));
+        const float gain = float(std::exp2(ctx.get(stops_)));
         Image out = in->windowed(in->dataWindow());
         const Box2i w = out.dataWindow();
         for (int y = w.y0; y < w.y1; ++y) {
@@ -38,6 +37,10 @@ public:
         }
         return Result::image(std::move(out));
     }
+
+private:
+    // Declared once: compute() reads it through this handle, typed, never by its name.
+    const Param<double> stops_ = add(floatParam("stops", 0, -20, 20, "exposure change in stops"));
 };
 
 } // namespace

@@ -54,11 +54,9 @@ TEST(ShadowControls, TipSolveRoundTripsForPointAndDirectionalLights)
 {
     const AlphaStats ref = measureAlpha(figure());
     for (bool directional : {false, true}) {
-        ShadowParams p;
-        p.directional = directional;
-        p.azimuth = 20;
-        p.elevation = 40;
-        p.shift = {7, -3};
+        ShadowParams p(Registry::global());
+        p.set("light_type", directional ? "directional" : "point");
+        p.set("light_azimuth", 20).set("light_elevation", 40).set("shift", 7, -3);
         const ShadowRig rig = makeRig(p, 200, 150, ref);
         const auto tip = tipPoint(rig);
         ASSERT_TRUE(tip);
@@ -67,8 +65,7 @@ TEST(ShadowControls, TipSolveRoundTripsForPointAndDirectionalLights)
         std::string why;
         const auto solved = solveTip(rig, wanted, &why);
         ASSERT_TRUE(solved) << why;
-        p.azimuth = solved->azimuth;
-        p.elevation = solved->elevation;
+        p.set("light_azimuth", solved->azimuth).set("light_elevation", solved->elevation);
         const auto again = tipPoint(makeRig(p, 200, 150, ref));
         ASSERT_TRUE(again);
         EXPECT_NEAR(again->x, wanted.x, 1e-6) << directional;
@@ -80,14 +77,14 @@ TEST(ShadowControls, TipSolveRoundTripsForPointAndDirectionalLights)
 TEST(ShadowControls, TipSolveRefusesPointsOffTheGroundOrOutOfReach)
 {
     const AlphaStats ref = measureAlpha(figure());
-    ShadowParams p;
+    ShadowParams p(Registry::global());
     const ShadowRig rig = makeRig(p, 200, 150, ref);
     std::string why;
     EXPECT_FALSE(solveTip(rig, {100, 10}, &why)) << "above the horizon";
     EXPECT_NE(why.find("not on the ground"), std::string::npos) << why;
     // A light closer to the pivot than the character's top is tall never casts the top onto
     // the ground (the top stands 59.5 px above the ground line).
-    p.distance = 50;
+    p.set("light_distance", 50);
     const ShadowRig near = makeRig(p, 200, 150, ref);
     why.clear();
     EXPECT_FALSE(solveTip(near, {120, 110}, &why));
@@ -98,15 +95,15 @@ TEST(ShadowControls, ShiftHandleRoundTrips)
 {
     const AlphaStats ref = measureAlpha(figure());
     for (double declination : {90.0, 60.0, 120.0}) {
-        ShadowParams p;
-        p.declination = declination;
+        ShadowParams p(Registry::global());
+        p.set("declination", declination);
         const ShadowRig rig = makeRig(p, 200, 150, ref);
         const auto foot = footPoint(rig);
         ASSERT_TRUE(foot);
         EXPECT_NEAR(foot->y, 100, 1e-9) << "the pivot sits on the ground line";
         const auto shift = shiftForFoot(rig, *foot + glm::dvec2(12, 8));
         ASSERT_TRUE(shift);
-        p.shift = *shift;
+        p.set("shift", shift->x, shift->y);
         const auto moved = footPoint(makeRig(p, 200, 150, ref));
         EXPECT_NEAR(moved->x, foot->x + 12, 1e-6);
         EXPECT_NEAR(moved->y, foot->y + 8, 1e-6);
@@ -119,9 +116,8 @@ TEST(ShadowControls, PredictedTipMatchesTheRenderedShadow)
 {
     const Image fig = figure();
     const AlphaStats ref = measureAlpha(fig);
-    ShadowParams p;
-    p.azimuth = 25;
-    p.elevation = 35;
+    ShadowParams p(Registry::global());
+    p.set("light_azimuth", 25).set("light_elevation", 35);
     const ShadowRig rig = makeRig(p, 200, 150, ref);
     const auto tip = tipPoint(rig);
     const auto foot = footPoint(rig);
@@ -147,18 +143,19 @@ TEST(ShadowControls, ReadsTheShadowGroupsParameters)
     EXPECT_TRUE(isShadowNode(doc, "shadow"));
     EXPECT_FALSE(isShadowNode(doc, "bg"));
     EXPECT_EQ(shadowSourceLink(doc, "shadow"), "bg");
-    const ShadowParams p = readShadowParams(doc, "shadow", 1);
-    EXPECT_EQ(p.azimuth, 12);
-    EXPECT_EQ(p.elevation, 45);  // the model's default, through the group
-    EXPECT_EQ(p.groundRow, 20);
-    EXPECT_FALSE(p.distance);  // auto
-    EXPECT_EQ(p.shift, glm::dvec2(3, 4));
+    const ShadowParams p(doc, "shadow", 1);
+    const shadow::SceneParams& h = p.handles();
+    EXPECT_EQ(p.get(h.lightAzimuth), 12);
+    EXPECT_EQ(p.get(h.lightElevation), 45);  // the model's default, through the group
+    EXPECT_EQ(p.unlessAuto(h.groundRow), 20);
+    EXPECT_FALSE(p.unlessAuto(h.lightDistance));  // auto
+    EXPECT_EQ(p.get(h.shift), (Vec2{3, 4}));
 }
 
 TEST(ShadowControls, EffectiveValuesOfAutoParameters)
 {
     const AlphaStats ref = measureAlpha(figure());
-    const ShadowRig rig = makeRig(ShadowParams{}, 200, 150, ref);
+    const ShadowRig rig = makeRig(ShadowParams(Registry::global()), 200, 150, ref);
     EXPECT_EQ(effectiveValue(rig, "ground_row"), 100);  // below the lowest opaque row, 99
     EXPECT_EQ(effectiveValue(rig, "light_distance"), 300);  // 2 H
     EXPECT_EQ(effectiveValue(rig, "camera_distance"), 450);  // 3 H

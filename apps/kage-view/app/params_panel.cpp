@@ -4,6 +4,7 @@
 // the current frame, with a mark on animated parameters.
 #include "apps/kage-view/app/view_app.h"
 
+#include "core/error.h"
 #include "graph/registry.h"
 
 #include <imgui_stdlib.h>
@@ -29,8 +30,12 @@ std::optional<double> effectiveAuto(ViewApp& app, const std::string& node, const
 {
     const ViewerState& v = app.viewer();
     if (!isShadowNode(app.doc(), node) || !v.stats || v.stats->count == 0 || v.statsFor != shadowSourceLink(app.doc(), node)) return std::nullopt;
-    const ShadowRig rig = makeRig(readShadowParams(app.doc(), node, app.doc().frame()), v.statsFrame.width(), v.statsFrame.height(), *v.stats);
-    return effectiveValue(rig, param);
+    try {
+        const ShadowRig rig = makeRig(ShadowParams(app.doc(), node, app.doc().frame()), v.statsFrame.width(), v.statsFrame.height(), *v.stats, v.nowStats);
+        return effectiveValue(rig, param);
+    } catch (const Error&) {
+        return std::nullopt;  // values that make no scene: the node's own error says why
+    }
 }
 
 // Edits are one undo step from the widget's activation to its release.
@@ -207,7 +212,10 @@ void drawParamsPanel(ViewApp& app, const Rect& r)
     ImGui::TextDisabled("k: key here, ~: animated, right-click: reset");
     ImGui::Separator();
     ImGui::BeginChild("params");
-    for (const ParamSpec* spec : doc.paramSpecs(node)) paramRow(app, node, *spec);
+    for (const Document::ParamSection& section : doc.paramSections(node)) {
+        if (!section.name.empty() && !ImGui::CollapsingHeader(section.name.c_str(), ImGuiTreeNodeFlags_DefaultOpen)) continue;
+        for (const ParamSpec* spec : section.params) paramRow(app, node, *spec);
+    }
     ImGui::EndChild();
     ImGui::End();
 }

@@ -91,6 +91,7 @@ void ViewApp::updateRender()
         }
         if (res->stats) {
             viewer_.stats = res->stats;
+            viewer_.nowStats = res->nowStats;
             viewer_.statsFrame = res->statsFrame;
             viewer_.statsFor = res->request.measure;
         }

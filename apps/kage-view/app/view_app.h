@@ -64,6 +64,7 @@ struct ViewerState {
     // Image (u, v) to screen: screen = origin + zoom (u, v), (u, v) in the frame's own pixels.
     ImVec2 origin;
     std::optional<AlphaStats> stats;  // of the selected shadow node's source, reference frame
+    std::optional<AlphaStats> nowStats;  // and at the frame shown (a tracking light follows it)
     Box2i statsFrame;
     std::string statsFor;  // the link they were measured on
 };

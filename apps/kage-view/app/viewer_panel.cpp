@@ -6,6 +6,7 @@
 #include "apps/kage-view/app/view_app.h"
 
 #include "core/colour.h"
+#include "core/error.h"
 
 #include <GL/gl.h>
 
@@ -82,9 +83,18 @@ void drawShadowControls(ViewApp& app, const std::string& node, ImVec2 canvasPos,
                                                            : "shadow controls: measuring the reference frame...");
         return;
     }
-    const ShadowParams p = readShadowParams(doc, node, doc.frame());
+    const ShadowParams p(doc, node, doc.frame());
+    const shadow::SceneParams& h = p.handles();
     const double W = v.statsFrame.width(), H = v.statsFrame.height();
-    const ShadowRig rig = makeRig(p, W, H, *v.stats);
+    ShadowRig rig;
+    try {
+        rig = makeRig(p, W, H, *v.stats, v.nowStats);
+    } catch (const Error& e) {
+        // The node's own error (a layer behind the camera, say): no scene to draw handles on.
+        ImGui::SetCursorScreenPos({canvasPos.x + 8, canvasPos.y + canvasSize.y - 24});
+        ImGui::TextDisabled("shadow controls: %s", e.what());
+        return;
+    }
     const ImGuiIO& io = ImGui::GetIO();
     const auto toScreen = [&](glm::dvec2 q) { return ImVec2{v.origin.x + float(q.x) * v.zoom, v.origin.y + float(q.y) * v.zoom}; };
     const auto toImage = [&](ImVec2 s) { return glm::dvec2((s.x - v.origin.x) / v.zoom, (s.y - v.origin.y) / v.zoom); };
@@ -99,12 +109,12 @@ void drawShadowControls(ViewApp& app, const std::string& node, ImVec2 canvasPos,
     const float gy = toScreen({0, H / 2 - rig.ground.yg}).y;
     const float x0 = toScreen({0, 0}).x, x1 = toScreen({W, 0}).x;
     dl->AddLine({x0, gy}, {x1, gy}, IM_COL32(80, 220, 255, 220), 2);
-    dl->AddText({x0 + 4, gy - 16}, IM_COL32(80, 220, 255, 255), p.groundRow ? "ground_row" : "ground_row (auto)");
+    dl->AddText({x0 + 4, gy - 16}, IM_COL32(80, 220, 255, 255), p.isAuto(h.groundRow) ? "ground_row (auto)" : "ground_row");
     const float hy = toScreen({0, H / 2 - rig.camera.cy}).y;
     dl->AddLine({x0, hy}, {x1, hy}, IM_COL32(255, 255, 255, 60), 1);
 
     // Handles, smallest first so they win over the line and the canvas beneath.
-    if (const auto tip = tipPoint(rig); tip && !p.placed) {
+    if (const auto tip = tipPoint(rig); tip && !rig.placed) {
         const ImVec2 s = toScreen(*tip);
         app.anchors["shadow-tip"] = s;
         if (handle("##tip", s, 9, IM_COL32(255, 120, 60, 255), dl, doc, "drag " + node + " shadow tip")) {
@@ -135,8 +145,9 @@ void drawShadowControls(ViewApp& app, const std::string& node, ImVec2 canvasPos,
     dl->AddLine({c.x - R, c.y}, {c.x + R, c.y}, IM_COL32(255, 255, 255, 140), 2);  // the layer plane
     dl->AddText({c.x - R, c.y + R + 2}, IM_COL32(200, 200, 200, 255), "viewer");
     dl->AddText({c.x - R - 4, c.y - R - 14}, IM_COL32(200, 200, 200, 255), "light");
-    if (!p.placed) {
-        const glm::dvec2 d = discFromLight(p.azimuth, p.elevation);
+    const double azimuth = p.get(h.lightAzimuth), elevation = p.get(h.lightElevation);
+    if (!rig.placed) {
+        const glm::dvec2 d = discFromLight(azimuth, elevation);
         const ImVec2 hp{c.x + float(d.x) * R, c.y + float(d.y) * R};
         dl->AddLine(c, hp, IM_COL32(255, 230, 120, 160), 1);
         app.anchors["light-handle"] = hp;
@@ -149,7 +160,7 @@ void drawShadowControls(ViewApp& app, const std::string& node, ImVec2 canvasPos,
         dl->AddText({c.x - R, c.y - 7}, IM_COL32(255, 160, 120, 255), "light_position set");
     }
     char text[64];
-    std::snprintf(text, sizeof text, "az %.1f  el %.1f", p.azimuth, p.elevation);
+    std::snprintf(text, sizeof text, "az %.1f  el %.1f", azimuth, elevation);
     dl->AddText({c.x - R, c.y + R + 16}, IM_COL32(255, 230, 120, 255), text);
     // Distance and declination sliders under the disc.
     ImGui::SetCursorScreenPos({c.x - R - 6, c.y + R + 32});
@@ -160,7 +171,7 @@ void drawShadowControls(ViewApp& app, const std::string& node, ImVec2 canvasPos,
     if (ImGui::IsItemActivated()) doc.beginGesture("edit " + node + ".light_distance");
     if (ImGui::IsItemDeactivated()) doc.endGesture();
     ImGui::SetCursorScreenPos({c.x - R - 6, c.y + R + 52});
-    float decl = float(p.declination);
+    float decl = float(p.get(h.declination));
     if (ImGui::SliderFloat("##declination", &decl, 1, 179, "declination %.1f"))
         app.tryEdit([&] { doc.setParam(node, "declination", numberValue(decl)); });
     if (ImGui::IsItemActivated()) doc.beginGesture("edit " + node + ".declination");

@@ -202,6 +202,18 @@ std::vector<const ParamSpec*> Document::paramSpecs(const std::string& name) cons
     return out;
 }
 
+std::vector<Document::ParamSection> Document::paramSections(const std::string& name) const
+{
+    std::vector<ParamSection> out{{"", {}}};
+    for (const ParamSpec* p : paramSpecs(name)) {
+        auto it = std::find_if(out.begin(), out.end(), [&](const ParamSection& s) { return s.name == p->section; });
+        if (it == out.end()) it = out.insert(out.end(), ParamSection{p->section, {}});
+        it->params.push_back(p);
+    }
+    if (out.front().params.empty()) out.erase(out.begin());
+    return out;
+}
+
 static const ParamSpec& requireSpec(const Document& d, const std::string& node, const std::string& param)
 {
     const ParamSpec* s = d.paramSpec(node, param);

@@ -83,6 +83,13 @@ public:
     // ---- Parameters of top-level nodes (promoted ones on group nodes).
     const ParamSpec* paramSpec(const std::string& node, const std::string& param) const;
     std::vector<const ParamSpec*> paramSpecs(const std::string& node) const;
+    // The same, grouped by the sections their node types declare (ParamSpec::section), in the
+    // order each section first appears; parameters without a section come first, under "".
+    struct ParamSection {
+        std::string name;
+        std::vector<const ParamSpec*> params;
+    };
+    std::vector<ParamSection> paramSections(const std::string& node) const;
     // The value that governs the parameter at `frame`: the node's own, else its default.
     Value paramAt(const std::string& node, const std::string& param, double frame) const;
     Value paramAt(const std::string& node, const std::string& param) const { return paramAt(node, param, frame_); }

@@ -130,6 +130,7 @@ RenderResult RenderWorker::render(uint64_t id, const RenderRequest& r, bool& can
             const ImagePtr img = full.pullImage(s, ref, 0);
             out.stats = measureAlpha(*img);
             out.statsFrame = img->frame();
+            out.nowStats = r.frame == ref ? out.stats : measureAlpha(*full.pullImage(s, r.frame, 0));
         }
     } catch (const Cancelled&) {
         cancelled = true;

@@ -51,6 +51,7 @@ struct RenderResult {
     ImagePtr image;     // null when the render failed
     std::string error;  // why it failed
     std::optional<AlphaStats> stats;  // of `measure`, when asked and it rendered
+    std::optional<AlphaStats> nowStats;  // of `measure` at the request's frame (for tracking)
     Box2i statsFrame;
     double seconds = 0;
 };

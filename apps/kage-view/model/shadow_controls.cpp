@@ -1,7 +1,9 @@
 #include "apps/kage-view/model/shadow_controls.h"
 
 #include "apps/kage-view/model/document.h"
+#include "core/error.h"
 #include "core/image.h"
+#include "graph/registry.h"
 
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
@@ -22,33 +24,56 @@ bool isShadowNode(const Document& doc, const std::string& node)
     return n->group && n->group->param("light_azimuth") && n->group->param("light_elevation");
 }
 
-ShadowParams readShadowParams(const Document& doc, const std::string& node, double frame)
+namespace {
+const NodeType& shadowType(const Registry& registry)
 {
-    ShadowParams p;
-    const auto value = [&](const char* name) -> std::optional<Value> {
-        if (!doc.paramSpec(node, name)) return std::nullopt;
-        return doc.paramAt(node, name, frame);
-    };
-    const auto number = [&](const char* name, double fallback) {
-        const auto v = value(name);
-        return v && !v->automatic ? v->v[0] : fallback;
-    };
-    const auto autoOr = [&](const char* name) -> std::optional<double> {
-        const auto v = value(name);
-        if (!v || v->automatic) return std::nullopt;
-        return v->v[0];
-    };
-    p.azimuth = number("light_azimuth", 30);
-    p.elevation = number("light_elevation", 45);
-    p.distance = autoOr("light_distance");
-    p.groundRow = autoOr("ground_row");
-    p.declination = number("declination", 90);
-    if (const auto s = value("shift")) p.shift = {s->v[0], s->v[1]};
-    p.cameraDistance = autoOr("camera_distance");
-    p.horizonRow = autoOr("horizon_row");
-    if (const auto t = value("light_type")) p.directional = t->s == "directional";
-    if (const auto l = value("light_position")) p.placed = !l->automatic && !p.directional;
-    return p;
+    const NodeType* t = registry.find("ShadowMapProject");
+    if (!t || !sceneParams(*t)) throw Error("the registry has no ShadowMapProject");
+    return *t;
+}
+} // namespace
+
+ShadowParams::ShadowParams(const Registry& registry) : type_(&shadowType(registry)), handles_(sceneParams(*type_))
+{
+    for (const ParamSpec& spec : type_->params()) values_.push_back(spec.defaultValue);
+}
+
+ShadowParams::ShadowParams(const Document& doc, const std::string& node, double frame) : ShadowParams(doc.registry())
+{
+    // A parameter the node does not have (one the group does not promote) keeps its default.
+    const std::vector<ParamSpec>& specs = type_->params();
+    for (size_t i = 0; i < specs.size(); ++i)
+        if (doc.paramSpec(node, specs[i].name)) values_[i] = doc.paramAt(node, specs[i].name, frame);
+}
+
+Value ShadowParams::value(int index) const
+{
+    // Keyed values held to the range, as Context::value holds them.
+    Value v = values_[size_t(index)];
+    const ParamSpec& spec = type_->params()[size_t(index)];
+    for (size_t c = 0; c < size_t(componentCount(spec.type)); ++c) {
+        if (spec.min) v.v[c] = std::max(v.v[c], *spec.min);
+        if (spec.max) v.v[c] = std::min(v.v[c], *spec.max);
+    }
+    return v;
+}
+
+ShadowParams& ShadowParams::set(const std::string& param, Value v)
+{
+    const int i = type_->paramIndex(param);
+    if (i < 0) throw Error("ShadowMapProject has no parameter '" + param + "'");
+    values_[size_t(i)] = std::move(v);
+    return *this;
+}
+
+ShadowParams& ShadowParams::set(const std::string& param, double x, double y, double z) { return set(param, Value{{x, y, z}, {}, false}); }
+
+ShadowParams& ShadowParams::set(const std::string& param, const std::string& choice)
+{
+    Value v;
+    if (choice == "auto") v.automatic = true;
+    else v.s = choice;
+    return set(param, v);
 }
 
 std::string shadowSourceLink(const Document& doc, const std::string& node)
@@ -62,30 +87,32 @@ std::string shadowSourceLink(const Document& doc, const std::string& node)
     return "";
 }
 
-ShadowRig makeRig(const ShadowParams& p, double W, double H, const AlphaStats& ref)
+ShadowRig makeRig(const ShadowParams& p, double W, double H, const AlphaStats& ref, const std::optional<AlphaStats>& now)
 {
-    // The same scene ShadowMapProject builds from the same values (nodes/shadow_map_project.cpp).
+    SceneInputs in;
+    in.W = W;
+    in.H = H;
+    in.reference = [&] { return ref; };
+    if (now) in.current = [&] { return *now; };
     ShadowRig rig;
-    rig.camera.W = W;
-    rig.camera.H = H;
-    rig.camera.D = p.cameraDistance.value_or(3 * H);
-    rig.camera.cy = H / 2 - p.horizonRow.value_or(H / 2);
-    const double groundRow = p.groundRow.value_or(ref.lowestRow + 1);
-    rig.ground = Ground::make(H, groundRow, p.declination, p.shift);
-    rig.pivot = {ref.medianU - W / 2, rig.ground.yg, 0};
-    rig.top = rig.camera.layerPoint(ref.medianU, ref.topRow + 0.5);
-    rig.distance = p.distance.value_or(2 * H);
-    rig.directional = p.directional;
-    rig.light.directional = p.directional;
-    rig.light.omega = Light::direction(p.azimuth, p.elevation);
-    rig.light.position = rig.pivot + rig.distance * rig.light.omega;
+    rig.scene = resolveScene(p, p.handles(), in);
+    const Scene& s = rig.scene;
+    rig.camera = s.camera;
+    rig.ground = s.ground;
+    rig.light = s.light;
+    rig.pivot = s.pivot;
+    rig.top = s.top;
+    rig.distance = s.distance;
+    rig.trackOffset = s.trackOffset;
+    rig.directional = s.light.directional;
+    rig.placed = !rig.directional && !p.isAuto(p.handles().lightPosition);
     return rig;
 }
 
 std::optional<double> effectiveValue(const ShadowRig& rig, const std::string& param)
 {
     const double H = rig.camera.H;
-    if (param == "ground_row") return H / 2 - rig.ground.yg;
+    if (param == "ground_row") return rig.scene.groundRowSet;
     if (param == "light_distance") return rig.distance;
     if (param == "camera_distance") return rig.camera.D;
     if (param == "horizon_row") return H / 2 - rig.camera.cy;
@@ -136,21 +163,23 @@ std::optional<LightAngles> solveTip(const ShadowRig& rig, glm::dvec2 wanted, std
     if (rig.directional) {
         omega = glm::normalize(b);
     } else {
-        // L = top + s b with |L - pivot| = distance, s > 0: a quadratic in s.
-        const glm::dvec3 a = rig.top - rig.pivot;
+        // L = top + s b with |L - centre| = distance, s > 0: a quadratic in s. The centre is the
+        // pivot, moved as tracking moves the light.
+        const glm::dvec3 centre = rig.pivot + rig.trackOffset;
+        const glm::dvec3 a = rig.top - centre;
         const double A = glm::dot(b, b), B = 2 * glm::dot(a, b), C = glm::dot(a, a) - rig.distance * rig.distance;
         const double disc = B * B - 4 * A * C;
         if (disc < 0) return fail("no light at this light_distance casts the tip there: increase light_distance");
         const double s = (-B + std::sqrt(disc)) / (2 * A);
         if (!(s > 0)) return fail("no light at this light_distance casts the tip there: increase light_distance");
-        omega = (rig.top + s * b - rig.pivot) / rig.distance;
+        omega = (rig.top + s * b - centre) / rig.distance;
     }
     LightAngles out;
     out.elevation = glm::degrees(std::asin(std::clamp(omega.y, -1.0, 1.0)));
     out.azimuth = glm::degrees(std::atan2(omega.x, omega.z));
     Light check = rig.light;
     check.omega = Light::direction(out.azimuth, out.elevation);
-    check.position = rig.pivot + rig.distance * check.omega;
+    check.position = rig.pivot + rig.trackOffset + rig.distance * check.omega;
     if (!check.lights(rig.ground)) return fail("that light would be below the ground");
     return out;
 }

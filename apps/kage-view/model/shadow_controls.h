@@ -9,7 +9,7 @@
 // - the shadow's tip: where the top of the character casts, and the inverse, the light (azimuth
 //   and elevation at the current distance) that puts the tip at a wanted image point.
 // No window here: the app draws these, the tests check them.
-#include "nodes/shadow_geometry.h"
+#include "nodes/shadow_scene.h"
 
 #include <glm/vec2.hpp>
 
@@ -18,6 +18,7 @@
 
 namespace kage {
 class Image;
+class Registry;
 }
 
 namespace kage::view {
@@ -28,38 +29,56 @@ class Document;
 using shadow::AlphaStats;
 using shadow::measureAlpha;
 
-// The parameters the controls read, at one frame.
-struct ShadowParams {
-    double azimuth = 30, elevation = 45;
-    std::optional<double> distance;       // light_distance; nothing for auto (2 H)
-    std::optional<double> groundRow;      // nothing for auto (from the reference frame)
-    double declination = 90;
-    glm::dvec2 shift{0, 0};
-    std::optional<double> cameraDistance;  // nothing for auto (3 H)
-    std::optional<double> horizonRow;      // nothing for auto (H / 2)
-    bool directional = false;
-    bool placed = false;  // light_position set: azimuth and elevation do nothing
-};
-
 // Whether a node of the document is one the controls drive: a ShadowMapProject, or a group that
 // promotes light_azimuth and light_elevation (the shadow group).
 bool isShadowNode(const Document& doc, const std::string& node);
-ShadowParams readShadowParams(const Document& doc, const std::string& node, double frame);
+
+// The values a shadow node's ShadowMapProject sees at one frame, read through the node type's own
+// declarations (nodes/shadow_scene.h): the document's values (a group's promoted parameters),
+// else the type's defaults. `set` overrides a value by its user-facing name, for what a control
+// tries before it edits and for tests.
+class ShadowParams final : public ParamSource {
+public:
+    explicit ShadowParams(const Registry& registry);  // every parameter at its default
+    ShadowParams(const Document& doc, const std::string& node, double frame);
+
+    const NodeType& type() const override { return *type_; }
+    Value value(int index) const override;
+    const shadow::SceneParams& handles() const { return *handles_; }
+
+    // Throws kage::Error for a name the type does not have.
+    ShadowParams& set(const std::string& param, Value v);
+    ShadowParams& set(const std::string& param, double x, double y = 0, double z = 0);
+    ShadowParams& set(const std::string& param, const std::string& choice);
+
+private:
+    const NodeType* type_ = nullptr;
+    const shadow::SceneParams* handles_ = nullptr;
+    std::vector<Value> values_;
+};
+
 // The top-level link feeding the character into a shadow node (its "source" input, else its
 // "occluder"): what the reference frame's statistics are measured on. "" when unconnected.
 std::string shadowSourceLink(const Document& doc, const std::string& node);
 
-// The scene the controls edit, at one frame of a W x H layer.
+// The scene the controls edit, at one frame of a W x H layer: the one the node casts from
+// (shadow::resolveScene), and what the handles need of it.
 struct ShadowRig {
+    shadow::Scene scene;
     shadow::Camera camera;
     shadow::Ground ground;
-    shadow::Light light;
+    shadow::Light light;  // as set and tracked; its virtual lights are not handles
     glm::dvec3 pivot{0};
     glm::dvec3 top{0};  // the occluder point whose shadow is the tip: the pivot column, on the top row
     double distance = 0;
+    glm::dvec3 trackOffset{0};  // tracking moves the light by this from where the angles put it
     bool directional = false;
+    bool placed = false;  // light_position places the light: azimuth and elevation do nothing
 };
-ShadowRig makeRig(const ShadowParams& p, double W, double H, const AlphaStats& ref);
+// `now`: the current frame's statistics, for a light that tracks the character (without them the
+// light stays where the reference frame puts it). Throws kage::Error when the values make no
+// scene, with the node's own message.
+ShadowRig makeRig(const ShadowParams& p, double W, double H, const AlphaStats& ref, const std::optional<AlphaStats>& now = std::nullopt);
 
 // The value an "auto" parameter of the rig stands for (ground_row, light_distance,
 // camera_distance, horizon_row), for turning auto off without the shadow jumping; nothing for
