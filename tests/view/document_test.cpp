@@ -294,3 +294,26 @@ TEST(DocumentFrames, WithoutSettingsTheRangeIsTheInputs)
     EXPECT_EQ(doc.frameRange(), (FrameRange{3, 5}));
     EXPECT_EQ(doc.frame(), 3) << "it opens on the first frame";
 }
+
+// The parameters panel groups by the sections the node type declares: the shadow's fifty
+// parameters are not one flat list.
+TEST(Document, ParametersComeInTheirNodeTypesSections)
+{
+    Document doc(Registry::global());
+    doc.addNode("ShadowMapProject", "project");
+    const std::vector<Document::ParamSection> sections = doc.paramSections("project");
+    std::vector<std::string> names;
+    size_t count = 0;
+    for (const auto& s : sections) {
+        names.push_back(s.name);
+        count += s.params.size();
+        for (const ParamSpec* p : s.params) EXPECT_EQ(p->section, s.name) << p->name;
+    }
+    EXPECT_EQ(names, (std::vector<std::string>{"camera", "ground", "light", "shadow map", "receivers", "layers", "softness", "shape"}));
+    EXPECT_EQ(count, doc.paramSpecs("project").size());
+    // A node type without sections is one group with no name.
+    doc.addNode("Blur", "blur");
+    const auto blur = doc.paramSections("blur");
+    ASSERT_EQ(blur.size(), 1u);
+    EXPECT_EQ(blur[0].name, "");
+}

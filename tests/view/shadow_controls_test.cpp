@@ -2,6 +2,7 @@
 // against each other and against what ShadowMapProject actually renders.
 #include "apps/kage-view/model/document.h"
 #include "apps/kage-view/model/shadow_controls.h"
+#include "graph/format.h"
 #include "graph/registry.h"
 #include "graph/testing.h"
 
@@ -161,4 +162,94 @@ TEST(ShadowControls, EffectiveValuesOfAutoParameters)
     EXPECT_EQ(effectiveValue(rig, "camera_distance"), 450);  // 3 H
     EXPECT_EQ(effectiveValue(rig, "horizon_row"), 75);  // H / 2
     EXPECT_FALSE(effectiveValue(rig, "opacity"));
+}
+
+// The handles stand where the node casts for every parameter of the scene: with the character at
+// a depth, with the light placed by light_position, and with a light that tracks the character.
+// Each case sets the same values on the controls' parameters and on the node, predicts the tip,
+// checks it against the rendered shadow, then drags the tip (solves for the light), renders again
+// and checks the shadow now ends where it was dragged.
+namespace {
+
+struct Case {
+    const char* name;
+    std::vector<std::pair<std::string, std::string>> values;  // as in a graph file
+    bool tracked = false;  // the figure moves 30 columns right at frame 2, the frame shown
+};
+
+// The figure at frame 1, and 30 columns to the right at frame 2.
+Image figureAt(double frame) { return kage::testing::filled(200, 150, {frame >= 2 ? 125 : 95, 40, frame >= 2 ? 135 : 105, 100}, 1, 1, 1, 1); }
+
+ImagePtr render(const Case& c, double azimuth, double elevation)
+{
+    kage::testing::NodeHarness n("ShadowMapProject");
+    n.input("occluder", figureAt, kage::FrameRange{1, 2}).set("pcf_radius", "0").set("light_azimuth", azimuth).set("light_elevation", elevation);
+    for (const auto& [param, text] : c.values) n.set(param, text);
+    return n.evaluate(c.tracked ? 2 : 1);
+}
+
+ShadowRig rigFor(const Case& c, double azimuth, double elevation)
+{
+    ShadowParams p(Registry::global());
+    const NodeType& type = p.type();
+    p.set("light_azimuth", azimuth).set("light_elevation", elevation);
+    for (const auto& [param, text] : c.values) p.set(param, parseParamValue(text, *type.param(param), "test").constant());
+    const AlphaStats ref = measureAlpha(figureAt(1));
+    return makeRig(p, 200, 150, ref, measureAlpha(figureAt(c.tracked ? 2 : 1)));
+}
+
+// Shadow short of the tip along the shadow's direction, none beyond it.
+void expectShadowEndsAt(const Image& out, glm::dvec2 tip, glm::dvec2 foot, const char* name)
+{
+    const glm::dvec2 along = glm::normalize(tip - foot);
+    const auto coverage = [&](glm::dvec2 q) { return out.at(int(std::floor(q.x)), int(std::floor(q.y)), 3); };
+    EXPECT_GT(coverage(tip - 3.0 * along), 0.5f) << name << ": inside the shadow, short of the tip";
+    EXPECT_LT(coverage(tip + 3.0 * along), 0.5f) << name << ": beyond the tip";
+}
+
+} // namespace
+
+TEST(ShadowControls, HandlesMatchTheRenderWithDepthLightPositionAndTracking)
+{
+    const std::vector<Case> cases = {
+        {"depth", {{"depth", "-40"}}},
+        {"depth in front", {{"depth", "30"}, {"camera_distance", "400"}}},
+        {"light_position", {{"light_position", "[60, 150, -150]"}}},
+        {"track", {{"track", "\"on\""}}, true},
+    };
+    for (const Case& c : cases) {
+        // A light behind the character, so the shadow comes toward the viewer and is large enough
+        // on this small ground to find its end by its pixels.
+        const ShadowRig rig = rigFor(c, 160, 40);
+        const auto tip = tipPoint(rig), foot = footPoint(rig);
+        ASSERT_TRUE(tip && foot) << c.name;
+        const ImagePtr out = render(c, 160, 40);
+        expectShadowEndsAt(*out, *tip, *foot, c.name);
+        if (rig.placed) continue;  // light_position: azimuth and elevation do nothing, no tip drag
+        const glm::dvec2 wanted = *tip + glm::dvec2(-10, 3);
+        std::string why;
+        const auto solved = solveTip(rig, wanted, &why);
+        ASSERT_TRUE(solved) << c.name << ": " << why;
+        const ShadowRig after = rigFor(c, solved->azimuth, solved->elevation);
+        const auto again = tipPoint(after);
+        ASSERT_TRUE(again) << c.name;
+        EXPECT_NEAR(again->x, wanted.x, 1e-6) << c.name;
+        EXPECT_NEAR(again->y, wanted.y, 1e-6) << c.name;
+        expectShadowEndsAt(*render(c, solved->azimuth, solved->elevation), wanted, *footPoint(after), c.name);
+    }
+}
+
+// What the old copy of the rig lacked: with depth, light_position or tracking set, the handles
+// move, so a rig that ignored them would draw them elsewhere.
+TEST(ShadowControls, DepthLightPositionAndTrackingMoveTheHandles)
+{
+    const std::vector<std::pair<Case, Case>> pairs = {
+        {{"depth", {{"depth", "-40"}}}, {"no depth", {}}},
+        {{"light_position", {{"light_position", "[60, 150, -150]"}}}, {"no light_position", {}}},
+        {{"track", {{"track", "\"on\""}}, true}, {"no track", {{"track", "\"off\""}}, true}},
+    };
+    for (const auto& [with, without] : pairs) {
+        const glm::dvec2 a = *tipPoint(rigFor(with, 160, 40)), b = *tipPoint(rigFor(without, 160, 40));
+        EXPECT_GT(glm::length(a - b), 2) << with.name;
+    }
 }

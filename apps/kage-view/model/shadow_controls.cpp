@@ -101,7 +101,13 @@ ShadowRig makeRig(const ShadowParams& p, double W, double H, const AlphaStats& r
     rig.ground = s.ground;
     rig.light = s.light;
     rig.pivot = s.pivot;
+    // The foot and tip the artist sees are those of the character as drawn at this frame.
+    rig.foot = s.pivot;
     rig.top = s.top;
+    if (now && now->count > 0) {
+        rig.foot.x += s.layerScale * (now->medianU - ref.medianU);
+        rig.top = s.camera.layerPointAt(now->medianU, now->topRow + 0.5, s.ext.depth);
+    }
     rig.distance = s.distance;
     rig.trackOffset = s.trackOffset;
     rig.directional = s.light.directional;
@@ -144,7 +150,7 @@ std::optional<glm::dvec2> tipPoint(const ShadowRig& rig)
     return rig.camera.project(rig.ground.reshift(*t));
 }
 
-std::optional<glm::dvec2> footPoint(const ShadowRig& rig) { return rig.camera.project(rig.ground.reshift(rig.pivot)); }
+std::optional<glm::dvec2> footPoint(const ShadowRig& rig) { return rig.camera.project(rig.ground.reshift(rig.foot)); }
 
 std::optional<LightAngles> solveTip(const ShadowRig& rig, glm::dvec2 wanted, std::string* why)
 {
@@ -188,8 +194,8 @@ std::optional<glm::dvec2> shiftForFoot(const ShadowRig& rig, glm::dvec2 wanted)
 {
     const auto g = rig.ground.receiver(rig.camera, wanted.x, wanted.y);
     if (!g) return std::nullopt;
-    // The ground plane is spanned by e_x and d (orthonormal), and the pivot lies on it.
-    const glm::dvec3 off = *g - rig.pivot;
+    // The ground plane is spanned by e_x and d (orthonormal), and the feet lie on it.
+    const glm::dvec3 off = *g - rig.foot;
     return glm::dvec2(off.x, glm::dot(off, rig.ground.d));
 }
 

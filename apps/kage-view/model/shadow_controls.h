@@ -69,14 +69,15 @@ struct ShadowRig {
     shadow::Ground ground;
     shadow::Light light;  // as set and tracked; its virtual lights are not handles
     glm::dvec3 pivot{0};
-    glm::dvec3 top{0};  // the occluder point whose shadow is the tip: the pivot column, on the top row
+    glm::dvec3 foot{0};  // the character's feet as drawn at the frame: the pivot, moved with the median column
+    glm::dvec3 top{0};  // the occluder point whose shadow is the tip: the feet's column, on the top row
     double distance = 0;
     glm::dvec3 trackOffset{0};  // tracking moves the light by this from where the angles put it
     bool directional = false;
     bool placed = false;  // light_position places the light: azimuth and elevation do nothing
 };
-// `now`: the current frame's statistics, for a light that tracks the character (without them the
-// light stays where the reference frame puts it). Throws kage::Error when the values make no
+// `now`: the current frame's statistics: a light that tracks the character follows them, and the
+// tip is that of the character as drawn at the frame (without them, both as at the reference). Throws kage::Error when the values make no
 // scene, with the node's own message.
 ShadowRig makeRig(const ShadowParams& p, double W, double H, const AlphaStats& ref, const std::optional<AlphaStats>& now = std::nullopt);
 
