@@ -1,5 +1,5 @@
 // interactive: the example shot's graph, cache warm; each iteration edits one shadow parameter
-// (light azimuth, ground row or blur sigma) to a value not seen before and pulls the preview, as a
+// (light azimuth, ground row, blur sigma, or a wall's distance behind the character) to a value not seen before and pulls the preview, as a
 // drag in the viewer does. Reports the median time per edit (edit_median_ms) and how many nodes
 // were recomputed per edit.
 // coverage: the shadow group alone after a light edit, for an occluder whose data window covers
@@ -66,6 +66,9 @@ void interactive(benchmark::State& state, const std::string& param)
     std::optional<tbb::global_control> threads;
     if (state.range(3) > 0) threads.emplace(tbb::global_control::max_allowed_parallelism, size_t(state.range(3)));
     Graph graph = parseGraph(shotText(characterFrames(w, h), w, h), "bench.kage", Registry::global());
+    // A receiver edit: a wall behind the character moves, the light and the character stay, so
+    // the shadow map is reused (the shadow is computed on the general path, which a wall needs).
+    if (param == "wall_distance") applySet(graph, Registry::global(), "shadow.wall=true");
     Cache cache(size_t(1) << 30);  // the viewer's budget (RenderWorker)
     double value = 0;
     auto edit = [&]() {
@@ -73,6 +76,7 @@ void interactive(benchmark::State& state, const std::string& param)
         std::string v;
         if (param == "light_azimuth") v = std::to_string(20 + std::fmod(value, 40.0) + value * 1e-6);
         else if (param == "ground_row") v = std::to_string(h * 0.85 + std::fmod(value, 20.0) + value * 1e-6);
+        else if (param == "wall_distance") v = std::to_string(20 + std::fmod(value, 40.0) + value * 1e-6);
         else v = std::to_string(1 + std::fmod(value, 4.0) + value * 1e-6);
         applySet(graph, Registry::global(), "shadow." + param + "=" + v);
     };
@@ -206,6 +210,7 @@ BENCHMARK(coverage)->Arg(10)->Arg(100)->Unit(benchmark::kMillisecond)->UseRealTi
 BENCHMARK_CAPTURE(interactive, light_azimuth, std::string("light_azimuth"))->Apply(sizes);
 BENCHMARK_CAPTURE(interactive, ground_row, std::string("ground_row"))->Apply(sizes);
 BENCHMARK_CAPTURE(interactive, blur_sigma, std::string("blur_sigma"))->Apply(sizes);
+BENCHMARK_CAPTURE(interactive, wall_distance, std::string("wall_distance"))->Apply(sizes);
 BENCHMARK_CAPTURE(interactive, light_azimuth_proxy, std::string("light_azimuth"))->Apply(proxies);
 BENCHMARK_CAPTURE(interactive, light_azimuth_threads, std::string("light_azimuth"))->Apply(threads);
 

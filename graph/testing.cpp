@@ -74,7 +74,7 @@ NodeHarness& NodeHarness::set(const std::string& param, const std::string& value
     const ParamSpec* spec = t->param(param);
     if (!spec) throw Error("NodeHarness: node type '" + t->name() + "' has no parameter '" + param + "'");
     impl_->graph.nodes["subject"].params[param] = parseParamValue(value, *spec, "parameter '" + param + "'");
-    impl_->eval.reset();
+    dropEvaluator();
     return *this;
 }
 
@@ -104,7 +104,7 @@ NodeHarness& NodeHarness::input(const std::string& port, ImageSequence sequence,
     n.params["port"] = ParamValue(v);
     impl_->graph.nodes[n.name] = n;
     impl_->graph.nodes["subject"].inputs[port] = Link{n.name, ""};
-    impl_->eval.reset();
+    dropEvaluator();
     return *this;
 }
 
@@ -112,15 +112,21 @@ NodeHarness& NodeHarness::disconnect(const std::string& port)
 {
     impl_->graph.nodes["subject"].inputs.erase(port);
     impl_->graph.nodes.erase("input_" + port);
-    impl_->eval.reset();
+    dropEvaluator();
     return *this;
+}
+
+// The graph changed: the next evaluation compiles it afresh. The computations counted so far are
+// kept, so computeCount() spans edits.
+void NodeHarness::dropEvaluator()
+{
+    impl_->countBefore = computeCount();
+    impl_->eval.reset();
 }
 
 void NodeHarness::rebuild()
 {
     if (impl_->eval) return;
-    impl_->countBefore = computeCount();
-    impl_->eval.reset();
     impl_->exec = std::make_unique<ExecGraph>(compile(impl_->graph, impl_->registry));
     impl_->eval = std::make_unique<Evaluator>(*impl_->exec, cache_);
 }

@@ -63,6 +63,7 @@ public:
 private:
     struct Impl;
     void rebuild();
+    void dropEvaluator();
     std::unique_ptr<Impl> impl_;
     Cache cache_;
 };

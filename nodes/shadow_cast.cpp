@@ -5,7 +5,7 @@
 
 namespace kage::shadow {
 
-void castGroundRows(const Scene& scene, const std::vector<Light>& lit, const std::vector<ShadowMap>& maps, Image& out, int y0, int y1)
+void castGroundRows(const Scene& scene, const std::vector<Light>& lit, const std::vector<const ShadowMap*>& maps, Image& out, int y0, int y1)
 {
     const Box2i region = out.dataWindow();
     const bool unionCombine = scene.combine == Combine::Union;
@@ -19,7 +19,7 @@ void castGroundRows(const Scene& scene, const std::vector<Light>& lit, const std
             if (g) {
                 const glm::dvec3 q = scene.ground.unshift(*g);
                 if (!scene.overhead) {
-                    s = float(lookup<false>(maps[0], lit[0], q, pcf, bias));
+                    s = float(lookup<false>(*maps[0], lit[0], q, pcf, bias));
                 } else {
                     // A virtual light counts at G only from the other side of the layer plane.
                     double sum = 0, best = 0;
@@ -27,7 +27,7 @@ void castGroundRows(const Scene& scene, const std::vector<Light>& lit, const std
                     for (size_t k = 0; k < lit.size(); ++k) {
                         const double side = lit[k].directional ? lit[k].omega.z : lit[k].position.z;
                         if (!(side * q.z < 0)) continue;
-                        const double v = lookup<false>(maps[k], lit[k], q, pcf, bias);
+                        const double v = lookup<false>(*maps[k], lit[k], q, pcf, bias);
                         ++counted;
                         sum += v;
                         best = std::max(best, v);

@@ -5,6 +5,7 @@
 #include "core/image.h"
 #include "nodes/shadow_scene.h"
 
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -12,7 +13,7 @@ namespace kage::shadow {
 
 // The paper's ground-only cast: rows [y0, y1) of `out` (its data window's columns), s in all four
 // channels. `lit` are the scene's lights that reach the ground's lit side, `maps` theirs.
-void castGroundRows(const Scene& scene, const std::vector<Light>& lit, const std::vector<ShadowMap>& maps, Image& out, int y0, int y1);
+void castGroundRows(const Scene& scene, const std::vector<Light>& lit, const std::vector<const ShadowMap*>& maps, Image& out, int y0, int y1);
 
 // An occluder layer of the general path: it casts with its shape (img) and receives where it is
 // drawn (drawn: before shape and inflate); with transmission its colour tints the light it lets
@@ -22,6 +23,7 @@ struct CastLayer {
     double z = 0;
     Box2i win;
     ImagePtr colour;
+    Hash key;  // what its casting shape is made of: the cache key of its maps
 };
 
 // Everything the general path's pixels read, prepared once for a cast.
@@ -31,7 +33,7 @@ struct GeneralCast {
     std::vector<CastLayer> layers;
     // maps[l][k]: light sample l, layer k (none for a layer with nothing in the frame); with
     // transmission tinted[l][k][c], the map of what layer k stops of channel c.
-    std::vector<std::vector<std::optional<ShadowMap>>> maps;
+    std::vector<std::vector<std::shared_ptr<const ShadowMap>>> maps;
     std::vector<std::vector<std::vector<ShadowMap>>> tinted;
     ImagePtr depth, matte;  // receiver_depth and receiver_matte, when connected
     int proxy = 1;          // the depth image's world z is in full-size pixels

@@ -2,6 +2,8 @@
 
 #include "core/parallel.h"
 
+#include <atomic>
+
 namespace kage::shadow {
 namespace {
 
@@ -44,8 +46,15 @@ ShadowMap ShadowMap::layout(const Camera& cam, Box2i win, int resolution, double
     return m;
 }
 
+namespace {
+std::atomic<long> renderCount{0};
+}
+
+long ShadowMap::renders() { return renderCount.load(); }
+
 void ShadowMap::render(const Image& occ, const Camera& cam, const Light& light)
 {
+    renderCount.fetch_add(1, std::memory_order_relaxed);
     depth.resize(size_t(nx) * size_t(ny));
     alpha.resize(depth.size());
     kage::parallelFor(0, ny, [&](int b) {

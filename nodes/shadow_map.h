@@ -25,6 +25,9 @@ struct ShadowMap {
     double texels() const { return double(nx) * double(ny); }
     // Renders the occluder from the light: for each texel, its depth from the light and its alpha.
     void render(const Image& occ, const Camera& cam, const Light& light);
+    // How many maps render() has made in this process: what the tests of reused maps count.
+    static long renders();
+    size_t bytes() const { return (depth.size() + alpha.size()) * sizeof(float); }  // as a cached side result
 
     double halfW = 0, halfH = 0;  // to turn world points into image coordinates
     double z = 0, scale = 1, cy = 0;  // the occluder's plane z, its scale (D - z) / D, the camera axis

@@ -200,11 +200,14 @@ private:
         // is above it.
         if (occWin.empty() || !cam.seesSide(scene.ground.n, scene.ground.origin()) || lit.empty()) return {Image(frame, Box2i{}), Image(frame, Box2i{})};
 
-        std::vector<ShadowMap> maps;
+        std::vector<std::shared_ptr<const ShadowMap>> held;
+        std::vector<const ShadowMap*> maps;
         Box2i reach;
+        const Hash layer = layerKey(ctx, 0);
         for (const Light& l : lit) {
-            maps.push_back(render(ctx, scene, *occ, occWin, l, 0));
-            reach = unite(reach, shadowBounds(maps.back(), cam, scene.ground, l, request, scene.pcf));
+            held.push_back(map(ctx, layer, scene, *occ, occWin, l, 0));
+            maps.push_back(held.back().get());
+            reach = unite(reach, shadowBounds(*maps.back(), cam, scene.ground, l, request, scene.pcf));
         }
         const Box2i region = intersect(request, reach);
         Image out = Image::uninitialized(frame, region);  // every pixel is written below
@@ -250,21 +253,21 @@ private:
     std::vector<CastLayer> castLayers(const Context& ctx, const ImagePtr& occ, const Scene& scene) const
     {
         const Box2i frame = occ->frame();
-        std::vector<CastLayer> layers{{occ, ctx.inputImage(0), scene.ext.depth, intersect(occ->dataWindow(), frame), ctx.inputImage(statsInput(ctx))}};
+        std::vector<CastLayer> layers{{occ, ctx.inputImage(0), scene.ext.depth, intersect(occ->dataWindow(), frame), ctx.inputImage(statsInput(ctx)), layerKey(ctx, 0)}};
         size_t next = 0;
         for (int k = 0; k < kOtherLayers; ++k) {
             const int input = otherInputs_[size_t(k)];
             if (!ctx.connected(input)) continue;
             const ImagePtr drawn = frameInput(ctx, input, otherLayerInput(k), frame);
             const ImagePtr other = shaped(ctx, drawn);
-            layers.push_back({other, drawn, scene.ext.otherDepths[next++], intersect(other->dataWindow(), frame), drawn});
+            layers.push_back({other, drawn, scene.ext.otherDepths[next++], intersect(other->dataWindow(), frame), drawn, layerKey(ctx, input)});
         }
         return layers;
     }
 
     // The maps of every light sample and layer, bounded in all (a gibibyte of texels) before any
     // is made. False when no layer has anything to cast.
-    static bool renderMaps(const Context& ctx, const Scene& scene, GeneralCast& c)
+    bool renderMaps(const Context& ctx, const Scene& scene, GeneralCast& c) const
     {
         const std::vector<Light>& lights = c.samples.lights;
         const double tau = scene.ext.transmission;
@@ -285,7 +288,7 @@ private:
                     c.maps[l].emplace_back();
                     continue;
                 }
-                c.maps[l].push_back(render(ctx, scene, *layer.img, layer.win, lights[l], layer.z));
+                c.maps[l].push_back(map(ctx, layer.key, scene, *layer.img, layer.win, lights[l], layer.z));
                 if (c.transmits)
                     for (int ch = 0; ch < 3; ++ch) c.tinted[l].back().push_back(transmitted(*c.maps[l].back(), *layer.colour, tau, ch));
                 anything = true;
@@ -359,15 +362,37 @@ private:
         return stats;
     }
 
-    // The occluder's map for a light, at map_resolution, refused when it would be too large.
-    static ShadowMap render(const Context& ctx, const Scene& scene, const Image& occ, Box2i win, const Light& light, double z)
+    // What a layer's casting shape is made of: its input and the shape parameters.
+    Hash layerKey(const Context& ctx, int input) const
     {
-        ShadowMap m = ShadowMap::layout(scene.camera, win, scene.mapResolution, z);
-        if (m.texels() > double(1 << 26))
-            ctx.fail("parameter 'map_resolution' " + std::to_string(scene.mapResolution) + " makes a shadow map of " + std::to_string(m.nx) + " x " +
-                     std::to_string(m.ny) + " texels for this occluder; lower it");
-        m.render(occ, scene.camera, light);
-        return m;
+        Hasher h;
+        h.append("CastingShape").append(ctx.inputHash(input));
+        hashValue(h, ParamType::Enum, ctx.value(p_.shape.index()));
+        hashValue(h, ParamType::Float, ctx.value(p_.contactHeight.index()));
+        hashValue(h, ParamType::Float, ctx.value(p_.inflate.index()));
+        return h.finish();
+    }
+
+    // A layer's map for a light, at map_resolution, refused when it would be too large. Cached as
+    // a side result under what it is made of (the casting shape, the camera, the light, the
+    // resolution and the plane), as Gaffer's Resample caches its horizontal pass: an edit of the
+    // receivers alone (a wall's distance, the ground under a placed light) renders no map again.
+    static std::shared_ptr<const ShadowMap> map(const Context& ctx, const Hash& layer, const Scene& scene, const Image& occ, Box2i win,
+                                                const Light& light, double z)
+    {
+        const Camera& cam = scene.camera;
+        Hasher h;
+        h.append("ShadowMap").append(layer).append(cam.W).append(cam.H).append(cam.D).append(cam.cy);
+        h.append(light.directional).append(light.position.x).append(light.position.y).append(light.position.z);
+        h.append(light.omega.x).append(light.omega.y).append(light.omega.z).append(scene.mapResolution).append(z);
+        return ctx.memo<ShadowMap>(h.finish(), [&] {
+            ShadowMap m = ShadowMap::layout(cam, win, scene.mapResolution, z);
+            if (m.texels() > double(1 << 26))
+                ctx.fail("parameter 'map_resolution' " + std::to_string(scene.mapResolution) + " makes a shadow map of " + std::to_string(m.nx) + " x " +
+                         std::to_string(m.ny) + " texels for this occluder; lower it");
+            m.render(occ, cam, light);
+            return m;
+        });
     }
 };
 
