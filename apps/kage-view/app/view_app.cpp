@@ -346,7 +346,7 @@ std::string ViewApp::takeScreenshotRequest()
     return s;
 }
 
-bool ViewApp::advanceScript()
+bool ViewApp::scriptWaits()
 {
     if (drag_.active) {
         ++drag_.step;
@@ -356,11 +356,11 @@ bool ViewApp::advanceScript()
         } else if (drag_.step > drag_.steps + 1) {
             drag_.active = false;  // released, and one frame after
         }
-        return false;
+        return true;
     }
     if (waitFrames_ > 0) {
         --waitFrames_;
-        return false;
+        return true;
     }
     if (!expectDialog_.empty()) {
         if (dialogShown_ == expectDialog_) {
@@ -370,101 +370,127 @@ bool ViewApp::advanceScript()
             expectDialog_.clear();
             throw Error(where_ + ": expect-dialog: no dialog '" + want + "' is open" + (dialogShown_.empty() ? "" : " ('" + dialogShown_ + "' is)"));
         }
-        return false;
+        return true;
     }
-    if (waitingRender_) {
-        if (!renderUpToDate()) {
-            if (std::chrono::steady_clock::now() - waitStart_ > std::chrono::seconds(300))
-                throw Error(where_ + ": wait-render: no render finished in 300 s");
-            std::this_thread::sleep_for(std::chrono::milliseconds(5));
-            return false;
-        }
-        waitingRender_ = false;
-        if (!viewer_.error.empty()) throw Error(where_ + ": wait-render: the render failed: " + viewer_.error);
-        // One more frame, so the picture that arrived is drawn (and its texture uploaded).
-        waitFrames_ = 1;
-        return false;
+    if (!waitingRender_) return false;
+    if (!renderUpToDate()) {
+        if (std::chrono::steady_clock::now() - waitStart_ > std::chrono::seconds(300)) throw Error(where_ + ": wait-render: no render finished in 300 s");
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        return true;
     }
-    if (scriptIndex_ >= script_.size()) return true;
-    const ScriptAction& a = script_[scriptIndex_++];
-    where_ = a.where();
+    waitingRender_ = false;
+    if (!viewer_.error.empty()) throw Error(where_ + ": wait-render: the render failed: " + viewer_.error);
+    // One more frame, so the picture that arrived is drawn (and its texture uploaded).
+    waitFrames_ = 1;
+    return true;
+}
+
+bool ViewApp::runDocumentAction(const ScriptAction& a)
+{
     const auto nodeParam = [&](const std::string& s) {
         const size_t dot = s.find('.');
         return std::pair<std::string, std::string>{s.substr(0, dot), s.substr(dot + 1)};
     };
+    if (a.verb == "select") doc_.select(a.args[0]);
+    else if (a.verb == "view") doc_.setViewed(a.args[0]);
+    else if (a.verb == "frame") doc_.setFrame(a.numbers[0]);
+    else if (a.verb == "set") {
+        const auto [n, p] = nodeParam(a.args[0]);
+        doc_.setParamText(n, p, a.args[1]);
+    } else if (a.verb == "key") {
+        const auto [n, p] = nodeParam(a.args[0]);
+        doc_.setKey(n, p);
+    } else if (a.verb == "unkey") {
+        const auto [n, p] = nodeParam(a.args[0]);
+        doc_.removeKey(n, p);
+    } else if (a.verb == "undo") doc_.undo();
+    else if (a.verb == "redo") doc_.redo();
+    else if (a.verb == "enter") doc_.enterGroup(a.args[0]);
+    else if (a.verb == "leave") doc_.leaveGroup();
+    else if (a.verb == "wait") waitFrames_ = int(a.numbers[0]);
+    else if (a.verb == "wait-render") {
+        waitingRender_ = true;
+        waitStart_ = std::chrono::steady_clock::now();
+    } else if (a.verb == "save") {
+        if (a.args.empty()) doc_.save();
+        else doc_.saveAs(a.args[0]);
+    } else if (a.verb == "screenshot") screenshot_ = a.args[0];
+    else if (a.verb == "proxy") viewer_.proxy = int(a.numbers[0]);
+    else return false;
+    return true;
+}
+
+bool ViewApp::runPointerAction(const ScriptAction& a)
+{
+    if (a.verb == "drag" || a.verb == "drag-link" || a.verb == "mouse-drag" || a.verb == "click") {
+        startDrag(a);
+    } else if (a.verb == "click-node" || a.verb == "double-click-node" || a.verb == "drag-node") {
+        const auto n = anchors.find("node:" + a.args[0]);
+        if (n == anchors.end()) throw Error(a.where() + ": " + a.verb + ": no node '" + a.args[0] + "' in the node editor");
+        drag_ = Drag{};
+        drag_.active = true;
+        drag_.from = drag_.to = n->second;
+        drag_.steps = 0;
+        if (a.verb == "double-click-node") drag_.clicks = 2, drag_.doubleClick = true;
+        if (a.verb == "drag-node") {
+            drag_.to = {n->second.x + float(a.numbers[0]), n->second.y + float(a.numbers[1])};
+            drag_.steps = a.numbers.size() > 2 ? std::max(1, int(a.numbers[2])) : 12;
+        }
+    } else if (a.verb == "expect-centered") {
+        const auto n = anchors.find("node:" + a.args[0]), c = anchors.find("nodes:centre");
+        if (n == anchors.end() || c == anchors.end()) throw Error(a.where() + ": expect-centered: no node '" + a.args[0] + "' in the node editor");
+        const float dx = n->second.x - c->second.x, dy = n->second.y - c->second.y;
+        // Framing centres the node's box; its title bar is half a box above the centre.
+        if (std::abs(dx) > 4 || std::abs(dy) > 60)
+            throw Error(a.where() + ": expect-centered: node '" + a.args[0] + "' is " + std::to_string(int(dx)) + ", " + std::to_string(int(dy)) +
+                        " pixels from the node editor's centre");
+    } else if (a.verb == "press-button") {
+        const auto b = anchors.find("button:" + a.args[0]);
+        if (b == anchors.end()) throw Error(a.where() + ": press-button: no button '" + a.args[0] + "' on screen");
+        drag_ = Drag{};
+        drag_.active = true;
+        drag_.from = drag_.to = b->second;
+        drag_.steps = 0;
+    } else {
+        return false;
+    }
+    return true;
+}
+
+bool ViewApp::runKeyAction(const ScriptAction& a)
+{
+    if (a.verb == "press") {
+        // Modifiers go down first and up last, as fingers do; the release comes a frame later.
+        const KeyChord k = parseKeyChord(a.args[0]);
+        std::vector<std::string> order;
+        if (k.ctrl) order.push_back("ctrl");
+        if (k.shift) order.push_back("shift");
+        if (k.alt) order.push_back("alt");
+        order.push_back(k.key);
+        for (const std::string& n : order) keys_.push_back({n, true});
+        for (auto it = order.rbegin(); it != order.rend(); ++it) keyReleases_.push_back({*it, false});
+    } else if (a.verb == "type") {
+        for (unsigned char c : a.args[0]) keys_.push_back({"", true, c});
+    } else if (a.verb == "close") {
+        keys_.push_back({"", true, 0, true});
+    } else if (a.verb == "expect-dialog") {
+        expectDialog_ = a.args[0];
+        expectFrames_ = 10;
+    } else {
+        return false;
+    }
+    return true;
+}
+
+bool ViewApp::advanceScript()
+{
+    if (scriptWaits()) return false;
+    if (scriptIndex_ >= script_.size()) return true;
+    const ScriptAction& a = script_[scriptIndex_++];
+    where_ = a.where();
     try {
-        if (a.verb == "select") doc_.select(a.args[0]);
-        else if (a.verb == "view") doc_.setViewed(a.args[0]);
-        else if (a.verb == "frame") doc_.setFrame(a.numbers[0]);
-        else if (a.verb == "set") {
-            const auto [n, p] = nodeParam(a.args[0]);
-            doc_.setParamText(n, p, a.args[1]);
-        } else if (a.verb == "key") {
-            const auto [n, p] = nodeParam(a.args[0]);
-            doc_.setKey(n, p);
-        } else if (a.verb == "unkey") {
-            const auto [n, p] = nodeParam(a.args[0]);
-            doc_.removeKey(n, p);
-        } else if (a.verb == "undo") doc_.undo();
-        else if (a.verb == "redo") doc_.redo();
-        else if (a.verb == "enter") doc_.enterGroup(a.args[0]);
-        else if (a.verb == "leave") doc_.leaveGroup();
-        else if (a.verb == "drag" || a.verb == "drag-link" || a.verb == "mouse-drag" || a.verb == "click") startDrag(a);
-        else if (a.verb == "wait") waitFrames_ = int(a.numbers[0]);
-        else if (a.verb == "wait-render") {
-            waitingRender_ = true;
-            waitStart_ = std::chrono::steady_clock::now();
-        } else if (a.verb == "save") {
-            if (a.args.empty()) doc_.save();
-            else doc_.saveAs(a.args[0]);
-        } else if (a.verb == "screenshot") screenshot_ = a.args[0];
-        else if (a.verb == "proxy") viewer_.proxy = int(a.numbers[0]);
-        else if (a.verb == "click-node" || a.verb == "double-click-node" || a.verb == "drag-node") {
-            const auto n = anchors.find("node:" + a.args[0]);
-            if (n == anchors.end()) throw Error(a.where() + ": " + a.verb + ": no node '" + a.args[0] + "' in the node editor");
-            drag_ = Drag{};
-            drag_.active = true;
-            drag_.from = drag_.to = n->second;
-            drag_.steps = 0;
-            if (a.verb == "double-click-node") drag_.clicks = 2, drag_.doubleClick = true;
-            if (a.verb == "drag-node") {
-                drag_.to = {n->second.x + float(a.numbers[0]), n->second.y + float(a.numbers[1])};
-                drag_.steps = a.numbers.size() > 2 ? std::max(1, int(a.numbers[2])) : 12;
-            }
-        } else if (a.verb == "expect-centered") {
-            const auto n = anchors.find("node:" + a.args[0]), c = anchors.find("nodes:centre");
-            if (n == anchors.end() || c == anchors.end()) throw Error(a.where() + ": expect-centered: no node '" + a.args[0] + "' in the node editor");
-            const float dx = n->second.x - c->second.x, dy = n->second.y - c->second.y;
-            // Framing centres the node's box; its title bar is half a box above the centre.
-            if (std::abs(dx) > 4 || std::abs(dy) > 60)
-                throw Error(a.where() + ": expect-centered: node '" + a.args[0] + "' is " + std::to_string(int(dx)) + ", " + std::to_string(int(dy)) +
-                            " pixels from the node editor's centre");
-        }
-        else if (a.verb == "press") {
-            // Modifiers go down first and up last, as fingers do; the release comes a frame later.
-            const KeyChord k = parseKeyChord(a.args[0]);
-            std::vector<std::string> order;
-            if (k.ctrl) order.push_back("ctrl");
-            if (k.shift) order.push_back("shift");
-            if (k.alt) order.push_back("alt");
-            order.push_back(k.key);
-            for (const std::string& n : order) keys_.push_back({n, true});
-            for (auto it = order.rbegin(); it != order.rend(); ++it) keyReleases_.push_back({*it, false});
-        } else if (a.verb == "type") {
-            for (unsigned char c : a.args[0]) keys_.push_back({"", true, c});
-        } else if (a.verb == "close") {
-            keys_.push_back({"", true, 0, true});
-        } else if (a.verb == "expect-dialog") {
-            expectDialog_ = a.args[0];
-            expectFrames_ = 10;
-        } else if (a.verb == "press-button") {
-            const auto b = anchors.find("button:" + a.args[0]);
-            if (b == anchors.end()) throw Error(a.where() + ": press-button: no button '" + a.args[0] + "' on screen");
-            drag_ = Drag{};
-            drag_.active = true;
-            drag_.from = drag_.to = b->second;
-            drag_.steps = 0;
-        }
+        // The script's parser has checked every verb, so one of these takes it.
+        if (!runDocumentAction(a) && !runPointerAction(a) && !runKeyAction(a)) throw Error("internal: no action '" + a.verb + "'");
     } catch (const Error& e) {
         const std::string msg = e.what();
         if (msg.rfind(a.where(), 0) == 0) throw;

@@ -136,6 +136,12 @@ private:
     void handleShortcuts();
     void updateRender();
     void startDrag(const ScriptAction& a);
+    // advanceScript's parts: whether the script still waits (a drag, frames, a dialog, a render),
+    // and each family of actions (true when the verb was one of theirs).
+    bool scriptWaits();
+    bool runDocumentAction(const ScriptAction& a);
+    bool runPointerAction(const ScriptAction& a);
+    bool runKeyAction(const ScriptAction& a);
 
     Document doc_;
     RenderWorker worker_;
