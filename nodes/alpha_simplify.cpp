@@ -13,6 +13,9 @@ namespace kage {
 namespace {
 
 class AlphaSimplify final : public NodeType {
+    const Param<double> sigma_ = add(inPixels(floatParam("sigma", 0, 0, 1000, "Gaussian sigma in pixels; 0 passes the input through, with no threshold")));
+    const Param<double> threshold_ = add(floatParam("threshold", 0.5, 0, 1, "the level of the blurred alpha that becomes the new edge"));
+
 public:
     AlphaSimplify() : NodeType("AlphaSimplify", 1, "Rounds off the silhouette in the alpha: a Gaussian, then an anti-aliased threshold.")
     {
@@ -61,10 +64,6 @@ public:
         const Box2i bounds = out.nonZeroBounds();
         return Result::image(bounds == win ? std::move(out) : out.windowed(bounds));
     }
-
-private:
-    const Param<double> sigma_ = add(inPixels(floatParam("sigma", 0, 0, 1000, "Gaussian sigma in pixels; 0 passes the input through, with no threshold")));
-    const Param<double> threshold_ = add(floatParam("threshold", 0.5, 0, 1, "the level of the blurred alpha that becomes the new edge"));
 };
 
 } // namespace

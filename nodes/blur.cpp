@@ -9,6 +9,8 @@ namespace kage {
 namespace {
 
 class Blur final : public NodeType {
+    const Param<double> sigma_ = add(inPixels(floatParam("sigma", 0, 0, 1000, "standard deviation in pixels; 0 passes the input through")));
+
 public:
     Blur() : NodeType("Blur", 1, "Gaussian blur of all four channels; the data window grows by 4 sigma.")
     {
@@ -39,9 +41,6 @@ public:
         const ImagePtr in = ctx.inputImage(0);
         return Result::image(gaussianBlur(*in, ctx.get(sigma_), in->frame().grown(ctx.overscan())));
     }
-
-private:
-    const Param<double> sigma_ = add(inPixels(floatParam("sigma", 0, 0, 1000, "standard deviation in pixels; 0 passes the input through")));
 };
 
 } // namespace

@@ -7,6 +7,12 @@ namespace kage {
 namespace {
 
 class Checker final : public NodeType {
+    const Param<Vec3> color1_ = add(colorParam("color1", {0.18, 0.18, 0.18}, "scene-linear RGB of the square at the top-left"));
+    const Param<Vec3> color2_ = add(colorParam("color2", {0.5, 0.5, 0.5}, "scene-linear RGB of the other squares"));
+    const Param<int> size_ = add(inPixels(intParam("size", 32, 1, 4096, "square size in pixels")));
+    const Param<int> width_ = add(inPixels(intParam("width", 1920, 1, 16384, "frame width in pixels")));
+    const Param<int> height_ = add(inPixels(intParam("height", 1080, 1, 16384, "frame height in pixels")));
+
 public:
     Checker() : NodeType("Checker", 1, "A checkerboard of two opaque colours, for judging transparency.")
     {
@@ -31,13 +37,6 @@ public:
         });
         return Result::image(std::move(out));
     }
-
-private:
-    const Param<Vec3> color1_ = add(colorParam("color1", {0.18, 0.18, 0.18}, "scene-linear RGB of the square at the top-left"));
-    const Param<Vec3> color2_ = add(colorParam("color2", {0.5, 0.5, 0.5}, "scene-linear RGB of the other squares"));
-    const Param<int> size_ = add(inPixels(intParam("size", 32, 1, 4096, "square size in pixels")));
-    const Param<int> width_ = add(inPixels(intParam("width", 1920, 1, 16384, "frame width in pixels")));
-    const Param<int> height_ = add(inPixels(intParam("height", 1080, 1, 16384, "frame height in pixels")));
 };
 
 } // namespace

@@ -66,6 +66,8 @@ void run(const Image& a, const Image& b, Image& out)
 }
 
 class Composite final : public NodeType {
+    const Param<Op> operation_ = add(enumParam("operation", {"over", "under", "multiply", "screen", "plus"}, Op::Over, "how A combines with B"));
+
 public:
     Composite() : NodeType("Composite", 1, "Combines A with B: over, under, multiply, screen or plus, on premultiplied images.")
     {
@@ -102,9 +104,6 @@ public:
         }
         return Result::image(std::move(out));
     }
-
-private:
-    const Param<Op> operation_ = add(enumParam("operation", {"over", "under", "multiply", "screen", "plus"}, Op::Over, "how A combines with B"));
 };
 
 } // namespace

@@ -7,6 +7,11 @@ namespace kage {
 namespace {
 
 class Constant final : public NodeType {
+    const Param<Vec3> color_ = add(colorParam("color", {0.5, 0.5, 0.5}, "scene-linear RGB (unpremultiplied)"));
+    const Param<double> alpha_ = add(floatParam("alpha", 1, 0, 1, "opacity"));
+    const Param<int> width_ = add(inPixels(intParam("width", 1920, 1, 16384, "frame width in pixels")));
+    const Param<int> height_ = add(inPixels(intParam("height", 1080, 1, 16384, "frame height in pixels")));
+
 public:
     Constant() : NodeType("Constant", 1, "A frame of one premultiplied colour.")
     {
@@ -27,12 +32,6 @@ public:
         });
         return Result::image(std::move(out));
     }
-
-private:
-    const Param<Vec3> color_ = add(colorParam("color", {0.5, 0.5, 0.5}, "scene-linear RGB (unpremultiplied)"));
-    const Param<double> alpha_ = add(floatParam("alpha", 1, 0, 1, "opacity"));
-    const Param<int> width_ = add(inPixels(intParam("width", 1920, 1, 16384, "frame width in pixels")));
-    const Param<int> height_ = add(inPixels(intParam("height", 1080, 1, 16384, "frame height in pixels")));
 };
 
 } // namespace

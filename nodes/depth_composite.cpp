@@ -16,6 +16,13 @@ namespace kage {
 namespace {
 
 class DepthComposite final : public NodeType {
+    struct LayerPort {
+        int input;
+        std::string name;
+        Param<double> depth;
+    };
+    std::vector<LayerPort> layers_;
+
 public:
     DepthComposite() : NodeType("DepthComposite", 1, "Stacks character layers over a background by depth: the farthest first, each over what is behind it.")
     {
@@ -76,14 +83,6 @@ public:
         });
         return Result::image(std::move(out));
     }
-
-private:
-    struct LayerPort {
-        int input;
-        std::string name;
-        Param<double> depth;
-    };
-    std::vector<LayerPort> layers_;
 };
 
 } // namespace

@@ -13,6 +13,11 @@ enum class Source { Red, Green, Blue, Alpha, Zero, One };
 const std::vector<std::string> sources{"red", "green", "blue", "alpha", "zero", "one"};
 
 class Shuffle final : public NodeType {
+    const Param<Source> channels_[4] = {add(enumParam("red", sources, Source::Red, "what the output's R is")),
+                                        add(enumParam("green", sources, Source::Green, "what the output's G is")),
+                                        add(enumParam("blue", sources, Source::Blue, "what the output's B is")),
+                                        add(enumParam("alpha", sources, Source::Alpha, "what the output's A is"))};
+
 public:
     Shuffle() : NodeType("Shuffle", 1, "Picks each of R, G, B, A from an input channel, zero or one.")
     {
@@ -44,12 +49,6 @@ public:
         });
         return Result::image(std::move(out));
     }
-
-private:
-    const Param<Source> channels_[4] = {add(enumParam("red", sources, Source::Red, "what the output's R is")),
-                                        add(enumParam("green", sources, Source::Green, "what the output's G is")),
-                                        add(enumParam("blue", sources, Source::Blue, "what the output's B is")),
-                                        add(enumParam("alpha", sources, Source::Alpha, "what the output's A is"))};
 };
 
 } // namespace

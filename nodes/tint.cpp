@@ -8,6 +8,9 @@ namespace kage {
 namespace {
 
 class Tint final : public NodeType {
+    const Param<Vec3> color_ = add(colorParam("color", {1, 1, 1}, "scene-linear RGB factor"));
+    const Param<double> opacity_ = add(floatParam("opacity", 1, 0, 1, "factor for all four channels"));
+
 public:
     Tint() : NodeType("Tint", 1, "Multiplies RGB by a colour and all channels by an opacity.")
     {
@@ -36,10 +39,6 @@ public:
         });
         return Result::image(std::move(out));
     }
-
-private:
-    const Param<Vec3> color_ = add(colorParam("color", {1, 1, 1}, "scene-linear RGB factor"));
-    const Param<double> opacity_ = add(floatParam("opacity", 1, 0, 1, "factor for all four channels"));
 };
 
 } // namespace

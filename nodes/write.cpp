@@ -24,6 +24,18 @@ std::vector<std::string> splitNames(const std::string& s)
 }
 
 class Write final : public NodeType {
+    const Param<std::string> file_ =
+        add(stringParam("file", "", "output file, with the frame as ####, @@@@ or %04d; relative to --output-dir", ParamType::Path));
+    const Param<std::string> layers_ =
+        add(stringParam("layers", "", "layer names for in, in2, ... joined by commas (\"character,shadow,preview\"); empty: plain RGBA of in"));
+    const Param<std::string> colorspace_ =
+        add(stringParam("colorspace", "auto", "OpenColorIO colour space of the file; auto: sRGB for integer data, scene-linear for float"));
+    // Passed to image_io by name (WriteOptions::dataType), so read as the choice's name.
+    const Param<std::string> dataType_ =
+        add(enumParam("data_type", {"auto", "uint8", "uint16", "half", "float"}, "auto", "pixel type; auto: half for EXR, uint16 for TIFF, uint8 otherwise"));
+    const Param<std::string> compression_ = add(stringParam("compression", "auto", "the format's compression; auto: zip for EXR"));
+    const Param<int> pngLevel_ = add(intParam("png_level", 3, 0, 9, "zlib level for PNG: 1 is fastest, 9 smallest"));
+
 public:
     static constexpr int maxLayers = 4;
 
@@ -79,19 +91,6 @@ public:
             }
         };
     }
-
-private:
-    const Param<std::string> file_ =
-        add(stringParam("file", "", "output file, with the frame as ####, @@@@ or %04d; relative to --output-dir", ParamType::Path));
-    const Param<std::string> layers_ =
-        add(stringParam("layers", "", "layer names for in, in2, ... joined by commas (\"character,shadow,preview\"); empty: plain RGBA of in"));
-    const Param<std::string> colorspace_ =
-        add(stringParam("colorspace", "auto", "OpenColorIO colour space of the file; auto: sRGB for integer data, scene-linear for float"));
-    // Passed to image_io by name (WriteOptions::dataType), so read as the choice's name.
-    const Param<std::string> dataType_ =
-        add(enumParam("data_type", {"auto", "uint8", "uint16", "half", "float"}, "auto", "pixel type; auto: half for EXR, uint16 for TIFF, uint8 otherwise"));
-    const Param<std::string> compression_ = add(stringParam("compression", "auto", "the format's compression; auto: zip for EXR"));
-    const Param<int> pngLevel_ = add(intParam("png_level", 3, 0, 9, "zlib level for PNG: 1 is fastest, 9 smallest"));
 };
 
 } // namespace

@@ -10,6 +10,9 @@ namespace {
 using namespace kage;
 
 class Exposure final : public NodeType {
+    // Declared once: compute() reads it through this handle, typed, never by its name.
+    const Param<double> stops_ = add(floatParam("stops", 0, -20, 20, "exposure change in stops"));
+
 public:
     Exposure() : NodeType("Exposure", 1, "Scales scene-linear RGB by 2^stops; alpha is kept.")
     {
@@ -37,10 +40,6 @@ public:
         }
         return Result::image(std::move(out));
     }
-
-private:
-    // Declared once: compute() reads it through this handle, typed, never by its name.
-    const Param<double> stops_ = add(floatParam("stops", 0, -20, 20, "exposure change in stops"));
 };
 
 } // namespace
