@@ -8,9 +8,56 @@
 #include <filesystem>
 #include <limits>
 #include <sstream>
+#include <unordered_map>
 #include <utility>
 
 namespace kage {
+
+// ---- HashMemo ------------------------------------------------------------------------------
+
+// Made by each top-level call and shared by every nested one, so a node's hash is worked out once
+// a call however many nodes ask for it. Locked: a parallel kernel's threads pull through it.
+class HashMemo {
+public:
+    struct Key {
+        int node, output;
+        double frame;
+        int overscan;
+        bool operator==(const Key&) const = default;
+    };
+
+    std::optional<Hash> find(const Key& k) const
+    {
+        std::lock_guard lock(mutex_);
+        const auto it = hashes_.find(k);
+        return it == hashes_.end() ? std::nullopt : std::optional<Hash>(it->second);
+    }
+    void insert(const Key& k, const Hash& h)
+    {
+        std::lock_guard lock(mutex_);
+        hashes_.emplace(k, h);
+    }
+    std::vector<Hash> hashes() const
+    {
+        std::lock_guard lock(mutex_);
+        std::vector<Hash> out;
+        out.reserve(hashes_.size());
+        for (const auto& entry : hashes_) out.push_back(entry.second);
+        return out;
+    }
+
+private:
+    struct KeyHash {
+        size_t operator()(const Key& k) const
+        {
+            size_t h = std::hash<int>()(k.node) * 31 + std::hash<int>()(k.output);
+            h = h * 31 + std::hash<double>()(k.frame);
+            return h * 31 + std::hash<int>()(k.overscan);
+        }
+    };
+    mutable std::mutex mutex_;
+    std::unordered_map<Key, Hash, KeyHash> hashes_;
+};
 
 // ---- Context ---------------------------------------------------------------------------------
 
@@ -73,7 +120,7 @@ Hash Context::inputHash(int input) const
 Hash Context::inputHash(int input, double frame, int overscan) const
 {
     if (!connected(input)) fail("input '" + node().type->inputs()[size_t(input)].name + "' is not connected");
-    return eval_->hash(*node().inputs[size_t(input)], frame, overscan);
+    return eval_->hash(*memo_, *node().inputs[size_t(input)], frame, overscan);
 }
 
 ImagePtr Context::inputImage(int input) const
@@ -84,13 +131,13 @@ ImagePtr Context::inputImage(int input) const
 ImagePtr Context::inputImage(int input, double frame, int overscan) const
 {
     if (!connected(input)) return nullptr;
-    return eval_->pullImage(*node().inputs[size_t(input)], frame, overscan);
+    return std::static_pointer_cast<const Image>(eval_->pull(*memo_, *node().inputs[size_t(input)], frame, overscan).data);
 }
 
 std::optional<FrameRange> Context::inputFrameRange(int input) const
 {
     if (!connected(input)) return std::nullopt;
-    return eval_->frameRange(node().inputs[size_t(input)]->node);
+    return eval_->frameRange(*memo_, node().inputs[size_t(input)]->node);
 }
 
 std::string Context::outputPath(const std::string& file) const
@@ -119,13 +166,6 @@ void Context::fail(const std::string& message) const { throw Error(where() + ": 
 
 // ---- Evaluator -------------------------------------------------------------------------------
 
-size_t Evaluator::MemoKeyHash::operator()(const MemoKey& k) const
-{
-    size_t h = std::hash<int>()(k.node) * 31 + std::hash<int>()(k.output);
-    h = h * 31 + std::hash<double>()(k.frame);
-    return h * 31 + std::hash<int>()(k.overscan);
-}
-
 Evaluator::Evaluator(const ExecGraph& graph, Cache& cache)
     : graph_(graph), cache_(cache), counts_(graph.nodes.size(), 0), seconds_(graph.nodes.size(), 0.0)
 {
@@ -135,15 +175,14 @@ void Evaluator::setProxy(int factor)
 {
     if (factor != 1 && factor != 2 && factor != 4) throw Error("proxy factor " + std::to_string(factor) + ": expected 1, 2 or 4");
     proxy_ = factor;
-    invalidate();
 }
 
-Source Evaluator::passThroughSource(Source s, double frame, int overscan, int& inputOverscan) const
+Source Evaluator::passThroughSource(HashMemo& memo, Source s, double frame, int overscan, int& inputOverscan) const
 {
     inputOverscan = overscan;
     for (;;) {
         const ExecNode& n = graph_.nodes[size_t(s.node)];
-        Context ctx(*this, s.node, frame, inputOverscan);
+        Context ctx(*this, memo, s.node, frame, inputOverscan);
         const auto p = n.type->passThrough(ctx);
         if (!p || !n.inputs[size_t(*p)]) return s;
         inputOverscan = n.type->inputOverscan(ctx, *p);
@@ -158,28 +197,36 @@ thread_local double inputSecondsOnThisThread = 0;
 
 Hash Evaluator::hash(Source s, double frame, int overscan) const
 {
-    const MemoKey key{s.node, s.output, frame, overscan};
-    {
-        std::lock_guard lock(memoMutex_);
-        if (auto it = hashMemo_.find(key); it != hashMemo_.end()) return it->second;
-    }
+    HashMemo memo;
+    return hash(memo, s, frame, overscan);
+}
+
+Hash Evaluator::hash(HashMemo& memo, Source s, double frame, int overscan) const
+{
+    const HashMemo::Key key{s.node, s.output, frame, overscan};
+    if (const auto known = memo.find(key)) return *known;
     int r = 0;
-    const Source leaf = passThroughSource(s, frame, overscan, r);
+    const Source leaf = passThroughSource(memo, s, frame, overscan, r);
     Hasher h;
     if (proxy_ != 1) h.append("proxy").append(proxy_);  // full-resolution keys stay as they were
     const ExecNode& n = graph_.nodes[size_t(leaf.node)];
-    n.type->hash(Context(*this, leaf.node, frame, r), leaf.output, h);
+    n.type->hash(Context(*this, memo, leaf.node, frame, r), leaf.output, h);
     const Hash out = h.finish();
-    std::lock_guard lock(memoMutex_);
-    hashMemo_[key] = out;
+    memo.insert(key, out);
     return out;
 }
 
 Result Evaluator::pull(Source s, double frame, int overscan) const
 {
+    HashMemo memo;
+    return pull(memo, s, frame, overscan);
+}
+
+Result Evaluator::pull(HashMemo& memo, Source s, double frame, int overscan) const
+{
     int r = 0;
-    const Source leaf = passThroughSource(s, frame, overscan, r);
-    const Hash key = hash(leaf, frame, r);
+    const Source leaf = passThroughSource(memo, s, frame, overscan, r);
+    const Hash key = hash(memo, leaf, frame, r);
     if (auto hit = cache_.find(key)) return {hit, 0};
     if (cancel_ && cancel_->load(std::memory_order_relaxed)) throw Cancelled();
     const ExecNode& n = graph_.nodes[size_t(leaf.node)];
@@ -189,7 +236,7 @@ Result Evaluator::pull(Source s, double frame, int overscan) const
     const double outerInputs = std::exchange(inputSecondsOnThisThread, 0.0);
     const auto start = std::chrono::steady_clock::now();
     try {
-        out = n.type->compute(Context(*this, leaf.node, frame, r), leaf.output);
+        out = n.type->compute(Context(*this, memo, leaf.node, frame, r), leaf.output);
     } catch (const Error&) {
         inputSecondsOnThisThread = outerInputs;
         throw;
@@ -246,7 +293,9 @@ auto naming(const std::string& path, double frame, F&& f)
 std::function<void()> Evaluator::prepare(int node, double frame) const
 {
     const ExecNode& n = graph_.nodes[size_t(node)];
-    std::function<void()> finish = naming(n.path, frame, [&] { return n.type->prepare(Context(*this, node, frame, 0)); });
+    // The memo goes when prepare returns: the closure it gives may not touch the Context.
+    HashMemo memo;
+    std::function<void()> finish = naming(n.path, frame, [&] { return n.type->prepare(Context(*this, memo, node, frame, 0)); });
     {
         std::lock_guard lock(countMutex_);
         ++counts_[size_t(node)];
@@ -257,37 +306,35 @@ std::function<void()> Evaluator::prepare(int node, double frame) const
 
 std::optional<FrameRange> Evaluator::frameRange(int node) const
 {
-    return graph_.nodes[size_t(node)].type->frameRange(Context(*this, node, 0, 0));
+    HashMemo memo;
+    return frameRange(memo, node);
+}
+
+std::optional<FrameRange> Evaluator::frameRange(HashMemo& memo, int node) const
+{
+    return graph_.nodes[size_t(node)].type->frameRange(Context(*this, memo, node, 0, 0));
 }
 
 std::vector<std::string> Evaluator::inputFiles(int node, double frame) const
 {
-    return graph_.nodes[size_t(node)].type->inputFiles(Context(*this, node, frame, 0));
+    HashMemo memo;
+    return graph_.nodes[size_t(node)].type->inputFiles(Context(*this, memo, node, frame, 0));
 }
 
 std::vector<std::string> Evaluator::outputFiles(int node, double frame) const
 {
-    return graph_.nodes[size_t(node)].type->outputFiles(Context(*this, node, frame, 0));
+    HashMemo memo;
+    return graph_.nodes[size_t(node)].type->outputFiles(Context(*this, memo, node, frame, 0));
 }
 
+// What the memo of hashing the node's inputs holds is every key they need.
 std::vector<Hash> Evaluator::hashesAt(int node, double frame) const
 {
-    invalidate();
-    const Context ctx(*this, node, frame, 0);
+    HashMemo memo;
+    const Context ctx(*this, memo, node, frame, 0);
     for (int i = 0; i < int(graph_.nodes[size_t(node)].inputs.size()); ++i)
         if (ctx.connected(i)) (void)ctx.inputHash(i);
-    std::lock_guard lock(memoMutex_);
-    std::vector<Hash> out;
-    out.reserve(hashMemo_.size());
-    for (const auto& entry : hashMemo_) out.push_back(entry.second);
-    hashMemo_.clear();
-    return out;
-}
-
-void Evaluator::invalidate() const
-{
-    std::lock_guard lock(memoMutex_);
-    hashMemo_.clear();
+    return memo.hashes();
 }
 
 std::map<std::string, int> Evaluator::computeCounts() const

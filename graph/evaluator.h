@@ -6,8 +6,10 @@
 // compute no more than is looked at, and no less than a filter downstream needs.
 // Asking for one output at one frame and overscan hashes the nodes it depends on
 // (memoised for the pull), looks each result up in the cache by that hash and computes only what
-// is missing. Nodes reach their inputs and parameters through a Context, so a node never knows how
-// results are cached or scheduled.
+// is missing. The memo lives for one top-level call and no longer, so a parameter edited in place
+// between two calls is always seen: there is nothing to invalidate.
+// Nodes reach their inputs and parameters through a Context, so a node never knows how results
+// are cached or scheduled.
 #include "core/cache.h"
 #include "graph/exec.h"
 
@@ -15,11 +17,12 @@
 #include <functional>
 #include <map>
 #include <mutex>
-#include <unordered_map>
 
 namespace kage {
 
 class Evaluator;
+// The hashes one top-level call has worked out (evaluator.cpp).
+class HashMemo;
 
 // What a node sees while it hashes or computes one output at one frame and overscan.
 class Context {
@@ -66,15 +69,23 @@ public:
 
 private:
     friend class Evaluator;
-    Context(const Evaluator& e, int node, double frame, int overscan) : eval_(&e), node_(node), frame_(frame), overscan_(overscan) {}
+    Context(const Evaluator& e, HashMemo& memo, int node, double frame, int overscan)
+        : eval_(&e), memo_(&memo), node_(node), frame_(frame), overscan_(overscan)
+    {
+    }
     std::shared_ptr<const void> memoImpl(const Hash& key, const std::function<Result()>& make) const;
 
     const Evaluator* eval_;
+    // The memo of the top-level call this node runs in: its inputs' hashes and pulls join it,
+    // also from the threads of a parallel kernel.
+    HashMemo* memo_;
     int node_;
     double frame_;
     int overscan_;
 };
 
+// Every public call below is a top-level call: it hashes with a memo of its own, which the nested
+// calls made through the Context share and which is gone when it returns.
 class Evaluator {
 public:
     Evaluator(const ExecGraph& graph, Cache& cache);
@@ -113,11 +124,7 @@ public:
     // The key of every result an output node's inputs need at a frame, from hashing alone (no
     // computing): what a batch render plans its cache with. Side results a node keeps with
     // Context::memo, and inputs a node asks for only while it computes, are not among them.
-    // Forgets memoised hashes, as invalidate() does.
     std::vector<Hash> hashesAt(int node, double frame) const;
-
-    // Forgets memoised hashes: call after editing a parameter value in place.
-    void invalidate() const;
 
     const ExecGraph& graph() const { return graph_; }
     Cache& cache() const { return cache_; }
@@ -132,25 +139,18 @@ public:
 
 private:
     friend class Context;
-    struct MemoKey {
-        int node, output;
-        double frame;
-        int overscan;
-        bool operator==(const MemoKey&) const = default;
-    };
-    struct MemoKeyHash {
-        size_t operator()(const MemoKey& k) const;
-    };
+    // The same, inside a top-level call.
+    Hash hash(HashMemo& memo, Source s, double frame, int overscan) const;
+    Result pull(HashMemo& memo, Source s, double frame, int overscan) const;
+    std::optional<FrameRange> frameRange(HashMemo& memo, int node) const;
     // A node that passes through resolves to the source it hands on.
-    Source passThroughSource(Source s, double frame, int overscan, int& inputOverscan) const;
+    Source passThroughSource(HashMemo& memo, Source s, double frame, int overscan, int& inputOverscan) const;
 
     const ExecGraph& graph_;
     Cache& cache_;
     std::string outputDirectory_;
     int proxy_ = 1;
     const std::atomic<bool>* cancel_ = nullptr;
-    mutable std::mutex memoMutex_;
-    mutable std::unordered_map<MemoKey, Hash, MemoKeyHash> hashMemo_;
     mutable std::mutex countMutex_;
     mutable std::vector<int> counts_;
     mutable std::vector<double> seconds_;

@@ -73,8 +73,13 @@ NodeHarness& NodeHarness::set(const std::string& param, const std::string& value
     const NodeType* t = impl_->registry.find(impl_->graph.nodes["subject"].type);
     const ParamSpec* spec = t->param(param);
     if (!spec) throw Error("NodeHarness: node type '" + t->name() + "' has no parameter '" + param + "'");
-    impl_->graph.nodes["subject"].params[param] = parseParamValue(value, *spec, "parameter '" + param + "'");
-    impl_->eval.reset();
+    auto& params = impl_->graph.nodes["subject"].params;
+    // A value already set is replaced where the compiled graph points to it: an edit in place,
+    // which the next call sees without compiling again. A new one must be compiled in: until now
+    // the compiled graph pointed at the default.
+    const bool inPlace = params.count(param) != 0;
+    params[param] = parseParamValue(value, *spec, "parameter '" + param + "'");
+    if (!inPlace) impl_->eval.reset();
     return *this;
 }
 
@@ -130,7 +135,6 @@ ImagePtr NodeHarness::evaluate(double frame, int overscan)
     rebuild();
     const auto src = impl_->exec->resolve("subject");
     if (!src) throw Error("NodeHarness: node type '" + impl_->graph.nodes["subject"].type + "' has no output to evaluate (use execute())");
-    impl_->eval->invalidate();
     return impl_->eval->pullImage(*src, frame, overscan);
 }
 
@@ -139,14 +143,12 @@ ImagePtr NodeHarness::evaluateOutput(const std::string& output, double frame, in
     rebuild();
     const auto src = impl_->exec->resolve("subject", output);
     if (!src) throw Error("NodeHarness: node type '" + impl_->graph.nodes["subject"].type + "' has no output '" + output + "'");
-    impl_->eval->invalidate();
     return impl_->eval->pullImage(*src, frame, overscan);
 }
 
 void NodeHarness::execute(double frame, const std::string& outputDir)
 {
     rebuild();
-    impl_->eval->invalidate();
     impl_->eval->setOutputDirectory(outputDir);
     impl_->eval->execute(impl_->exec->find("subject"), frame);
 }
@@ -154,14 +156,12 @@ void NodeHarness::execute(double frame, const std::string& outputDir)
 Hash NodeHarness::hash(double frame, int overscan)
 {
     rebuild();
-    impl_->eval->invalidate();
     return impl_->eval->hash(*impl_->exec->resolve("subject"), frame, overscan);
 }
 
 Hash NodeHarness::inputHash(const std::string& port, double frame)
 {
     rebuild();
-    impl_->eval->invalidate();
     const auto src = impl_->exec->resolve("input_" + port);
     if (!src) throw Error("NodeHarness: input '" + port + "' is not fed");
     return impl_->eval->hash(*src, frame, 0);

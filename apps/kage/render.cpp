@@ -154,7 +154,6 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
     }
 
     checkOutputsAreNotInputs(exec, eval, frames);
-    eval.invalidate();
 
     // The cache plan (RenderOptions::planCache): the last frame (by its place in the list) that
     // needs each result.
@@ -168,7 +167,6 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
                     // the frame reports its own error when its turn comes
                 }
             }
-        eval.invalidate();
     }
 
     RenderSummary summary;
@@ -228,8 +226,6 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
                 p.report.error = e.what();
                 p.writes.clear();
             }
-            // Hashes of finished frames are not needed again: keep the memo small on long shots.
-            eval.invalidate();
             if (options.planCache)
                 cache.evictIf([&](const Hash& key, uint64_t used) {
                     const auto it = lastNeed.find(key);

@@ -52,7 +52,6 @@ protected:
 
     ImagePtr pull(const std::string& node, double frame)
     {
-        eval->invalidate();
         return eval->pullImage(*exec->resolve(node), frame, 0);
     }
 
@@ -81,6 +80,13 @@ protected:
 };
 
 using Counts = std::map<std::string, int>;
+
+Value number(double x)
+{
+    Value v;
+    v.v = {x, 0, 0};
+    return v;
+}
 
 } // namespace
 
@@ -151,9 +157,52 @@ TEST_F(EvaluatorTest, KeyedParametersChangeTheKeyOnlyWhereTheyChangeValue)
     const Hash h1 = eval->hash(*exec->resolve("shadow"), 1, 0);
     const Hash h2 = eval->hash(*exec->resolve("shadow"), 2, 0);
     EXPECT_EQ(h1, h2);  // same drawing, same azimuth
-    eval->invalidate();
     set("shadow.light_azimuth={\"keys\": [[1, 30], [2, 45]]}");
     EXPECT_NE(eval->hash(*exec->resolve("shadow"), 1, 0), eval->hash(*exec->resolve("shadow"), 2, 0));
+}
+
+// The compiled graph points at the document's values, so an application may edit a value in place
+// and pull again with the same evaluator: no hash of the first pull may outlive it.
+TEST_F(EvaluatorTest, AParameterEditedInPlaceIsSeenByTheNextPullWithNothingToInvalidate)
+{
+    const Source shadow = *exec->resolve("shadow");
+    const Hash before = eval->hash(shadow, 1, 0);
+    const ImagePtr first = eval->pullImage(shadow, 1, 0);
+    computed();
+    graph.nodes.at("shadow").params.at("blur_sigma").setConstant(number(4.0));
+    EXPECT_NE(eval->hash(shadow, 1, 0), before);
+    const ImagePtr second = eval->pullImage(shadow, 1, 0);
+    // The wider blur asks the projection for more overscan; Read and AlphaSimplify stay cached.
+    EXPECT_EQ(computed(), (Counts{{"shadow/project", 1}, {"shadow/blur", 1}, {"shadow/color", 1}}));
+    EXPECT_GT(kage::testing::compare(*first, *second).maxAbs, 0.01);
+    // What a fresh evaluator of the edited graph gives, to the last bit.
+    Cache fresh;
+    const ImagePtr expected = Evaluator(*exec, fresh).pullImage(shadow, 1, 0);
+    EXPECT_EQ(kage::testing::compare(*second, *expected).maxAbs, 0.0);
+    // Set back, the key is the first one again.
+    graph.nodes.at("shadow").params.at("blur_sigma").setConstant(number(1.0));
+    EXPECT_EQ(eval->hash(shadow, 1, 0), before);
+}
+
+// The harness edits a value it already holds in place, keeping its evaluator.
+TEST(EvaluatorHarness, AValueSetAgainIsSeenByTheNextEvaluate)
+{
+    kage::testing::NodeHarness blur("Blur");
+    blur.input("in", kage::testing::filled(32, 32, Box2i{12, 12, 20, 20}, 1, 1, 1, 1)).set("sigma", 1.0);
+    const Hash h1 = blur.hash();
+    const ImagePtr narrow = blur.evaluate();
+    blur.set("sigma", 3.0);
+    EXPECT_NE(blur.hash(), h1);
+    const ImagePtr wide = blur.evaluate();
+    EXPECT_EQ(blur.computeCount(), 2);
+    EXPECT_GT(wide->dataWindow().area(), narrow->dataWindow().area());
+    kage::testing::NodeHarness fresh("Blur");
+    fresh.input("in", kage::testing::filled(32, 32, Box2i{12, 12, 20, 20}, 1, 1, 1, 1)).set("sigma", 3.0);
+    EXPECT_EQ(kage::testing::compare(*wide, *fresh.evaluate()).maxAbs, 0.0);
+    blur.set("sigma", 1.0);
+    EXPECT_EQ(blur.hash(), h1);
+    EXPECT_EQ(kage::testing::compare(*blur.evaluate(), *narrow).maxAbs, 0.0);
+    EXPECT_EQ(blur.computeCount(), 2) << "sigma 1 again is the first result, from the cache";
 }
 
 TEST_F(EvaluatorTest, PassThroughNodesShareTheirInputsHash)
