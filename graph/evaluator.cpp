@@ -315,6 +315,22 @@ std::optional<FrameRange> Evaluator::frameRange(HashMemo& memo, int node) const
     return graph_.nodes[size_t(node)].type->frameRange(Context(*this, memo, node, 0, 0));
 }
 
+// As Nuke has it: a Write renders the project's range, which the first Read brought in sets, and
+// the viewer's timeline shows that same range, so what is scrubbed is what renders. Here what the
+// Write nodes write is the shot; a longer reference plate or a layer that feeds no Write does not
+// lengthen it. A graph with no Write yet (a comp being sketched in the viewer) has no shot to
+// render: then everything it holds can be scrubbed.
+std::optional<FrameRange> Evaluator::graphFrameRange() const
+{
+    std::vector<int> nodes = graph_.outputs;
+    if (nodes.empty())
+        for (int i = 0; i < int(graph_.nodes.size()); ++i) nodes.push_back(i);
+    std::optional<FrameRange> range;
+    for (int n : nodes)
+        if (const auto r = frameRange(n)) range = range ? FrameRange{std::min(range->first, r->first), std::max(range->last, r->last)} : *r;
+    return range;
+}
+
 std::vector<std::string> Evaluator::inputFiles(int node, double frame) const
 {
     HashMemo memo;

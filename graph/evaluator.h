@@ -100,6 +100,9 @@ public:
     // its errors name the node and frame as execute()'s do.
     std::function<void()> prepare(int node, double frame) const;
     std::optional<FrameRange> frameRange(int node) const;
+    // The graph's frames when no frame list is given, for `kage render` and the viewer's timeline
+    // alike: the union of the Write nodes' ranges when there are Write nodes, else of every node's.
+    std::optional<FrameRange> graphFrameRange() const;
     // The files a node reads or writes at a frame (NodeType::inputFiles, outputFiles).
     std::vector<std::string> inputFiles(int node, double frame) const;
     std::vector<std::string> outputFiles(int node, double frame) const;

@@ -64,7 +64,7 @@ struct GroupDef {
 };
 
 struct GraphSettings {
-    std::string frames;      // the shot's frame list, "" for the inputs' range
+    std::string frames;      // the shot's frame list, "" for Evaluator::graphFrameRange()
     std::string ocioConfig;  // "" for $OCIO or the built-in config
     bool operator==(const GraphSettings&) const = default;
 };

@@ -315,7 +315,7 @@ int main(int argc, char** argv)
     bool jsonProgress = false;
     auto* render = app.add_subcommand("render", "render a saved graph over frames: every Write node, every frame");
     render->add_option("graph", ro.graphPath, "the graph file (.kage)")->required();
-    render->add_option("--frames", ro.frames, "frames: 1-48, 1-100x2, lists joined by commas (default: the graph's, else its inputs')");
+    render->add_option("--frames", ro.frames, "frames: 1-48, 1-100x2, lists joined by commas (default: the graph's, else what its Write nodes have frames for)");
     render->add_option("--set", ro.sets, "NODE.PARAM=VALUE, e.g. shadow.light_azimuth=40 (repeatable)");
     render->add_option("--threads", threads, "threads, 0 for every core")->check(CLI::NonNegativeNumber);
     render->add_option("--cache-mb", cacheMb, "cache budget in MiB")->check(CLI::PositiveNumber);

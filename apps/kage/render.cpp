@@ -146,9 +146,7 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
     if (!options.frames.empty()) frames = parseFrames(options.frames);
     else if (!graph.settings.frames.empty()) frames = parseFrames(graph.settings.frames);
     else {
-        std::optional<FrameRange> range;
-        for (int w : exec.outputs)
-            if (auto r = eval.frameRange(w)) range = range ? FrameRange{std::min(range->first, r->first), std::max(range->last, r->last)} : *r;
+        const std::optional<FrameRange> range = eval.graphFrameRange();
         if (!range) throw Error(options.graphPath + ": no frame list: give --frames, or \"frames\" in the graph's settings");
         for (int f = range->first; f <= range->last; ++f) frames.push_back(f);
     }

@@ -12,7 +12,7 @@ namespace kage {
 struct RenderOptions {
     std::string graphPath;
     std::vector<std::string> sets;  // NODE.PARAM=VALUE
-    std::string frames;             // "" for the graph's settings, else its inputs' range
+    std::string frames;             // "" for the graph's settings, else Evaluator::graphFrameRange()
     std::string outputDir;          // "" for the current folder
     size_t cacheBytes = 0;          // 0 for the default budget
     bool skipBadFrames = false;

@@ -1,6 +1,7 @@
 // The viewer's document: edits, their refusals, undo and redo, keys, dirty state and saving, with
 // no window.
 #include "apps/kage-view/model/document.h"
+#include "apps/kage/render.h"
 #include "core/error.h"
 #include "graph/format.h"
 #include "graph/registry.h"
@@ -276,11 +277,13 @@ TEST(DocumentViewed, StartsOnTheWrittenNodeThatGathersMost)
     EXPECT_EQ(doc.viewed(), "comp");
 }
 
-TEST(DocumentFrames, WithoutSettingsTheRangeIsTheInputs)
+namespace {
+
+// Frames first..last (at most 9) of a 4 x 4 sequence `name`.####.png in the folder.
+void writeSequence(const kage::testing::TempDir& tmp, const std::string& name, int first, int last)
 {
-    kage::testing::TempDir tmp("view_frames");
-    for (int f = 3; f <= 5; ++f) {
-        const std::string file = tmp.file("f.000" + std::to_string(f) + ".png");
+    for (int f = first; f <= last; ++f) {
+        const std::string file = tmp.file(name + ".000" + std::to_string(f) + ".png");
         auto out = OIIO::ImageOutput::create(file);
         ASSERT_TRUE(out);
         const unsigned char px[4 * 4 * 4] = {};
@@ -288,9 +291,41 @@ TEST(DocumentFrames, WithoutSettingsTheRangeIsTheInputs)
         ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, px));
         out->close();
     }
+}
+
+} // namespace
+
+TEST(DocumentFrames, WithoutSettingsTheRangeIsTheInputs)
+{
+    kage::testing::TempDir tmp("view_frames");
+    writeSequence(tmp, "f", 3, 5);
     const std::string path = tmp.write("g.kage", R"({"kage": 1, "nodes": {"r": {"type": "Read", "params": {"file": "f.####.png"}}}})");
     Document doc(Registry::global());
     doc.open(path);
     EXPECT_EQ(doc.frameRange(), (FrameRange{3, 5}));
     EXPECT_EQ(doc.frame(), 3) << "it opens on the first frame";
+}
+
+// A reference plate longer than the shot, feeding no Write: the timeline is what `kage render`
+// renders, the shot's frames, not the plate's. (The viewer took every node's range, the render
+// its Write nodes', and the two disagreed here.)
+TEST(DocumentFrames, TheTimelineIsTheRangeKageRenderRenders)
+{
+    kage::testing::TempDir tmp("view_frames_render");
+    writeSequence(tmp, "shot", 3, 5);
+    writeSequence(tmp, "plate", 1, 8);
+    const std::string path = tmp.write("g.kage", R"({"kage": 1, "nodes": {
+      "shot": {"type": "Read", "params": {"file": "shot.####.png"}},
+      "plate": {"type": "Read", "params": {"file": "plate.####.png"}},
+      "out": {"type": "Write", "inputs": {"in": "shot"}, "params": {"file": "out.####.png"}}}})");
+    RenderOptions options;
+    options.graphPath = path;
+    options.outputDir = tmp.file("out");
+    const RenderSummary summary = render(options);
+    std::vector<int> rendered;
+    for (const FrameReport& f : summary.frames) rendered.push_back(f.frame);
+    EXPECT_EQ(rendered, (std::vector<int>{3, 4, 5}));
+    Document doc(Registry::global());
+    doc.open(path);
+    EXPECT_EQ(doc.frameRange(), (FrameRange{3, 5}));
 }

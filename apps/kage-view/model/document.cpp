@@ -149,15 +149,11 @@ FrameRange Document::frameRange() const
         const std::vector<int> frames = parseFrames(graph_.settings.frames);
         if (!frames.empty()) r = FrameRange{*std::min_element(frames.begin(), frames.end()), *std::max_element(frames.begin(), frames.end())};
     } else {
-        // As a render finds it: the union of what the nodes have material for. A graph mid-edit
-        // may not compile; it keeps the last range it had.
+        // As a render finds it. A graph mid-edit may not compile; it keeps the last range it had.
         try {
             const ExecGraph exec = compile(graph_, registry_);
             Cache cache(1 << 20);
-            Evaluator eval(exec, cache);
-            for (size_t i = 0; i < exec.nodes.size(); ++i)
-                if (auto fr = eval.frameRange(int(i)))
-                    r = r ? FrameRange{std::min(r->first, fr->first), std::max(r->last, fr->last)} : *fr;
+            r = Evaluator(exec, cache).graphFrameRange();
         } catch (const Error&) {
             if (range_) r = range_;
         }

@@ -77,7 +77,8 @@ public:
     // ---- Frames.
     double frame() const { return frame_; }
     void setFrame(double f) { frame_ = f; }
-    // The shot's first and last frame: settings.frames, else the range of the graph's inputs.
+    // The shot's first and last frame: settings.frames, else the range `kage render` takes
+    // (Evaluator::graphFrameRange).
     FrameRange frameRange() const;
 
     // ---- Parameters of top-level nodes (promoted ones on group nodes).
