@@ -321,14 +321,6 @@ bool parseLink(const std::string& s, Link& out)
     return !out.node.empty() && out.node != "@";
 }
 
-bool validName(const std::string& s)
-{
-    if (s.empty()) return false;
-    for (char c : s)
-        if (!(std::isalnum((unsigned char)c) || c == '_' || c == '-')) return false;
-    return true;
-}
-
 // ---- Loading ----------------------------------------------------------------------------------
 
 // Throws an Error at the position of a key path; never returns.
@@ -428,7 +420,7 @@ public:
         if (!doc.contains("nodes") || !doc["nodes"].is_object()) fail({"nodes"}, "missing \"nodes\": an object of nodes by name");
         for (const auto& [name, nj] : doc["nodes"].items()) {
             const std::vector<std::string> at{"nodes", name};
-            if (!validName(name)) fail(at, "node name '" + name + "' may hold only letters, digits, '_' and '-'");
+            if (!validName(name)) fail(at, invalidNameMessage("node name", name));
             if (!nj.is_object()) fail(at, "node '" + name + "' is an object");
             NodeDesc n;
             n.name = name;
@@ -568,6 +560,7 @@ private:
                     fail({"group", key}, std::string("each of the group's ") + key + " is {\"name\": ..., \"doc\": ...}");
                 PortSpec p;
                 p.name = pj["name"].get<std::string>();
+                if (!validName(p.name)) fail({"group", key}, invalidNameMessage(std::string("group ") + (key == std::string("inputs") ? "input" : "output"), p.name));
                 p.type = pj.value("type", imagePort);
                 p.optional = pj.value("optional", false);
                 p.doc = pj.value("doc", "");
@@ -602,6 +595,7 @@ private:
             if (!gj["parameters"].is_object()) fail({"group", "parameters"}, "group \"parameters\" maps a name to \"node.param\" or a list of them");
             for (const auto& [pname, tj] : gj["parameters"].items()) {
                 const std::vector<std::string> at{"group", "parameters", pname};
+                if (!validName(pname)) fail(at, invalidNameMessage("promoted parameter", pname));
                 PromotedParam pp;
                 pp.name = pname;
                 std::vector<std::string> targets;

@@ -1,8 +1,22 @@
 #include "graph/graph.h"
 
+#include <cctype>
 #include <filesystem>
 
 namespace kage {
+
+bool validName(const std::string& name)
+{
+    if (name.empty()) return false;
+    for (char c : name)
+        if (!(std::isalnum((unsigned char)c) || c == '_' || c == '-')) return false;
+    return true;
+}
+
+std::string invalidNameMessage(const std::string& what, const std::string& name)
+{
+    return what + " '" + name + "' may hold only letters, digits, '_' and '-'";
+}
 
 const PromotedParam* GroupDef::param(const std::string& n) const
 {

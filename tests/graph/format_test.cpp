@@ -891,3 +891,23 @@ TEST(FormatErrors, AnIntegerBeyond32BitsIsRefused)
     const std::string text = R"({"kage": 1, "nodes": {"p": {"type": "ShadowMapProject", "params": {"reference_frame": 1e19}}}})";
     EXPECT_THROW(kage::parseGraph(text, "big.kage", kage::Registry::global()), kage::Error);
 }
+
+// One rule for every name a file gives (graph.h validName), so that none can hold the '.' of a
+// link or the '=' of --set: node names, and the ports and promoted parameters of a group.
+TEST(FormatErrors, NodeGroupPortAndPromotedParameterNamesFollowOneRule)
+{
+    const std::string rule = "may hold only letters, digits, '_' and '-'";
+    EXPECT_THAT(loadError(R"({"kage": 1, "nodes": {"my.blur": {"type": "Blur"}}})", "n.kage"), HasSubstr("node name 'my.blur' " + rule));
+    const auto group = [](const std::string& inputs, const std::string& output, const std::string& param) {
+        return R"({"kage": 1, "nodes": {"b": {"type": "Blur", "inputs": {"in": "@src"}}},
+  "group": {"inputs": [{"name": ")" + inputs + R"("}], "outputs": [{"name": ")" + output + R"(", "from": "b"}],
+            "parameters": {")" + param + R"(": "b.sigma"}}})";
+    };
+    EXPECT_NO_THROW(parseGraph(group("src", "out", "blur_sigma"), "g.kage", Registry::global()));
+    EXPECT_THAT(loadError(group("src", "out.rgb", "blur_sigma"), "g.kage"), HasSubstr("group output 'out.rgb' " + rule));
+    EXPECT_THAT(loadError(group("src", "out", "sigma=2"), "g.kage"), HasSubstr("promoted parameter 'sigma=2' " + rule));
+    // An input port that breaks the rule cannot be linked to at all: refused as it is declared.
+    const std::string badInput = R"({"kage": 1, "nodes": {"b": {"type": "Blur"}},
+  "group": {"inputs": [{"name": "my src"}], "outputs": [{"name": "out", "from": "b"}]}})";
+    EXPECT_THAT(loadError(badInput, "g.kage"), HasSubstr("group input 'my src' " + rule));
+}

@@ -19,15 +19,6 @@ using json = nlohmann::json;
 
 namespace {
 
-// The format's rule for node names (graph/format.cpp): letters, digits, '_' and '-'.
-bool validName(const std::string& s)
-{
-    if (s.empty()) return false;
-    for (char c : s)
-        if (!(std::isalnum((unsigned char)c) || c == '_' || c == '-')) return false;
-    return true;
-}
-
 const std::vector<PortSpec> noPorts;
 
 } // namespace
@@ -347,7 +338,7 @@ std::string Document::addNode(const std::string& type, const std::string& wanted
         base = n.group ? n.group->name : type;
         for (char& c : base) c = char(std::tolower((unsigned char)c));
     }
-    if (!validName(base)) throw Error("add node: name '" + base + "' may hold only letters, digits, '_' and '-'");
+    if (!validName(base)) throw Error("add node: " + invalidNameMessage("name", base));
     std::string name = base;
     if (!wanted.empty() && graph_.find(name)) throw Error("add node: a node named '" + name + "' exists");
     for (int i = 2; graph_.find(name); ++i) name = base + std::to_string(i);
@@ -385,7 +376,7 @@ void Document::renameNode(const std::string& from, const std::string& to)
     if (insideGroup()) throw Error("rename: a group's inside is read-only here; leave the group first");
     node(from);
     if (from == to) return;
-    if (!validName(to)) throw Error("rename: name '" + to + "' may hold only letters, digits, '_' and '-'");
+    if (!validName(to)) throw Error("rename: " + invalidNameMessage("name", to));
     if (graph_.find(to)) throw Error("rename: a node named '" + to + "' exists");
     record("rename " + from + " to " + to);
     auto h = graph_.nodes.extract(from);
