@@ -164,6 +164,15 @@ std::string Context::where() const
 
 void Context::fail(const std::string& message) const { throw Error(where() + ": " + message); }
 
+void Context::requireSameFrame(int input, const Image& image, int reference, const Box2i& frame) const
+{
+    if (image.frame() == frame) return;
+    const auto size = [](const Box2i& b) { return std::to_string(b.width()) + " x " + std::to_string(b.height()); };
+    const auto& ports = node().type->inputs();
+    fail("input '" + ports[size_t(input)].name + "' is " + size(image.frame()) + " but input '" + ports[size_t(reference)].name + "' is " +
+         size(frame) + ": both inputs must have the same frame size");
+}
+
 // ---- Evaluator -------------------------------------------------------------------------------
 
 Evaluator::Evaluator(const ExecGraph& graph, Cache& cache)

@@ -65,6 +65,10 @@ public:
 
     // Throws kage::Error prefixed with where(): the node's path and the frame.
     [[noreturn]] void fail(const std::string& message) const;
+    // Fails unless `image`, from input `input`, has the frame `frame` of input `reference`:
+    // layers of different frame sizes do not line up, and placing one by its top-left corner in
+    // the other's frame would hide the mistake. The message names both inputs and both sizes.
+    void requireSameFrame(int input, const Image& image, int reference, const Box2i& frame) const;
     std::string where() const;  // "node 'shadow/blur' at frame 12"
 
 private:

@@ -93,12 +93,7 @@ public:
     {
         const ImagePtr a = ctx.inputImage(0);
         const ImagePtr b = ctx.inputImage(1);
-        // Layers of different frame sizes do not line up: compositing them would silently place
-        // A by its top-left corner in B's frame.
-        if (a->frame() != b->frame()) {
-            const auto size = [](const Image& i) { return std::to_string(i.frameWidth()) + " x " + std::to_string(i.frameHeight()); };
-            ctx.fail("input A is " + size(*a) + " but input B is " + size(*b) + ": both inputs must have the same frame size");
-        }
+        ctx.requireSameFrame(0, *a, 1, b->frame());
         const Op op = toOp(ctx.getString("operation"));
         const Box2i win = unite(a->dataWindow(), b->dataWindow());
         Image out = Image::uninitialized(b->frame(), win);

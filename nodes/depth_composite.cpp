@@ -55,11 +55,7 @@ public:
         for (const LayerPort& l : kLayers) {
             if (!ctx.connected(l.input)) continue;
             ImagePtr img = ctx.inputImage(l.input);
-            // Layers of different frame sizes do not line up (as in Composite).
-            if (img->frame() != background->frame())
-                ctx.fail(std::string("input ") + l.name + " is " + std::to_string(img->frameWidth()) + " x " + std::to_string(img->frameHeight()) +
-                         " but input background is " + std::to_string(background->frameWidth()) + " x " + std::to_string(background->frameHeight()) +
-                         ": every layer must have the background's frame size");
+            ctx.requireSameFrame(l.input, *img, 0, background->frame());
             win = unite(win, img->dataWindow());
             layers.push_back({std::move(img), ctx.getFloat(l.depth)});
         }

@@ -312,12 +312,13 @@ private:
         return (stats.lowestRow + 1 - stats.topRow) / 5.0;
     }
 
-    static ImagePtr frameInput(const Context& ctx, int input, const char* name, Box2i frame)
+    // An input that must have the occluder's frame. (The message takes the port's name from the
+    // type; `name` stays only so that the call sites, amid parameter code being rewritten, do not
+    // change with it.)
+    static ImagePtr frameInput(const Context& ctx, int input, const char* /*name*/, Box2i frame)
     {
         ImagePtr img = ctx.inputImage(input);
-        if (img->frame() != frame)
-            ctx.fail(std::string("input '") + name + "' must have the occluder's frame (" + std::to_string(frame.width()) + " x " +
-                     std::to_string(frame.height()) + "), not " + std::to_string(img->frameWidth()) + " x " + std::to_string(img->frameHeight()));
+        ctx.requireSameFrame(input, *img, 0, frame);
         return img;
     }
 

@@ -322,7 +322,7 @@ std::vector<Case> catalogue()
     c.push_back({"read-colour-space", "a colour space the config does not have", render1, 1, {"node 'plate' at frame 1:", "colour space 'nosuch' is not in the OpenColorIO config"},
                  {{"g.kage", graph(R"("plate": {"type": "Read", "params": {"file": "frames/walk.####.png", "colorspace": "nosuch"}}, )" + writeFrom("plate"))}}});
     c.push_back({"mismatched-sizes", "a Composite of a 64 x 48 sequence over a 960 x 540 background", render1, 1,
-                 {"node 'comp' at frame 1: input A is 64 x 48 but input B is 960 x 540: both inputs must have the same frame size"},
+                 {"node 'comp' at frame 1: input 'A' is 64 x 48 but input 'B' is 960 x 540: both inputs must have the same frame size"},
                  {{"g.kage", graph(plate + R"(, "bg": {"type": "Constant", "params": {"width": 960, "height": 540}}, "comp": {"type": "Composite", "inputs": {"A": "plate", "B": "bg"}}, )" + writeFrom("comp"))}}});
     c.push_back({"mismatched-layers", "EXR layers of different frame sizes", render1, 1, {"node 'write' at frame 1:", "layer 'bg' is 32 x 32 but the first layer is 64 x 48"},
                  {{"g.kage", graph(plate + R"(, "bg": {"type": "Constant", "params": {"width": 32, "height": 32}}, "write": {"type": "Write", "inputs": {"in": "plate", "in2": "bg"}, "params": {"file": "out.####.exr", "layers": "plate,bg"}})")}}});

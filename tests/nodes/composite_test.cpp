@@ -107,3 +107,11 @@ TEST(Composite, EveryPixelMatchesTheFormulasWhateverTheWindows)
                 }
         }
 }
+
+TEST(Composite, InputsOfDifferentFrameSizesAreRefusedNamingBoth)
+{
+    NodeHarness n("Composite");
+    n.input("A", filled(64, 48, Box2i{0, 0, 8, 8}, 1, 1, 1, 1)).input("B", filled(96, 54, Box2i{0, 0, 96, 54}, 0, 0, 0, 1));
+    EXPECT_EQ(errorMessage([&] { n.evaluate(); }),
+              "node 'subject' at frame 1: input 'A' is 64 x 48 but input 'B' is 96 x 54: both inputs must have the same frame size");
+}

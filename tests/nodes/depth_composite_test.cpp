@@ -70,6 +70,6 @@ TEST(DepthComposite, LayersMustHaveTheBackgroundsFrame)
 {
     NodeHarness n("DepthComposite");
     n.input("background", bg).input("other_2", filled(10, 10, Box2i{0, 0, 10, 10}, 0, 0, 0, 1));
-    const std::string msg = errorMessage([&] { n.evaluate(); });
-    EXPECT_NE(msg.find("other_2"), std::string::npos) << msg;
+    EXPECT_EQ(errorMessage([&] { n.evaluate(); }),
+              "node 'subject' at frame 1: input 'other_2' is 10 x 10 but input 'background' is 20 x 10: both inputs must have the same frame size");
 }

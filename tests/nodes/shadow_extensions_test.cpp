@@ -1063,14 +1063,13 @@ TEST(ShadowExtensions, DepthImageStairs)
 TEST(ShadowExtensions, ExtraInputsMustHaveTheOccludersFrame)
 {
     Image small(Box2i{0, 0, 100, 100}, Box2i{0, 0, 100, 100});
-    NodeHarness h("ShadowMapProject");
-    h.input("occluder", mainFigure()).input("receiver_depth", small);
-    const std::string msg = kage::testing::errorMessage([&] { h.evaluate(); });
-    EXPECT_NE(msg.find("receiver_depth"), std::string::npos) << msg;    for (const std::string port : {"other", "receiver_matte"}) {
+    for (const std::string port : {"receiver_depth", "other", "receiver_matte"}) {
         NodeHarness g("ShadowMapProject");
         g.input("occluder", mainFigure()).input(port, small);
-        const std::string m = kage::testing::errorMessage([&] { g.evaluate(); });
-        EXPECT_NE(m.find(port), std::string::npos) << m;
+        // The message every node gives for a frame-size mismatch (Context::requireSameFrame).
+        EXPECT_EQ(kage::testing::errorMessage([&] { g.evaluate(); }),
+                  "node 'subject' at frame 1: input '" + port + "' is 100 x 100 but input 'occluder' is " + std::to_string(kW) + " x " +
+                      std::to_string(kH) + ": both inputs must have the same frame size");
     }
 }
 
