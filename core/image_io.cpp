@@ -292,14 +292,9 @@ std::unique_ptr<OIIO::ImageInput> openInput(const std::string& path, const OIIO:
     return in;
 }
 
-} // namespace
-
-Image readImage(const std::string& path, const std::string& colourSpace, ReadInfo* info)
+// The checks of the header a file declares, before any pixel is read.
+void checkSpec(const std::string& path, const OIIO::ImageSpec& spec)
 {
-    OIIO::ImageSpec config;
-    config.attribute("oiio:UnassociatedAlpha", 1);  // read colour as stored, premultiply after converting
-    auto in = openInput(path, config);
-    const OIIO::ImageSpec spec = in->spec();
     if (spec.width <= 0 || spec.height <= 0 || spec.full_width <= 0 || spec.full_height <= 0)
         throw Error(path + ": image has zero size (" + std::to_string(spec.width) + " x " + std::to_string(spec.height) + " pixels)");
     if ((long long)spec.width * spec.height > maxImagePixels || (long long)spec.full_width * spec.full_height > maxImagePixels)
@@ -327,6 +322,39 @@ Image readImage(const std::string& path, const std::string& colourSpace, ReadInf
             throw Error(path + ": the header claims " + std::to_string(spec.width) + " x " + std::to_string(spec.height) + " pixels of " +
                         std::to_string(nc) + " channels, but the file holds only " + std::to_string(fileBytes) + " bytes: it is truncated or corrupt");
     }
+}
+
+// The one way kage opens an image file: every check of the file (openInput) and of its header.
+std::unique_ptr<OIIO::ImageInput> openChecked(const std::string& path)
+{
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);  // read colour as stored, premultiply after converting
+    auto in = openInput(path, config);
+    checkSpec(path, in->spec());
+    return in;
+}
+
+Box2i frameOf(const OIIO::ImageSpec& spec) { return {0, 0, spec.full_width, spec.full_height}; }
+
+Box2i dataWindowOf(const OIIO::ImageSpec& spec)
+{
+    const int x0 = spec.x - spec.full_x, y0 = spec.y - spec.full_y;
+    return {x0, y0, x0 + spec.width, y0 + spec.height};
+}
+
+} // namespace
+
+ImageHeader readImageHeader(const std::string& path)
+{
+    const auto in = openChecked(path);
+    return {frameOf(in->spec()), dataWindowOf(in->spec())};
+}
+
+Image readImage(const std::string& path, const std::string& colourSpace, ReadInfo* info)
+{
+    auto in = openChecked(path);
+    const OIIO::ImageSpec spec = in->spec();
+    const int nc = spec.nchannels;
 
     // Channels by name, else by count (grey, grey + alpha, RGB, RGBA).
     int r = channelIndex(spec, {"R", "red"}), g = channelIndex(spec, {"G", "green"}), b = channelIndex(spec, {"B", "blue"});
@@ -382,9 +410,7 @@ Image readImage(const std::string& path, const std::string& colourSpace, ReadInf
     const bool fromIntegers = bits != 0 && from != to && r == 0 && g == 1 && b == 2 &&
                               ((readChannels == 4 && a == 3 && unassoc) || (readChannels == 3 && a < 0));
 
-    const Box2i frame{0, 0, spec.full_width, spec.full_height};
-    const Box2i window{int(wx0), int(wy0), int(wx0) + spec.width, int(wy0) + spec.height};
-    Image img = Image::uninitialized(frame, window);  // every pixel is written below
+    Image img = Image::uninitialized(frameOf(spec), dataWindowOf(spec));  // every pixel is written below
     const size_t n = size_t(spec.width) * spec.height;
     float* dst = img.data();
     size_t i = 0;
@@ -684,9 +710,13 @@ void writeImage(const std::string& path, const std::vector<Layer>& layers, const
     } else if (format != "openexr" && format != "tiff") {
         // An encoder that may not report a failed write: the file must at least open again as
         // what was written.
-        auto back = OIIO::ImageInput::open(tmp.string());
-        const bool same = back && back->spec().width == frame.width() && back->spec().height == frame.height();
-        back.reset();
+        bool same = false;
+        try {
+            const Box2i back = readImageHeader(tmp.string()).frame;
+            same = back.width() == frame.width() && back.height() == frame.height();
+        } catch (const Error&) {
+            // reported below, as the failed write it is
+        }
         if (!same) fail("the written file does not read back (the disk may be full)");
     }
     fs::rename(tmp, target, ec);

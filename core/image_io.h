@@ -28,6 +28,14 @@ struct ReadInfo {
 // the whole claimed image is allocated; non-finite pixel values are read as 0.
 Image readImage(const std::string& path, const std::string& colourSpace = "auto", ReadInfo* info = nullptr);
 
+// What a file's header declares, through every check readImage makes before it reads a pixel (so
+// a FIFO, a folder or a malformed file gives readImage's error), with no pixel read: for a Read
+// that needs only the frame. The data window is the file's, before readImage crops it.
+struct ImageHeader {
+    Box2i frame, dataWindow;
+};
+ImageHeader readImageHeader(const std::string& path);
+
 struct Layer {
     std::string name;  // "" for a plain RGBA file
     const Image* image = nullptr;

@@ -7,8 +7,7 @@
 #include "graph/frames.h"
 #include "graph/registry.h"
 
-#include <OpenImageIO/imageio.h>
-
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -116,11 +115,16 @@ public:
     {
         const Resolved r = resolve(ctx);
         if (r.black) {
-            auto in = OIIO::ImageInput::open(r.path);
-            if (!in) ctx.fail(r.path + ": cannot read image: " + OIIO::geterror());
-            const OIIO::ImageSpec& s = in->spec();
+            // The held frame only gives the size, but it is a file like any other: opened through
+            // every check a plain read makes, so a FIFO or a malformed file fails as clearly.
+            Box2i frame;
+            try {
+                frame = readImageHeader(r.path).frame;
+            } catch (const Error& e) {
+                ctx.fail(e.what());
+            }
             const int f = ctx.proxy();
-            return Result::image(Image(Box2i{0, 0, (s.full_width + f - 1) / f, (s.full_height + f - 1) / f}, Box2i{}));
+            return Result::image(Image(Box2i{0, 0, (frame.width() + f - 1) / f, (frame.height() + f - 1) / f}, Box2i{}));
         }
         try {
             Image img = readImage(r.path, ctx.getString("colorspace"));

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <sys/stat.h>
 
 using namespace kage;
 using namespace kage::testing;
@@ -215,4 +217,38 @@ TEST_F(ReadTest, AJpegWhoseIptcDataOverrunsItsSegmentIsRefused)
     read.set("file", "\"" + file("iptc3.jpg") + "\"");
     const std::string msg3 = errorMessage([&] { read.evaluate(); });
     EXPECT_NE(msg3.find("iptc3.jpg: cannot read image: corrupt JPEG: the APP13 segment at byte 2 holds an IPTC block of 65280 bytes with 4 left"), std::string::npos) << msg3;
+}
+
+// With missing: black a held frame only gives the frame's size, but it is a file like any other:
+// a FIFO (which would block OpenImageIO), a folder, junk bytes and a JPEG whose IPTC block overruns
+// its segment (the header walk stops it) fail at the held frame exactly as a plain read of that
+// frame does.
+TEST_F(ReadTest, AHeldFrameUnderMissingBlackFailsAsAPlainReadOfItDoes)
+{
+    std::ifstream corpus(fs::path(KAGE_SOURCE_DIR) / "tests/fuzz/corpus/read_image/48b4e5e082b08e82bbfc3b57e4f9300db86abd57", std::ios::binary);
+    const std::string iptc((std::istreambuf_iterator<char>(corpus)), {});
+    ASSERT_GT(iptc.size(), 100u);
+    struct Bad {
+        std::string name, expected;
+        std::function<void(const std::string&)> make;
+    };
+    const std::vector<Bad> cases = {
+        {"fifo.0001.png", "cannot read image: not a regular file", [](const std::string& p) { ASSERT_EQ(::mkfifo(p.c_str(), 0644), 0); }},
+        {"folder.0001.png", "cannot read image: it is a folder", [](const std::string& p) { fs::create_directory(p); }},
+        {"junk.0001.png", "cannot read image:", [](const std::string& p) { std::ofstream(p) << "this is not a png"; }},
+        {"iptc.0001.jpg", "cannot read image: corrupt JPEG: the APP13 segment",
+         [&](const std::string& p) { std::ofstream(p, std::ios::binary) << iptc.substr(1); }},
+    };
+    const auto afterWhere = [](const std::string& m) { return m.substr(std::min(m.size(), m.find(": ") + 2)); };
+    for (const Bad& c : cases) {
+        c.make(file(c.name));
+        NodeHarness n("Read");
+        n.set("file", file(c.name.substr(0, c.name.find('.')) + ".####" + c.name.substr(c.name.rfind('.'))));
+        const std::string plain = errorMessage([&] { n.evaluate(1); });
+        EXPECT_NE(plain.find(c.name + ": " + c.expected), std::string::npos) << plain;
+        n.set("missing", "black");
+        const std::string held = errorMessage([&] { n.evaluate(2); });
+        EXPECT_EQ(held.substr(0, held.find(": ")), "node 'subject' at frame 2") << held;
+        EXPECT_EQ(afterWhere(held), afterWhere(plain)) << c.name;
+    }
 }
