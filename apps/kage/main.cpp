@@ -84,6 +84,14 @@ std::string valueText(const ParamSpec& spec, const Value& v)
     return os.str();
 }
 
+// A Markdown table cell: a bare '|' would end it, so every one is escaped.
+std::string cell(const std::string& text)
+{
+    std::string out;
+    for (char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
+    return out;
+}
+
 void printParam(std::ostream& os, const ParamSpec& p, bool markdown)
 {
     std::ostringstream range;
@@ -101,7 +109,7 @@ void printParam(std::ostream& os, const ParamSpec& p, bool markdown)
     // "pixels": a length or position that a proxy render divides (ParamSpec::pixels).
     const std::string type = std::string(paramTypeName(p.type)) + (p.pixels ? ", pixels" : "");
     if (markdown)
-        os << "| `" << p.name << "` | " << type << " | `" << valueText(p, p.defaultValue) << "` | " << r << " | " << p.doc << " |\n";
+        os << "| `" << cell(p.name) << "` | " << type << " | `" << cell(valueText(p, p.defaultValue)) << "` | " << cell(r) << " | " << cell(p.doc) << " |\n";
     else
         os << "    " << p.name << " (" << type << ", default " << valueText(p, p.defaultValue)
            << (r.empty() ? "" : ", " + r) << "): " << p.doc << "\n";

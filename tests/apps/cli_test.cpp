@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <sys/wait.h>
 
 namespace fs = std::filesystem;
@@ -218,4 +219,23 @@ TEST(Docs, NodesMarkdownIsCurrent)
     std::ifstream in(fs::path(KAGE_SOURCE_DIR) / "docs" / "nodes.md");
     const std::string doc((std::istreambuf_iterator<char>(in)), {});
     EXPECT_EQ(r.out, doc) << "regenerate docs/nodes.md with: kage nodes --markdown > docs/nodes.md";
+    // And it renders: every row of a table has the cells its header has. A '|' that is not
+    // escaped (an enum's choices, a doc line) starts a cell of its own and shifts the rest.
+    const auto cells = [](const std::string& row) {
+        int pipes = 0;
+        for (size_t i = 0; i < row.size(); ++i) pipes += row[i] == '|' && (i == 0 || row[i - 1] != '\\');
+        return pipes - 1;
+    };
+    std::istringstream lines(doc);
+    int header = 0, rows = 0;
+    for (std::string line; std::getline(lines, line);) {
+        if (line.empty() || line[0] != '|') {
+            header = 0;
+            continue;
+        }
+        if (!header) header = cells(line);
+        else EXPECT_EQ(cells(line), header) << line;
+        ++rows;
+    }
+    EXPECT_GT(rows, 100) << "the parameter tables";
 }
