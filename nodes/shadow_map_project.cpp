@@ -240,12 +240,11 @@ private:
         return (stats.lowestRow + 1 - stats.topRow) / 5.0;
     }
 
-    static ImagePtr frameInput(const Context& ctx, int input, const std::string& name, Box2i frame)
+    // An input that must have the occluder's frame.
+    static ImagePtr frameInput(const Context& ctx, int input, Box2i frame)
     {
         ImagePtr img = ctx.inputImage(input);
-        if (img->frame() != frame)
-            ctx.fail("input '" + name + "' must have the occluder's frame (" + std::to_string(frame.width()) + " x " +
-                     std::to_string(frame.height()) + "), not " + std::to_string(img->frameWidth()) + " x " + std::to_string(img->frameHeight()));
+        ctx.requireSameFrame(input, *img, 0, frame);
         return img;
     }
 
@@ -258,7 +257,7 @@ private:
         for (int k = 0; k < kOtherLayers; ++k) {
             const int input = otherInputs_[size_t(k)];
             if (!ctx.connected(input)) continue;
-            const ImagePtr drawn = frameInput(ctx, input, otherLayerInput(k), frame);
+            const ImagePtr drawn = frameInput(ctx, input, frame);
             const ImagePtr other = shaped(ctx, drawn);
             layers.push_back({other, drawn, scene.ext.otherDepths[next++], intersect(other->dataWindow(), frame), drawn, layerKey(ctx, input)});
         }
@@ -305,8 +304,8 @@ private:
         c.samples = areaSamples(scene);
         c.layers = castLayers(ctx, occ, scene);
         c.receivers = scene.receivers();
-        c.depth = scene.ext.receiverDepth ? frameInput(ctx, kReceiverDepth, "receiver_depth", frame) : nullptr;
-        c.matte = scene.ext.receiverMatte ? frameInput(ctx, kReceiverMatte, "receiver_matte", frame) : nullptr;
+        c.depth = scene.ext.receiverDepth ? frameInput(ctx, kReceiverDepth, frame) : nullptr;
+        c.matte = scene.ext.receiverMatte ? frameInput(ctx, kReceiverMatte, frame) : nullptr;
         c.proxy = ctx.proxy();
         c.extras.falloff = scene.ext.falloff;
         c.extras.contactSoftness = scene.ext.contactSoftness;

@@ -146,15 +146,12 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
     if (!options.frames.empty()) frames = parseFrames(options.frames);
     else if (!graph.settings.frames.empty()) frames = parseFrames(graph.settings.frames);
     else {
-        std::optional<FrameRange> range;
-        for (int w : exec.outputs)
-            if (auto r = eval.frameRange(w)) range = range ? FrameRange{std::min(range->first, r->first), std::max(range->last, r->last)} : *r;
+        const std::optional<FrameRange> range = eval.graphFrameRange();
         if (!range) throw Error(options.graphPath + ": no frame list: give --frames, or \"frames\" in the graph's settings");
         for (int f = range->first; f <= range->last; ++f) frames.push_back(f);
     }
 
     checkOutputsAreNotInputs(exec, eval, frames);
-    eval.invalidate();
 
     // The cache plan (RenderOptions::planCache): the last frame (by its place in the list) that
     // needs each result.
@@ -168,7 +165,6 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
                     // the frame reports its own error when its turn comes
                 }
             }
-        eval.invalidate();
     }
 
     RenderSummary summary;
@@ -228,8 +224,6 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
                 p.report.error = e.what();
                 p.writes.clear();
             }
-            // Hashes of finished frames are not needed again: keep the memo small on long shots.
-            eval.invalidate();
             if (options.planCache)
                 cache.evictIf([&](const Hash& key, uint64_t used) {
                     const auto it = lastNeed.find(key);
