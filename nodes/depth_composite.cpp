@@ -18,7 +18,6 @@ namespace {
 class DepthComposite final : public NodeType {
     struct LayerPort {
         int input;
-        std::string name;
         Param<double> depth;
     };
     std::vector<LayerPort> layers_;
@@ -27,13 +26,13 @@ public:
     DepthComposite() : NodeType("DepthComposite", 1, "Stacks character layers over a background by depth: the farthest first, each over what is behind it.")
     {
         addInput({"background", imagePort, false, "the bottom of the stack; its frame is the output's"});
-        layers_.push_back({addInput({"character", imagePort, true, "a premultiplied layer at depth depth"}), "character",
+        layers_.push_back({addInput({"character", imagePort, true, "a premultiplied layer at depth depth"}),
                            add(inPixels(floatParam("depth", 0, std::nullopt, std::nullopt,
                                                    "world z of character (toward the viewer: larger is nearer), as ShadowMapProject's depth")))});
         for (int k = 0; k < shadow::kOtherLayers; ++k) {
             const std::string port = shadow::otherLayerInput(k), depth = shadow::otherLayerDepth(k);
             const int input = addInput({port, imagePort, true, "a premultiplied layer at depth " + depth});
-            layers_.push_back({input, port, add(inPixels(floatParam(depth, shadow::otherLayerDefaultDepth(k), std::nullopt, std::nullopt, "world z of " + port)))});
+            layers_.push_back({input, add(inPixels(floatParam(depth, shadow::otherLayerDefaultDepth(k), std::nullopt, std::nullopt, "world z of " + port)))});
         }
         addOutput({"out", imagePort, false, "the layers over the background, nearer over farther"});
     }
