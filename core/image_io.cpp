@@ -350,89 +350,130 @@ ImageHeader readImageHeader(const std::string& path)
     return {frameOf(in->spec()), dataWindowOf(in->spec())};
 }
 
+namespace {
+
+// Where R, G, B and A are among a file's channels: by name, else by count (grey, grey + alpha,
+// RGB, RGBA); -1 for none. Only channels below `end` are read, so a file declaring thousands of
+// channels costs no more.
+struct ChannelMap {
+    int r = -1, g = -1, b = -1, a = -1, end = 0;
+};
+
+ChannelMap mapChannels(const OIIO::ImageSpec& spec)
+{
+    const int nc = spec.nchannels;
+    ChannelMap m;
+    m.r = channelIndex(spec, {"R", "red"}), m.g = channelIndex(spec, {"G", "green"}), m.b = channelIndex(spec, {"B", "blue"});
+    m.a = spec.alpha_channel >= 0 && spec.alpha_channel < nc ? spec.alpha_channel : channelIndex(spec, {"A", "alpha"});
+    if (m.r < 0 && m.g < 0 && m.b < 0) {
+        m.r = 0;
+        m.g = nc >= 3 ? 1 : 0;
+        m.b = nc >= 3 ? 2 : 0;
+        if (m.a < 0 && (nc == 2 || nc >= 4)) m.a = nc == 2 ? 1 : 3;
+    }
+    m.end = std::max({m.r, m.g, m.b, m.a}) + 1;
+    return m;
+}
+
+// A file's pixels as read, in bands of rows.
+struct RawBands {
+    OIIO::TypeDesc type;
+    int channels = 0;
+    size_t pixelBytes = 0;
+    std::vector<ByteVector> bands;
+};
+
+// Read a band of rows at a time, so that a header claiming more pixels than the file holds fails
+// at the first missing band instead of after allocating the whole claimed image. Bands are read in
+// the file's own pixel type when it has one (OpenImageIO otherwise converts through a scratch
+// buffer of tens of megabytes a call) and converted to float afterwards.
+RawBands readBands(OIIO::ImageInput& in, const OIIO::ImageSpec& spec, const std::string& path, int channelsUsed)
+{
+    const bool native = spec.channelformats.empty();
+    RawBands out;
+    out.type = native ? spec.format : OIIO::TypeDesc::FLOAT;
+    out.channels = native ? spec.nchannels : channelsUsed;
+    out.pixelBytes = out.type.size() * size_t(out.channels);
+    const size_t rowBytes = size_t(spec.width) * out.pixelBytes;
+    const int band = spec.tile_height > 0 ? spec.tile_height : int(std::clamp<size_t>((size_t(1) << 22) / std::max<size_t>(rowBytes, 1), 1, size_t(spec.height)));
+    for (int y = 0; y < spec.height; y += band) {
+        const int rows = std::min(band, spec.height - y);
+        ByteVector buf(rowBytes * size_t(rows));
+        const bool ok = spec.tile_width > 0 ? in.read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + y, spec.y + y + rows, spec.z, spec.z + 1, 0, out.channels,
+                                                            out.type, buf.data())
+                                            : in.read_scanlines(0, 0, spec.y + y, spec.y + y + rows, spec.z, 0, out.channels, out.type, buf.data());
+        if (!ok) {
+            std::string err = in.geterror();
+            (void)OIIO::geterror();
+            throw Error(path + ": cannot read image: " + (err.empty() ? "the file is truncated or corrupt" : err));
+        }
+        out.bands.push_back(std::move(buf));
+    }
+    return out;
+}
+
+// The colour space the file's values are in: the one asked for, else its tag, else sRGB for
+// integers and scene-linear for float.
+std::string sourceSpace(const std::string& path, const OIIO::ImageSpec& spec, const std::string& asked)
+{
+    if (!asked.empty() && asked != "auto") {
+        if (!colour::hasSpace(asked)) throw Error(path + ": colour space '" + asked + "' is not in the OpenColorIO config " + colour::configName());
+        return asked;
+    }
+    const std::string tagged = spec.get_string_attribute("oiio:ColorSpace");
+    if (!tagged.empty() && colour::hasSpace(tagged)) return tagged;
+    const std::string guess = isFloat(spec.format) ? colour::sceneLinear() : "sRGB";
+    return colour::hasSpace(guess) ? guess : colour::sceneLinear();
+}
+
+// The bands into RGBA float (converted from the integers to `to` already when `fromIntegers`),
+// each band freed once it is converted.
+void bandsToRgba(RawBands& raw, const ChannelMap& m, bool fromIntegers, const std::string& from, const std::string& to, const std::string& path, float* dst)
+{
+    const int bits = raw.type == OIIO::TypeDesc::UINT8 ? 8 : raw.type == OIIO::TypeDesc::UINT16 ? 16 : 0;
+    size_t i = 0;
+    PixelVector values;
+    for (ByteVector& band : raw.bands) {
+        const size_t count = band.size() / raw.pixelBytes;
+        values.resize(count * size_t(raw.channels));
+        if (fromIntegers)
+            colour::convert(band.data(), bits, raw.channels, values.data(), count, from, to);
+        else if (!OIIO::convert_pixel_values(raw.type, band.data(), OIIO::TypeDesc::FLOAT, values.data(), int(values.size())))
+            throw Error(path + ": cannot read image: cannot convert its " + std::string(raw.type.c_str()) + " pixels");
+        for (size_t k = 0; k < count; ++k, ++i) {
+            const float* px = values.data() + k * size_t(raw.channels);
+            dst[4 * i + 0] = m.r >= 0 ? px[m.r] : 0;
+            dst[4 * i + 1] = m.g >= 0 ? px[m.g] : 0;
+            dst[4 * i + 2] = m.b >= 0 ? px[m.b] : 0;
+            dst[4 * i + 3] = m.a >= 0 ? px[m.a] : 1;
+        }
+        ByteVector().swap(band);
+    }
+}
+
+} // namespace
+
 Image readImage(const std::string& path, const std::string& colourSpace, ReadInfo* info)
 {
     auto in = openChecked(path);
     const OIIO::ImageSpec spec = in->spec();
-    const int nc = spec.nchannels;
-
-    // Channels by name, else by count (grey, grey + alpha, RGB, RGBA).
-    int r = channelIndex(spec, {"R", "red"}), g = channelIndex(spec, {"G", "green"}), b = channelIndex(spec, {"B", "blue"});
-    int a = spec.alpha_channel >= 0 && spec.alpha_channel < nc ? spec.alpha_channel : channelIndex(spec, {"A", "alpha"});
-    if (r < 0 && g < 0 && b < 0) {
-        r = 0;
-        g = nc >= 3 ? 1 : 0;
-        b = nc >= 3 ? 2 : 0;
-        if (a < 0 && (nc == 2 || nc >= 4)) a = nc == 2 ? 1 : 3;
-    }
-    // Only the channels used are read, so a file declaring thousands of channels costs no more.
-    const int chend = std::max({r, g, b, a}) + 1;
-
-    // Read a band of rows at a time, so that a header claiming more pixels than the file holds
-    // fails at the first missing band instead of after allocating the whole claimed image. Bands
-    // are read in the file's own pixel type when it has one (OpenImageIO otherwise converts
-    // through a scratch buffer of tens of megabytes a call) and converted to float below.
-    const bool native = spec.channelformats.empty();
-    const OIIO::TypeDesc readType = native ? spec.format : OIIO::TypeDesc::FLOAT;
-    const int readChannels = native ? nc : chend;
-    const size_t pixelBytes = readType.size() * size_t(readChannels);
-    const size_t rowBytes = size_t(spec.width) * pixelBytes;
-    const int band = spec.tile_height > 0 ? spec.tile_height : int(std::clamp<size_t>((size_t(1) << 22) / std::max<size_t>(rowBytes, 1), 1, size_t(spec.height)));
-    std::vector<ByteVector> bands;
-    for (int y = 0; y < spec.height; y += band) {
-        const int rows = std::min(band, spec.height - y);
-        ByteVector buf(rowBytes * size_t(rows));
-        const bool ok = spec.tile_width > 0
-                            ? in->read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + y, spec.y + y + rows, spec.z, spec.z + 1, 0, readChannels,
-                                             readType, buf.data())
-                            : in->read_scanlines(0, 0, spec.y + y, spec.y + y + rows, spec.z, 0, readChannels, readType, buf.data());
-        if (!ok) {
-            std::string err = in->geterror();
-            (void)OIIO::geterror();
-            throw Error(path + ": cannot read image: " + (err.empty() ? "the file is truncated or corrupt" : err));
-        }
-        bands.push_back(std::move(buf));
-    }
+    const ChannelMap m = mapChannels(spec);
+    RawBands raw = readBands(*in, spec, path, m.end);
     const bool unassoc = spec.get_int_attribute("oiio:UnassociatedAlpha", 0) != 0;
-    std::string from = colourSpace;
-    if (from.empty() || from == "auto") {
-        const std::string tagged = spec.get_string_attribute("oiio:ColorSpace");
-        if (!tagged.empty() && colour::hasSpace(tagged)) from = tagged;
-        else from = isFloat(spec.format) ? colour::sceneLinear() : "sRGB";
-        if (!colour::hasSpace(from)) from = colour::sceneLinear();
-    } else if (!colour::hasSpace(from)) {
-        throw Error(path + ": colour space '" + from + "' is not in the OpenColorIO config " + colour::configName());
-    }
+    const std::string from = sourceSpace(path, spec, colourSpace);
     const std::string to = colour::sceneLinear();
     // 8- and 16-bit RGB or RGBA with straight colour (PNG's) is converted straight from its
     // integers, which OpenColorIO does with a table over them; the rest is converted in float.
-    const int bits = readType == OIIO::TypeDesc::UINT8 ? 8 : readType == OIIO::TypeDesc::UINT16 ? 16 : 0;
-    const bool fromIntegers = bits != 0 && from != to && r == 0 && g == 1 && b == 2 &&
-                              ((readChannels == 4 && a == 3 && unassoc) || (readChannels == 3 && a < 0));
+    const bool integers = raw.type == OIIO::TypeDesc::UINT8 || raw.type == OIIO::TypeDesc::UINT16;
+    const bool fromIntegers = integers && from != to && m.r == 0 && m.g == 1 && m.b == 2 &&
+                              ((raw.channels == 4 && m.a == 3 && unassoc) || (raw.channels == 3 && m.a < 0));
 
     Image img = Image::uninitialized(frameOf(spec), dataWindowOf(spec));  // every pixel is written below
     const size_t n = size_t(spec.width) * spec.height;
     float* dst = img.data();
-    size_t i = 0;
-    PixelVector values;
-    for (ByteVector& raw : bands) {
-        const size_t count = raw.size() / pixelBytes;
-        values.resize(count * size_t(readChannels));
-        if (fromIntegers)
-            colour::convert(raw.data(), bits, readChannels, values.data(), count, from, to);
-        else if (!OIIO::convert_pixel_values(readType, raw.data(), OIIO::TypeDesc::FLOAT, values.data(), int(values.size())))
-            throw Error(path + ": cannot read image: cannot convert its " + std::string(readType.c_str()) + " pixels");
-        for (size_t k = 0; k < count; ++k, ++i) {
-            const float* px = values.data() + k * size_t(readChannels);
-            dst[4 * i + 0] = r >= 0 ? px[r] : 0;
-            dst[4 * i + 1] = g >= 0 ? px[g] : 0;
-            dst[4 * i + 2] = b >= 0 ? px[b] : 0;
-            dst[4 * i + 3] = a >= 0 ? px[a] : 1;
-        }
-        ByteVector().swap(raw);
-    }
+    bandsToRgba(raw, m, fromIntegers, from, to, path, dst);
     // Non-finite values (a corrupt float file) would poison every filter downstream.
-    if (isFloat(readType))
+    if (isFloat(raw.type))
         for (size_t k = 0; k < 4 * n; ++k)
             if (!std::isfinite(dst[k])) dst[k] = 0;
 
@@ -614,46 +655,37 @@ void removeTemporaryImages() noexcept
         if (s.state.load() == 2) ::unlink(s.path);
 }
 
-void writeImage(const std::string& path, const std::vector<Layer>& layers, const WriteOptions& options)
+namespace {
+
+// The colour space a file is written in: the one asked for, else sRGB for integers and
+// scene-linear for float.
+std::string targetSpace(const std::string& path, const std::string& asked, bool floatOut)
 {
-    if (layers.empty()) throw Error(path + ": nothing to write");
-    const fs::path target(path);
-    const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
-    std::error_code ec;
-    if (!fs::is_directory(dir, ec)) throw Error(path + ": output folder '" + dir.string() + "' does not exist");
-    if (fs::is_directory(target, ec)) throw Error(path + ": cannot write image: a folder of that name is in the way");
-    // The temporary keeps the extension, so OpenImageIO picks the same format for it.
-    const fs::path tmp = dir / ("." + target.stem().string() + ".kage-tmp-" + std::to_string(getpid()) + target.extension().string());
-
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out) {
-        (void)OIIO::geterror();
-        throw Error(path + ": no image format for the extension '" + target.extension().string() + "' (png, tif, exr, jpg, ...)");
+    if (!asked.empty() && asked != "auto") {
+        if (!colour::hasSpace(asked)) throw Error(path + ": colour space '" + asked + "' is not in the OpenColorIO config " + colour::configName());
+        return asked;
     }
-    const std::string format = out->format_name();
-    if (layers.size() > 1 && !out->supports("multiimage"))
-        throw Error(path + ": several layers need a multi-part format (OpenEXR, .exr)");
+    const std::string guess = floatOut ? colour::sceneLinear() : "sRGB";
+    return colour::hasSpace(guess) ? guess : colour::sceneLinear();
+}
 
-    const OIIO::TypeDesc type = pickType(options.dataType, format);
-    const bool floatOut = type == OIIO::TypeDesc::HALF || type == OIIO::TypeDesc::FLOAT;
-    std::string space = options.colourSpace;
-    if (space.empty() || space == "auto") {
-        space = floatOut ? colour::sceneLinear() : "sRGB";
-        if (!colour::hasSpace(space)) space = colour::sceneLinear();
-    } else if (!colour::hasSpace(space)) {
-        throw Error(path + ": colour space '" + space + "' is not in the OpenColorIO config " + colour::configName());
-    }
-    const bool display = space != colour::sceneLinear();
-
-    const Box2i frame = layers[0].image->frame();
-    if (frame.width() <= 0 || frame.height() <= 0) throw Error(path + ": the image to write has zero size");
+// Each layer's header and its pixels in the file's type and colour space.
+struct Encoded {
     std::vector<OIIO::ImageSpec> specs;
     std::vector<ByteVector> pixels;
+};
+
+Encoded encodeLayers(const std::string& path, const std::vector<Layer>& layers, const WriteOptions& options, const std::string& format,
+                     OIIO::TypeDesc type, const std::string& space)
+{
+    const bool display = space != colour::sceneLinear();
+    const Box2i frame = layers[0].image->frame();
+    Encoded e;
     for (const Layer& layer : layers) {
         if (layer.image->frame() != frame)
-            throw Error(path + ": layer '" + layer.name + "' is " + std::to_string(layer.image->frame().width()) + " x " +
-                        std::to_string(layer.image->frame().height()) + " but the first layer is " + std::to_string(frame.width()) +
-                        " x " + std::to_string(frame.height()) + ": the layers of one file must have one frame size");
+            throw Error(path + ": layer '" + layer.name + "' is " + std::to_string(layer.image->frame().width()) + " x " + std::to_string(layer.image->frame().height()) +
+                        " but the first layer is " + std::to_string(frame.width()) + " x " + std::to_string(frame.height()) +
+                        ": the layers of one file must have one frame size");
         OIIO::ImageSpec spec(frame.width(), frame.height(), 4, type);
         const std::string prefix = layer.name.empty() ? "" : layer.name + ".";
         spec.channelnames = {prefix + "R", prefix + "G", prefix + "B", prefix + "A"};
@@ -665,24 +697,25 @@ void writeImage(const std::string& path, const std::vector<Layer>& layers, const
         if (format == "png") spec.attribute("png:compressionLevel", options.pngLevel);
         if (display) spec.attribute("oiio:UnassociatedAlpha", 1);
         if (options.threads > 0) spec.attribute("oiio:threads", options.threads);
-        specs.push_back(spec);
-
-        pixels.push_back(toFilePixels(*layer.image, type, display ? space : std::string()));
+        e.specs.push_back(spec);
+        e.pixels.push_back(toFilePixels(*layer.image, type, display ? space : std::string()));
     }
+    return e;
+}
 
-    // PNG, JPEG and single-part OpenEXR are written through a checked file. (OpenImageIO 2.4
-    // writes multi-part OpenEXR straight to its file, and its TIFF writer through a proxy makes
-    // broken 16-bit files; libtiff and OpenEXR report failed writes themselves. Any other format
-    // is read back once written, below.)
-    const TempRegistration registration(tmp.string());
+// Writes the layers to `tmp` and checks the result. PNG, JPEG and single-part OpenEXR are written
+// through a checked file. (OpenImageIO 2.4 writes multi-part OpenEXR straight to its file, and its
+// TIFF writer through a proxy makes broken 16-bit files; libtiff and OpenEXR report failed writes
+// themselves. Any other format is read back once written.) On failure the temporary file is gone.
+void writeChecked(std::unique_ptr<OIIO::ImageOutput> out, const fs::path& tmp, const std::string& path, const std::string& format, OIIO::TypeDesc type,
+                  const Encoded& e, Box2i frame)
+{
+    std::error_code ec;
     std::unique_ptr<CheckedFile> file;
-    const bool proxied = specs.size() == 1 && (format == "png" || format == "jpeg" || format == "openexr") && out->supports("ioproxy");
+    const bool proxied = e.specs.size() == 1 && (format == "png" || format == "jpeg" || format == "openexr") && out->supports("ioproxy");
     if (proxied) {
         file = std::make_unique<CheckedFile>(tmp);
-        if (!file->opened()) {
-            const std::string why = file->failure();
-            throw Error(path + ": cannot write image: " + why);
-        }
+        if (!file->opened()) throw Error(path + ": cannot write image: " + file->failure());
         if (!out->set_ioproxy(file.get())) file.reset();
     }
     const auto fail = [&](std::string why) {
@@ -695,11 +728,11 @@ void writeImage(const std::string& path, const std::vector<Layer>& layers, const
         fs::remove(tmp, ec);
         throw Error(path + ": cannot write image: " + why);
     };
-    bool ok = specs.size() > 1 ? out->open(tmp.string(), int(specs.size()), specs.data()) : out->open(tmp.string(), specs[0]);
+    const bool ok = e.specs.size() > 1 ? out->open(tmp.string(), int(e.specs.size()), e.specs.data()) : out->open(tmp.string(), e.specs[0]);
     if (!ok) fail(out->geterror());
-    for (size_t i = 0; i < specs.size(); ++i) {
-        if (i > 0 && !out->open(tmp.string(), specs[i], OIIO::ImageOutput::AppendSubimage)) fail(out->geterror());
-        if (!out->write_image(type, pixels[i].data())) fail(out->geterror());
+    for (size_t i = 0; i < e.specs.size(); ++i) {
+        if (i > 0 && !out->open(tmp.string(), e.specs[i], OIIO::ImageOutput::AppendSubimage)) fail(out->geterror());
+        if (!out->write_image(type, e.pixels[i].data())) fail(out->geterror());
     }
     if (!out->close()) fail(out->geterror());
     out.reset();
@@ -719,6 +752,36 @@ void writeImage(const std::string& path, const std::vector<Layer>& layers, const
         }
         if (!same) fail("the written file does not read back (the disk may be full)");
     }
+}
+
+} // namespace
+
+void writeImage(const std::string& path, const std::vector<Layer>& layers, const WriteOptions& options)
+{
+    if (layers.empty()) throw Error(path + ": nothing to write");
+    const fs::path target(path);
+    const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) throw Error(path + ": output folder '" + dir.string() + "' does not exist");
+    if (fs::is_directory(target, ec)) throw Error(path + ": cannot write image: a folder of that name is in the way");
+    // The temporary keeps the extension, so OpenImageIO picks the same format for it.
+    const fs::path tmp = dir / ("." + target.stem().string() + ".kage-tmp-" + std::to_string(getpid()) + target.extension().string());
+
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) {
+        (void)OIIO::geterror();
+        throw Error(path + ": no image format for the extension '" + target.extension().string() + "' (png, tif, exr, jpg, ...)");
+    }
+    const std::string format = out->format_name();
+    if (layers.size() > 1 && !out->supports("multiimage")) throw Error(path + ": several layers need a multi-part format (OpenEXR, .exr)");
+    const OIIO::TypeDesc type = pickType(options.dataType, format);
+    const std::string space = targetSpace(path, options.colourSpace, type == OIIO::TypeDesc::HALF || type == OIIO::TypeDesc::FLOAT);
+    const Box2i frame = layers[0].image->frame();
+    if (frame.width() <= 0 || frame.height() <= 0) throw Error(path + ": the image to write has zero size");
+    const Encoded encoded = encodeLayers(path, layers, options, format, type, space);
+
+    const TempRegistration registration(tmp.string());
+    writeChecked(std::move(out), tmp, path, format, type, encoded, frame);
     fs::rename(tmp, target, ec);
     if (ec) {
         const std::string why = ec.message();

@@ -346,10 +346,28 @@ public:
         const FailFn fail = [&](const std::vector<std::string>& keys, const std::string& msg) {
             throw Error(file + ":" + loc.lineCol(loc.find(keys)) + ": " + msg);
         };
+        json doc = parseJson(text, file, loc);
+        if (!doc.is_object()) fail({}, "a graph file is a JSON object");
+        readVersion(doc, fail);
+        for (const auto& [key, value] : doc.items())
+            if (key != "kage" && key != "settings" && key != "nodes" && key != "group")
+                fail({key}, "unknown section '" + key + "'" + suggest(key, {"kage", "settings", "nodes", "group"}));
 
-        json doc;
+        Graph g;
+        g.path = path;
+        if (doc.contains("settings")) parseSettings(doc["settings"], g, fail);
+        if (!doc.contains("nodes") || !doc["nodes"].is_object()) fail({"nodes"}, "missing \"nodes\": an object of nodes by name");
+        for (const auto& [name, nj] : doc["nodes"].items()) g.nodes[name] = parseNode(name, nj, g, fail);
+        if (doc.contains("group")) parseInterface(doc["group"], g, fail);
+        checkLinks(g, fail);
+        return g;
+    }
+
+    // The text as JSON, or an error at the line and column where it stops being JSON.
+    static json parseJson(const std::string& text, const std::string& file, const Locator& loc)
+    {
         try {
-            doc = json::parse(text);
+            return json::parse(text);
         } catch (const json::exception& e) {
             // A parse_error's byte is one past the last character read: the bad character itself
             // when the lexer fails ("last read: ..."), else the end of a well-formed token that may
@@ -382,113 +400,114 @@ public:
                 if (const size_t colon = what.find(": ", column); colon != std::string::npos) cut = colon + 2;
             throw Error(file + ":" + loc.lineCol(at) + ": malformed JSON: " + what.substr(cut));
         }
-        if (!doc.is_object()) fail({}, "a graph file is a JSON object");
+    }
 
-        Graph g;
-        g.path = path;
+    // "kage": the format version, checked and migrated from to this kage's.
+    static void readVersion(json& doc, const FailFn& fail)
+    {
         if (!doc.contains("kage")) fail({}, "missing \"kage\": the format version (this kage writes " + std::to_string(formatVersion) + ")");
         if (!doc["kage"].is_number_integer()) fail({"kage"}, "\"kage\" is the format version, a whole number");
         const int version = doc["kage"].get<int>();
         if (version > formatVersion)
-            fail({"kage"}, "format version " + std::to_string(version) + " is newer than this kage reads (" +
-                               std::to_string(formatVersion) + "): upgrade kage");
+            fail({"kage"}, "format version " + std::to_string(version) + " is newer than this kage reads (" + std::to_string(formatVersion) + "): upgrade kage");
         if (version < 1) fail({"kage"}, "format version " + std::to_string(version) + " does not exist");
         migrate(doc, version);
+    }
 
-        for (const auto& [key, value] : doc.items())
-            if (key != "kage" && key != "settings" && key != "nodes" && key != "group")
-                fail({key}, "unknown section '" + key + "'" + suggest(key, {"kage", "settings", "nodes", "group"}));
-
-        if (doc.contains("settings")) {
-            const json& s = doc["settings"];
-            if (!s.is_object()) fail({"settings"}, "\"settings\" is an object");
-            for (const auto& [key, value] : s.items()) {
-                if (!value.is_string()) fail({"settings", key}, "setting '" + key + "' is a string");
-                if (key == "frames") {
-                    g.settings.frames = value.get<std::string>();
-                    try {
-                        parseFrames(g.settings.frames);
-                    } catch (const Error& e) {
-                        fail({"settings", key}, std::string("setting 'frames': ") + e.what());
-                    }
-                }
-                else if (key == "ocio_config") g.settings.ocioConfig = value.get<std::string>();
-                else fail({"settings", key}, "unknown setting '" + key + "'" + suggest(key, {"frames", "ocio_config"}));
-            }
-        }
-
-        if (!doc.contains("nodes") || !doc["nodes"].is_object()) fail({"nodes"}, "missing \"nodes\": an object of nodes by name");
-        for (const auto& [name, nj] : doc["nodes"].items()) {
-            const std::vector<std::string> at{"nodes", name};
-            if (!validName(name)) fail(at, invalidNameMessage("node name", name));
-            if (!nj.is_object()) fail(at, "node '" + name + "' is an object");
-            NodeDesc n;
-            n.name = name;
-            for (const auto& [key, value] : nj.items())
-                if (key != "type" && key != "file" && key != "params" && key != "inputs" && key != "ui")
-                    fail({"nodes", name, key}, "node '" + name + "': unknown field '" + key + "'" +
-                                                   suggest(key, {"type", "file", "params", "inputs", "ui"}));
-            if (!nj.contains("type") || !nj["type"].is_string()) fail(at, "node '" + name + "' needs a \"type\"");
-            n.type = nj["type"].get<std::string>();
-            const NodeType* type = nullptr;
-            if (n.type == groupTypeName) {
-                if (!nj.contains("file") || !nj["file"].is_string())
-                    fail(at, "group node '" + name + "' needs a \"file\": the group definition it instantiates");
-                n.groupFile = nj["file"].get<std::string>();
+    static void parseSettings(const json& s, Graph& g, const FailFn& fail)
+    {
+        if (!s.is_object()) fail({"settings"}, "\"settings\" is an object");
+        for (const auto& [key, value] : s.items()) {
+            if (!value.is_string()) fail({"settings", key}, "setting '" + key + "' is a string");
+            if (key == "frames") {
+                g.settings.frames = value.get<std::string>();
                 try {
-                    n.group = loadGroup(n.groupFile, g.directory());
+                    parseFrames(g.settings.frames);
                 } catch (const Error& e) {
-                    fail({"nodes", name, "file"}, "group node '" + name + "': " + e.what());
+                    fail({"settings", key}, std::string("setting 'frames': ") + e.what());
                 }
+            } else if (key == "ocio_config") {
+                g.settings.ocioConfig = value.get<std::string>();
             } else {
-                type = registry_.find(n.type);
-                if (!type) fail({"nodes", name, "type"}, "node '" + name + "': unknown node type '" + n.type + "'" + suggest(n.type, registry_.names()));
-                if (nj.contains("file")) fail({"nodes", name, "file"}, "node '" + name + "': only a Group has a \"file\"");
+                fail({"settings", key}, "unknown setting '" + key + "'" + suggest(key, {"frames", "ocio_config"}));
             }
-            if (nj.contains("params")) {
-                if (!nj["params"].is_object()) fail({"nodes", name, "params"}, "node '" + name + "': \"params\" is an object");
-                for (const auto& [pname, pj] : nj["params"].items()) {
-                    const ParamSpec* spec = findParamSpec(n, type, pname);
-                    if (!spec) {
-                        std::vector<std::string> names;
-                        if (n.group)
-                            for (const auto& p : n.group->params) names.push_back(p.name);
-                        else
-                            for (const auto& p : type->params()) names.push_back(p.name);
-                        fail({"nodes", name, "params", pname}, "node '" + name + "': unknown parameter '" + pname + "'" + suggest(pname, names));
-                    }
-                    try {
-                        n.params[pname] = paramFromJson(pj, *spec);
-                    } catch (const Error& e) {
-                        fail({"nodes", name, "params", pname}, "node '" + name + "': parameter '" + pname + "' " + e.what());
-                    }
-                }
-            }
-            if (nj.contains("inputs")) {
-                if (!nj["inputs"].is_object()) fail({"nodes", name, "inputs"}, "node '" + name + "': \"inputs\" is an object");
-                for (const auto& [port, lj] : nj["inputs"].items()) {
-                    const std::vector<std::string> pat{"nodes", name, "inputs", port};
-                    const std::vector<PortSpec>& ports = n.group ? n.group->inputs : type->inputs();
-                    const PortSpec* ps = nullptr;
-                    std::vector<std::string> names;
-                    for (const auto& p : ports) {
-                        names.push_back(p.name);
-                        if (p.name == port) ps = &p;
-                    }
-                    if (!ps) fail(pat, "node '" + name + "': unknown input '" + port + "'" + suggest(port, names));
-                    Link link;
-                    if (!lj.is_string() || !parseLink(lj.get<std::string>(), link))
-                        fail(pat, "node '" + name + "': input '" + port + "' is \"node\" or \"node.output\", got " + describe(lj));
-                    n.inputs[port] = link;
-                }
-            }
-            if (nj.contains("ui")) n.metadata = nj["ui"].dump();
-            g.nodes[name] = std::move(n);
         }
+    }
 
-        if (doc.contains("group")) parseInterface(doc["group"], g, fail);
-        checkLinks(g, fail);
-        return g;
+    // One node: its type (or group file), parameters, inputs and UI metadata.
+    NodeDesc parseNode(const std::string& name, const json& nj, const Graph& g, const FailFn& fail)
+    {
+        const std::vector<std::string> at{"nodes", name};
+        if (!validName(name)) fail(at, invalidNameMessage("node name", name));
+        if (!nj.is_object()) fail(at, "node '" + name + "' is an object");
+        NodeDesc n;
+        n.name = name;
+        for (const auto& [key, value] : nj.items())
+            if (key != "type" && key != "file" && key != "params" && key != "inputs" && key != "ui")
+                fail({"nodes", name, key}, "node '" + name + "': unknown field '" + key + "'" + suggest(key, {"type", "file", "params", "inputs", "ui"}));
+        if (!nj.contains("type") || !nj["type"].is_string()) fail(at, "node '" + name + "' needs a \"type\"");
+        n.type = nj["type"].get<std::string>();
+        const NodeType* type = nullptr;
+        if (n.type == groupTypeName) {
+            if (!nj.contains("file") || !nj["file"].is_string()) fail(at, "group node '" + name + "' needs a \"file\": the group definition it instantiates");
+            n.groupFile = nj["file"].get<std::string>();
+            try {
+                n.group = loadGroup(n.groupFile, g.directory());
+            } catch (const Error& e) {
+                fail({"nodes", name, "file"}, "group node '" + name + "': " + e.what());
+            }
+        } else {
+            type = registry_.find(n.type);
+            if (!type) fail({"nodes", name, "type"}, "node '" + name + "': unknown node type '" + n.type + "'" + suggest(n.type, registry_.names()));
+            if (nj.contains("file")) fail({"nodes", name, "file"}, "node '" + name + "': only a Group has a \"file\"");
+        }
+        if (nj.contains("params")) parseParams(nj["params"], n, type, fail);
+        if (nj.contains("inputs")) parseInputs(nj["inputs"], n, type, fail);
+        if (nj.contains("ui")) n.metadata = nj["ui"].dump();
+        return n;
+    }
+
+    static void parseParams(const json& pj, NodeDesc& n, const NodeType* type, const FailFn& fail)
+    {
+        const std::string& name = n.name;
+        if (!pj.is_object()) fail({"nodes", name, "params"}, "node '" + name + "': \"params\" is an object");
+        for (const auto& [pname, vj] : pj.items()) {
+            const ParamSpec* spec = findParamSpec(n, type, pname);
+            if (!spec) {
+                std::vector<std::string> names;
+                if (n.group)
+                    for (const auto& p : n.group->params) names.push_back(p.name);
+                else
+                    for (const auto& p : type->params()) names.push_back(p.name);
+                fail({"nodes", name, "params", pname}, "node '" + name + "': unknown parameter '" + pname + "'" + suggest(pname, names));
+            }
+            try {
+                n.params[pname] = paramFromJson(vj, *spec);
+            } catch (const Error& e) {
+                fail({"nodes", name, "params", pname}, "node '" + name + "': parameter '" + pname + "' " + e.what());
+            }
+        }
+    }
+
+    static void parseInputs(const json& ij, NodeDesc& n, const NodeType* type, const FailFn& fail)
+    {
+        const std::string& name = n.name;
+        if (!ij.is_object()) fail({"nodes", name, "inputs"}, "node '" + name + "': \"inputs\" is an object");
+        for (const auto& [port, lj] : ij.items()) {
+            const std::vector<std::string> pat{"nodes", name, "inputs", port};
+            const std::vector<PortSpec>& ports = n.group ? n.group->inputs : type->inputs();
+            const PortSpec* ps = nullptr;
+            std::vector<std::string> names;
+            for (const auto& p : ports) {
+                names.push_back(p.name);
+                if (p.name == port) ps = &p;
+            }
+            if (!ps) fail(pat, "node '" + name + "': unknown input '" + port + "'" + suggest(port, names));
+            Link link;
+            if (!lj.is_string() || !parseLink(lj.get<std::string>(), link))
+                fail(pat, "node '" + name + "': input '" + port + "' is \"node\" or \"node.output\", got " + describe(lj));
+            n.inputs[port] = link;
+        }
     }
 
 private:

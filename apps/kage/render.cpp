@@ -108,10 +108,11 @@ void checkGraphFile(const std::string& path)
     if (!std::filesystem::is_regular_file(status)) throw Error(path + ": cannot open graph file: not a regular file");
 }
 
-RenderSummary render(const RenderOptions& options, const std::function<void(const FrameReport&, size_t, size_t)>& onFrame)
+namespace {
+
+// The graph as the render sees it: loaded, with the --set values applied and its OCIO config in use.
+Graph loadForRender(const RenderOptions& options, const Registry& registry)
 {
-    const auto start = clock_type::now();
-    const Registry& registry = Registry::global();
     checkGraphFile(options.graphPath);
     Graph graph = loadGraph(options.graphPath, registry);
     for (const std::string& s : options.sets) {
@@ -123,6 +124,158 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
         const std::filesystem::path p(graph.settings.ocioConfig);
         colour::useConfig(p.is_absolute() ? p.string() : (std::filesystem::path(graph.directory()) / p).string());
     }
+    return graph;
+}
+
+// --frames, else the graph's settings, else the graph's own range (Evaluator::graphFrameRange).
+std::vector<int> frameList(const RenderOptions& options, const Graph& graph, const Evaluator& eval)
+{
+    if (!options.frames.empty()) return parseFrames(options.frames);
+    if (!graph.settings.frames.empty()) return parseFrames(graph.settings.frames);
+    const std::optional<FrameRange> range = eval.graphFrameRange();
+    if (!range) throw Error(options.graphPath + ": no frame list: give --frames, or \"frames\" in the graph's settings");
+    std::vector<int> frames;
+    for (int f = range->first; f <= range->last; ++f) frames.push_back(f);
+    return frames;
+}
+
+// The cache plan (RenderOptions::planCache): the last frame (by its place in the list) that needs
+// each result.
+using CachePlan = std::unordered_map<Hash, size_t, HashHasher>;
+CachePlan planCache(const ExecGraph& exec, const Evaluator& eval, const std::vector<int>& frames)
+{
+    CachePlan lastNeed;
+    for (size_t i = 0; i < frames.size(); ++i)
+        for (int w : exec.outputs) {
+            try {
+                for (const Hash& h : eval.hashesAt(w, frames[i])) lastNeed[h] = i;
+            } catch (const Error&) {
+                // the frame reports its own error when its turn comes
+            }
+        }
+    return lastNeed;
+}
+
+// The frame loop: each frame's graph evaluates while the previous frame's writes run (when
+// overlapping), and a frame's writes start only after the previous frame's succeeded.
+class FrameLoop {
+public:
+    FrameLoop(const RenderOptions& options, const ExecGraph& exec, const Evaluator& eval, Cache& cache, const std::vector<int>& frames,
+              const std::function<void(const FrameReport&, size_t, size_t)>& onFrame, RenderSummary& summary)
+        : options_(options), exec_(exec), eval_(eval), cache_(cache), frames_(frames), onFrame_(onFrame), summary_(summary)
+    {
+        if (options.planCache) lastNeed_ = planCache(exec, eval, frames);
+    }
+
+    void run()
+    {
+        for (size_t index = 0; index < frames_.size(); ++index) {
+            const uint64_t generation = cache_.nextGeneration();
+            if (options_.stop && options_.stop->load() != 0) {
+                summary_.interruptedBy = options_.stop->load();
+                break;
+            }
+            Pending p = prepare(index, generation);
+            if (inFlight_) {
+                finish(*inFlight_);
+                inFlight_.reset();
+            }
+            if (halt_) break;  // the previous frame failed: this one is dropped, as if never begun
+            for (std::function<void()>& w : p.writes)
+                p.running.push_back(std::async(options_.overlapEncode ? std::launch::async : std::launch::deferred, std::move(w)));
+            inFlight_ = std::move(p);
+            if (!options_.overlapEncode || !inFlight_->report.ok) {
+                finish(*inFlight_);
+                inFlight_.reset();
+                if (halt_) break;
+            }
+        }
+        // A frame in flight is finished, also when the render stops early: every write is atomic.
+        if (inFlight_) finish(*inFlight_);
+    }
+
+private:
+    // A frame whose writes may still be running.
+    struct Pending {
+        FrameReport report;
+        clock_type::time_point t0;
+        std::vector<std::function<void()>> writes;
+        std::vector<std::future<void>> running;
+    };
+
+    // Evaluates the frame's graph and returns its writes, not yet started; then drops from the
+    // cache what no later frame needs.
+    Pending prepare(size_t index, uint64_t generation)
+    {
+        const int f = frames_[index];
+        Pending p;
+        p.report.frame = f;
+        p.t0 = clock_type::now();
+        if (options_.skipExisting && allOutputsExist(exec_, eval_, f)) {
+            p.report.skipped = true;
+            return p;
+        }
+        try {
+            for (int w : exec_.outputs)
+                if (std::function<void()> write = eval_.prepare(w, f))
+                    p.writes.push_back([this, write = std::move(write), path = exec_.nodes[size_t(w)].path] {
+                        const auto t0 = clock_type::now();
+                        write();
+                        const std::lock_guard lock(writeSecondsMutex_);
+                        summary_.writeSeconds[path] += since(t0);
+                    });
+        } catch (const Error& e) {
+            p.report.ok = false;
+            p.report.error = e.what();
+            p.writes.clear();
+        }
+        if (options_.planCache)
+            cache_.evictIf([&](const Hash& key, uint64_t used) {
+                const auto it = lastNeed_.find(key);
+                return it != lastNeed_.end() ? it->second <= index : used + 1 < generation;
+            });
+        return p;
+    }
+
+    // Waits for the frame's writes and reports it.
+    void finish(Pending& p)
+    {
+        for (std::future<void>& w : p.running) {
+            try {
+                w.get();
+            } catch (const Error& e) {
+                if (p.report.ok) p.report.error = e.what();
+                p.report.ok = false;
+            }
+        }
+        if (!p.report.skipped) p.report.seconds = since(p.t0);
+        summary_.frames.push_back(p.report);
+        ++done_;
+        if (onFrame_) onFrame_(p.report, done_, frames_.size());
+        if (!p.report.ok && !options_.skipBadFrames) halt_ = true;
+    }
+
+    const RenderOptions& options_;
+    const ExecGraph& exec_;
+    const Evaluator& eval_;
+    Cache& cache_;
+    const std::vector<int>& frames_;
+    const std::function<void(const FrameReport&, size_t, size_t)>& onFrame_;
+    RenderSummary& summary_;
+    CachePlan lastNeed_;
+    std::mutex writeSecondsMutex_;  // writes run beside the next frame's evaluation
+    std::optional<Pending> inFlight_;
+    size_t done_ = 0;
+    bool halt_ = false;  // a frame failed and bad frames are not skipped
+};
+
+} // namespace
+
+RenderSummary render(const RenderOptions& options, const std::function<void(const FrameReport&, size_t, size_t)>& onFrame)
+{
+    const auto start = clock_type::now();
+    const Registry& registry = Registry::global();
+    const Graph graph = loadForRender(options, registry);
     const ExecGraph exec = compile(graph, registry);
     if (exec.outputs.empty()) throw Error(options.graphPath + ": the graph has no Write node: nothing to render");
 
@@ -141,111 +294,13 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
             throw Error("--output-dir " + options.outputDir + ": cannot create the folder" + (ec ? ": " + ec.message() : ""));
         eval.setOutputDirectory(options.outputDir);
     }
-
-    std::vector<int> frames;
-    if (!options.frames.empty()) frames = parseFrames(options.frames);
-    else if (!graph.settings.frames.empty()) frames = parseFrames(graph.settings.frames);
-    else {
-        const std::optional<FrameRange> range = eval.graphFrameRange();
-        if (!range) throw Error(options.graphPath + ": no frame list: give --frames, or \"frames\" in the graph's settings");
-        for (int f = range->first; f <= range->last; ++f) frames.push_back(f);
-    }
-
+    const std::vector<int> frames = frameList(options, graph, eval);
     checkOutputsAreNotInputs(exec, eval, frames);
 
-    // The cache plan (RenderOptions::planCache): the last frame (by its place in the list) that
-    // needs each result.
-    std::unordered_map<Hash, size_t, HashHasher> lastNeed;
-    if (options.planCache) {
-        for (size_t i = 0; i < frames.size(); ++i)
-            for (int w : exec.outputs) {
-                try {
-                    for (const Hash& h : eval.hashesAt(w, frames[i])) lastNeed[h] = i;
-                } catch (const Error&) {
-                    // the frame reports its own error when its turn comes
-                }
-            }
-    }
-
     RenderSummary summary;
-    std::mutex writeSecondsMutex;  // writes run beside the next frame's evaluation
     summary.total = frames.size();
     summary.cacheBudgetBytes = budget;  // the whole of it, the pool's part included
-    size_t done = 0;
-    // A frame whose writes may still be running.
-    struct Pending {
-        FrameReport report;
-        clock_type::time_point t0;
-        std::vector<std::function<void()>> writes;
-        std::vector<std::future<void>> running;
-    };
-    std::optional<Pending> inFlight;
-    bool halt = false;  // a frame failed and bad frames are not skipped
-    const auto finish = [&](Pending& p) {
-        for (std::future<void>& w : p.running) {
-            try {
-                w.get();
-            } catch (const Error& e) {
-                if (p.report.ok) p.report.error = e.what();
-                p.report.ok = false;
-            }
-        }
-        if (!p.report.skipped) p.report.seconds = since(p.t0);
-        summary.frames.push_back(p.report);
-        ++done;
-        if (onFrame) onFrame(p.report, done, frames.size());
-        if (!p.report.ok && !options.skipBadFrames) halt = true;
-    };
-    for (size_t index = 0; index < frames.size(); ++index) {
-        const int f = frames[index];
-        const uint64_t generation = cache.nextGeneration();
-        if (options.stop && options.stop->load() != 0) {
-            summary.interruptedBy = options.stop->load();
-            break;
-        }
-        Pending p;
-        p.report.frame = f;
-        p.t0 = clock_type::now();
-        if (options.skipExisting && allOutputsExist(exec, eval, f)) {
-            p.report.skipped = true;
-        } else {
-            // This frame's graph evaluates while the previous frame encodes.
-            try {
-                for (int w : exec.outputs)
-                    if (std::function<void()> write = eval.prepare(w, f))
-                        p.writes.push_back([&, write = std::move(write), path = exec.nodes[size_t(w)].path] {
-                            const auto t0 = clock_type::now();
-                            write();
-                            const std::lock_guard lock(writeSecondsMutex);
-                            summary.writeSeconds[path] += since(t0);
-                        });
-            } catch (const Error& e) {
-                p.report.ok = false;
-                p.report.error = e.what();
-                p.writes.clear();
-            }
-            if (options.planCache)
-                cache.evictIf([&](const Hash& key, uint64_t used) {
-                    const auto it = lastNeed.find(key);
-                    return it != lastNeed.end() ? it->second <= index : used + 1 < generation;
-                });
-        }
-        if (inFlight) {
-            finish(*inFlight);
-            inFlight.reset();
-        }
-        if (halt) break;  // the previous frame failed: this one is dropped, as if never begun
-        for (std::function<void()>& w : p.writes)
-            p.running.push_back(std::async(options.overlapEncode ? std::launch::async : std::launch::deferred, std::move(w)));
-        inFlight = std::move(p);
-        if (!options.overlapEncode || !inFlight->report.ok) {
-            finish(*inFlight);
-            inFlight.reset();
-            if (halt) break;
-        }
-    }
-    // A frame in flight is finished, also when the render stops early: every write is atomic.
-    if (inFlight) finish(*inFlight);
+    FrameLoop(options, exec, eval, cache, frames, onFrame, summary).run();
     summary.seconds = since(start);
     const Cache::Stats s = cache.stats();
     summary.cacheHits = s.hits;
