@@ -15,6 +15,7 @@
 #include "graph/evaluator.h"
 #include "graph/format.h"
 #include "graph/registry.h"
+#include "nodes/shadow_map.h"
 
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
@@ -101,6 +102,7 @@ void interactive(benchmark::State& state, const std::string& param)
         quiet = cache.stats().evictions > 0 && pixel_memory::stats().mapped == fresh ? quiet + 1 : 0;
     }
     double recomputed = 0;
+    const long mapsBefore = shadow::ShadowMap::renders();
     std::vector<double> ms;
     std::map<std::string, double> nodeSeconds;
     for (auto _ : state) {
@@ -124,6 +126,8 @@ void interactive(benchmark::State& state, const std::string& param)
     state.counters["edit_median_ms"] = ms[ms.size() / 2];
     state.counters["edit_p90_ms"] = ms[ms.size() * 9 / 10];
     state.counters["nodes_recomputed"] = benchmark::Counter(recomputed, benchmark::Counter::kAvgIterations);
+    // Shadow maps rendered per edit: none for an edit of the receivers alone (a wall's distance).
+    state.counters["maps_rendered"] = benchmark::Counter(double(shadow::ShadowMap::renders() - mapsBefore), benchmark::Counter::kAvgIterations);
     state.counters["pixels"] = double(w) * h;
 }
 
