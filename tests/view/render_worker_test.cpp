@@ -2,6 +2,7 @@
 // wins, waiting requests are dropped and a running one is cancelled; proxies come back smaller.
 #include "apps/kage-view/model/document.h"
 #include "apps/kage-view/model/render_worker.h"
+#include "core/image_io.h"
 #include "graph/format.h"
 #include "graph/registry.h"
 #include "graph/testing.h"
@@ -46,6 +47,39 @@ TEST(RenderWorker, RendersWhatTheEngineRenders)
     ASSERT_TRUE(res->stats);
     EXPECT_EQ(res->stats->count, 48 * 24);  // alpha 0.5 counts as opaque
     EXPECT_FALSE(w.take()) << "a result is taken once";
+}
+
+// The controls also measure the source at the frame shown; a source with nothing there does not
+// fail a picture that does not need it.
+TEST(RenderWorker, ASourceMissingAtTheFrameShownLeavesThePictureAndTheReferenceStatistics)
+{
+    kage::testing::TempDir tmp("worker_gap");
+    const Image drawn = kage::testing::filled(16, 8, {2, 2, 6, 6}, 1, 1, 1, 1);
+    for (int f = 1; f <= 3; ++f) writeImage(tmp.file("walk." + std::to_string(f) + ".png"), {{"", &drawn}});
+    const std::string text = R"({"kage": 1, "nodes": {
+      "bg": {"type": "Constant", "params": {"width": 16, "height": 8}},
+      "character": {"type": "Read", "params": {"file": "walk.#.png"}}}})";
+    RenderWorker w(Registry::global());
+    RenderRequest r;
+    r.graph = std::make_shared<const Graph>(parseGraph(text, tmp.file("g.kage"), Registry::global()));
+    r.node = "bg";
+    r.frame = 5;
+    r.measure = "character";
+    w.request(r);
+    ASSERT_TRUE(w.waitIdle(30));
+    const auto res = w.take();
+    ASSERT_TRUE(res);
+    ASSERT_TRUE(res->image) << res->error;
+    ASSERT_TRUE(res->stats);
+    EXPECT_EQ(res->stats->count, 16);
+    EXPECT_FALSE(res->nowStats);
+    // Where the source has the frame, it is measured there.
+    r.frame = 2;
+    w.request(r);
+    ASSERT_TRUE(w.waitIdle(30));
+    const auto again = w.take();
+    ASSERT_TRUE(again && again->nowStats);
+    EXPECT_EQ(again->nowStats->count, 16);
 }
 
 TEST(RenderWorker, ErrorsComeBackAsMessages)

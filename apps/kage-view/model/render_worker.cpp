@@ -130,7 +130,17 @@ RenderResult RenderWorker::render(uint64_t id, const RenderRequest& r, bool& can
             const ImagePtr img = full.pullImage(s, ref, 0);
             out.stats = measureAlpha(*img);
             out.statsFrame = img->frame();
-            out.nowStats = r.frame == ref ? out.stats : measureAlpha(*full.pullImage(s, r.frame, 0));
+            // The frame shown, for a tracking light and the drawn foot and tip. A source with nothing
+            // at this frame (a gap in its sequence) leaves them as at the reference: the picture
+            // asked for may not need it.
+            if (r.frame == ref) {
+                out.nowStats = out.stats;
+            } else {
+                try {
+                    out.nowStats = measureAlpha(*full.pullImage(s, r.frame, 0));
+                } catch (const Error&) {
+                }
+            }
         }
     } catch (const Cancelled&) {
         cancelled = true;
