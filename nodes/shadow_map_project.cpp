@@ -175,9 +175,10 @@ private:
         in.receiverMatte = ctx.connected(kReceiverMatte);
         for (int k = 0; k < kOtherLayers; ++k)
             if (ctx.connected(otherInputs_[size_t(k)])) in.otherLayers.push_back(k);
+        // Only the scene's own errors want the node's name: the measurements fail with theirs.
         try {
             return resolveScene(ctx, p_, in);
-        } catch (const Error& e) {
+        } catch (const SceneError& e) {
             ctx.fail(e.what());
         }
     }

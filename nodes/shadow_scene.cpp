@@ -12,7 +12,7 @@ namespace kage::shadow {
 
 namespace {
 
-[[noreturn]] void fail(const std::string& message) { throw Error(message); }
+[[noreturn]] void fail(const std::string& message) { throw SceneError(message); }
 
 std::string number(double x) { return std::to_string(x); }
 

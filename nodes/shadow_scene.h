@@ -9,6 +9,7 @@
 // The parameters are declared by ShadowMapProject (nodes/shadow_map_project.cpp) into
 // SceneParams, and read through a ParamSource: the evaluator's Context in the node, a document's
 // values in the viewer.
+#include "core/error.h"
 #include "graph/node_type.h"
 #include "nodes/shadow_geometry.h"
 #include "nodes/shadow_map.h"
@@ -122,8 +123,16 @@ struct Scene {
     bool soft() const { return ext.contactSoftness > 0 || ext.softRadius > 0 || ext.lightRadius > 0; }
 };
 
-// The scene at `p`'s frame. Throws kage::Error naming the parameter when the values make no
-// scene (a declination outside (0, 180), a layer behind the camera, an odd overhead_lights).
+// Values that make no scene: the message names the parameter. Its own type, so that a caller
+// can tell it from what SceneInputs' measurements throw (a failed input, a cancelled render).
+class SceneError : public Error {
+public:
+    using Error::Error;
+};
+
+// The scene at `p`'s frame. Throws SceneError when the values make no scene (a declination
+// outside (0, 180), a layer behind the camera, an odd overhead_lights); what SceneInputs'
+// functions throw passes through.
 Scene resolveScene(const ParamSource& p, const SceneParams& h, const SceneInputs& in);
 
 // The lights the general path casts from: each light of the scene (each virtual light), or

@@ -124,3 +124,30 @@ TEST(ShadowScene, OnlyShadowMapProjectHasSceneParameters)
     EXPECT_TRUE(sceneParams(*Registry::global().find("ShadowMapProject")));
     EXPECT_FALSE(sceneParams(*Registry::global().find("Blur")));
 }
+
+// The node names itself once in the scene's errors, and what its measurements throw passes
+// through untouched: a failed input keeps its own message, a cancelled render stays cancelled.
+TEST(ShadowScene, TheNodeNamesItselfOnceAndLetsMeasurementsFailAsThemselves)
+{
+    kage::testing::NodeHarness empty("ShadowMapProject");
+    empty.input("occluder", kage::testing::filled(32, 32, {0, 0, 32, 32}, 0, 0, 0, 0));
+    try {
+        empty.evaluate();
+        FAIL();
+    } catch (const Error& e) {
+        const std::string what = e.what();
+        EXPECT_EQ(what.find("node 'subject' at frame 1: reference frame 1 has no pixel"), 0u) << what;
+    }
+    kage::testing::NodeHarness bad("ShadowMapProject");
+    bad.input("occluder", kage::testing::filled(32, 32, {8, 8, 16, 30}, 1, 1, 1, 1)).set("declination", "0");
+    try {
+        bad.evaluate();
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_EQ(std::string(e.what()).find("node 'subject' at frame 1: parameter 'declination'"), 0u) << e.what();
+    }
+    kage::testing::NodeHarness cancelled("ShadowMapProject");
+    cancelled.input("occluder", kage::testing::filled(32, 32, {8, 8, 16, 30}, 1, 1, 1, 1));
+    cancelled.input("source", [](double) -> Image { throw Cancelled(); });
+    EXPECT_THROW(cancelled.evaluate(), Cancelled);
+}

@@ -33,7 +33,7 @@ std::optional<double> effectiveAuto(ViewApp& app, const std::string& node, const
     try {
         const ShadowRig rig = makeRig(ShadowParams(app.doc(), node, app.doc().frame()), v.statsFrame.width(), v.statsFrame.height(), *v.stats, v.nowStats);
         return effectiveValue(rig, param);
-    } catch (const Error&) {
+    } catch (const shadow::SceneError&) {
         return std::nullopt;  // values that make no scene: the node's own error says why
     }
 }

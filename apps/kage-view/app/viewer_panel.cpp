@@ -89,7 +89,7 @@ void drawShadowControls(ViewApp& app, const std::string& node, ImVec2 canvasPos,
     ShadowRig rig;
     try {
         rig = makeRig(p, W, H, *v.stats, v.nowStats);
-    } catch (const Error& e) {
+    } catch (const shadow::SceneError& e) {
         // The node's own error (a layer behind the camera, say): no scene to draw handles on.
         ImGui::SetCursorScreenPos({canvasPos.x + 8, canvasPos.y + canvasSize.y - 24});
         ImGui::TextDisabled("shadow controls: %s", e.what());
