@@ -41,6 +41,8 @@ std::vector<int> parseFrames(const std::string& text)
         if (dash == std::string::npos) {
             int f;
             if (!parseInt(part, f)) bad("is not a frame number or a range like 1-10 or 1-100x2");
+            // Single frames count toward the cap too: a range just under it, then a few more.
+            if (out.size() + 1 > maxFrames) bad("has more than a million frames");
             out.push_back(f);
         } else {
             const std::string a = part.substr(0, dash);

@@ -141,3 +141,16 @@ TEST(ExpandFramePattern, EveryRunIsReplaced)
 {
     EXPECT_EQ(expandFramePattern("shot_##/walk.####.png", 5), "shot_05/walk.0005.png");
 }
+
+// The cap counts every frame of the list: a range just under it followed by single frames
+// (fuzz_frames found "-40,1000001-3,1,3,1000" giving 1,000,003 frames).
+TEST(ParseFrames, SingleFramesCountTowardTheCap)
+{
+    EXPECT_EQ(parseFrames("1-999999,5").size(), 1000000u);
+    try {
+        parseFrames("-40,1000001-3,1,3,1000");
+        FAIL() << "a list of 1,000,003 frames was accepted";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("more than a million frames"), std::string::npos) << e.what();
+    }
+}
