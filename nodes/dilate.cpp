@@ -6,6 +6,8 @@
 // colour of the pixel (inside) or of the inside pixel at its nearest edge (outside), times the
 // coverage, so a grown matte carries its edge colour out. The level set is what moves: a matte of
 // alpha 0.8 comes out opaque.
+// Erode is the same node with the sign turned: `size` pixels in (negative: out), as the matte
+// tools of Nuke and Natron name the two, so a graph says which way it means.
 #include "core/distance.h"
 #include "core/parallel.h"
 #include "graph/evaluator.h"
@@ -21,12 +23,19 @@ enum class Channels { Alpha, Rgba };
 
 int reach(double size) { return int(std::ceil(std::abs(size))); }
 
-class Dilate final : public NodeType {
-    const Param<double> size_ = add(inPixels(floatParam("size", 0, -1000, 1000, "pixels the matte's edge moves out (negative: in); 0 passes the input through")));
+// Sign +1: Dilate (size moves the edge out); -1: Erode (size moves it in).
+template <int Sign>
+class MatteDistance final : public NodeType {
+    const Param<double> size_ = add(inPixels(floatParam("size", 0, -1000, 1000,
+                                                        Sign > 0 ? "pixels the matte's edge moves out (negative: in); 0 passes the input through"
+                                                                 : "pixels the matte's edge moves in (negative: out); 0 passes the input through")));
     const Param<Channels> channels_ = add(enumParam("channels", {"alpha", "rgba"}, Channels::Rgba, "alpha alone (RGB as it is), or the premultiplied colour with it"));
 
 public:
-    Dilate() : NodeType("Dilate", 1, "Grows (or, negative, shrinks) a matte's edge by an exact Euclidean distance, anti-aliased.")
+    MatteDistance()
+        : NodeType(Sign > 0 ? "Dilate" : "Erode", 1,
+                   Sign > 0 ? "Grows (or, negative, shrinks) a matte's edge by an exact Euclidean distance, anti-aliased."
+                            : "Shrinks (or, negative, grows) a matte's edge by an exact Euclidean distance, anti-aliased.")
     {
         addInput({"in", imagePort, false, "the matte, or a premultiplied image"});
         addOutput({"out", imagePort, false, "the grown or shrunk image"});
@@ -43,7 +52,7 @@ public:
     Result compute(const Context& ctx, int) const override
     {
         const ImagePtr in = ctx.inputImage(0);
-        const double size = ctx.get(size_);
+        const double size = Sign * ctx.get(size_);  // out from the edge
         const bool rgba = ctx.get(channels_) == Channels::Rgba;
         const Box2i inWin = intersect(in->dataWindow(), ctx.region());
         // Coverage reaches ceil(size) pixels past the data window's edge; RGB kept as it is needs
@@ -74,6 +83,10 @@ public:
 
 } // namespace
 
-void registerDilate(Registry& r) { r.add(std::make_unique<Dilate>()); }
+void registerDilate(Registry& r)
+{
+    r.add(std::make_unique<MatteDistance<+1>>());
+    r.add(std::make_unique<MatteDistance<-1>>());
+}
 
 } // namespace kage

@@ -80,6 +80,7 @@ const std::map<std::string, Setup>& setups()
         {"Crop", {{{"box_min", "[6, 5]"}, {"box_max", "[50, 40]"}, {"softness", "3"}, {"reformat", "true"}}, {"in"}}},
         {"DepthComposite", {{}, {"character", "other"}}},
         {"Dilate", {{{"size", "3.5"}}, {"in"}}},
+        {"Erode", {{{"size", "2.5"}}, {"in"}}},
         {"EdgeBlur", {{{"size", "2"}, {"edge_width", "3"}, {"falloff", "2"}}, {"in"}}},
         {"Merge", {{{"operation", "atop"}, {"mix", "0.8"}}, {"A", "mask"}}},
         {"Multiplane", {{{"pan", "[5.5, -3]"}, {"zoom", "1.1"}, {"camera_distance", "300"}, {"distance_1", "150"}, {"width", "64"}, {"height", "48"}, {"filter", "lanczos3"}}, {"layer0", "layer1"}}},
