@@ -9,6 +9,14 @@
 //   (interactive/light_azimuth_proxy: 4K at the viewer's 1/2 and 1/4 proxy;
 //    interactive/light_azimuth_threads: 1080p on one thread and on two)
 //   build/release/bench/kage_bench --benchmark_filter=coverage
+// multiplane_light: the multiplane example (examples/multiplane.kage, SuperTux's art) at frame 12,
+// the light of Tux's shadow edited and the finished picture pulled: at the shot's 1280 x 720 and
+// with the camera's frame (and Tux's layer) at 1920 x 1080.
+//   build/release/bench/kage_bench --benchmark_filter=multiplane_light
+// viewer: a light edit as kage-view shows it in a 1600 x 1000 window (its model's proxyForZoom and
+// requestRegion, as the app calls them), the frame fitted to the window or at 1:1 zoom on its
+// centre, at 1920 x 1080, 3840 x 2160 and 7680 x 4320.
+//   build/release/bench/kage_bench --benchmark_filter=viewer
 #include "core/cache.h"
 #include "core/image_io.h"
 #include "core/pixel_memory.h"
@@ -16,6 +24,8 @@
 #include "graph/format.h"
 #include "graph/registry.h"
 #include "nodes/shadow_map.h"
+
+#include "apps/kage-view/model/view_region.h"
 
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
@@ -59,6 +69,63 @@ std::string shotText(const std::string& frames, int w, int h)
 }})";
 }
 
+// Times `edits` as a drag does: warms the cache to its steady state, then each iteration makes one
+// edit (not timed: setting a parameter and compiling), pulls `what` over `region` (the whole
+// frame when empty) at `proxy`, and records the pull's time; the median and 90th percentile are
+// the figures.
+struct DragTimes {
+    std::vector<double> ms;
+    double recomputed = 0;
+    std::map<std::string, double> nodeSeconds;
+};
+
+template <class Edit>
+DragTimes timeDrag(benchmark::State& state, Graph& graph, const std::string& what, double frame, int proxy,
+                   std::optional<Box2i> region, Edit edit)
+{
+    Cache cache(size_t(1) << 30);  // the viewer's budget (RenderWorker)
+    ExecGraph exec = compile(graph, Registry::global());
+    auto pull = [&](Evaluator& e) {
+        e.setProxy(proxy);
+        const Source s = *exec.resolve(what);
+        return region ? e.pullImage(s, frame, view::atProxy(*region, proxy)) : e.pullImage(s, frame, 0);
+    };
+    {
+        Evaluator warm(exec, cache);
+        pull(warm);
+    }
+    // A drag's steady state: the cache is full of earlier edits' results and evicts the oldest,
+    // whose blocks the pixel pool hands to the next edit. Until then every result takes fresh
+    // memory from the kernel (first_write shows what that costs), as in a drag's first second.
+    // Warm until three edits in a row took no fresh block (or 400 edits).
+    for (int i = 0, quiet = 0; i < 400 && quiet < 3; ++i) {
+        const size_t fresh = pixel_memory::stats().mapped;
+        edit();
+        exec = compile(graph, Registry::global());
+        Evaluator e(exec, cache);
+        pull(e);
+        quiet = cache.stats().evictions > 0 && pixel_memory::stats().mapped == fresh ? quiet + 1 : 0;
+    }
+    DragTimes t;
+    for (auto _ : state) {
+        edit();
+        exec = compile(graph, Registry::global());
+        const auto start = std::chrono::steady_clock::now();
+        Evaluator eval(exec, cache);
+        benchmark::DoNotOptimize(pull(eval));
+        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        state.SetIterationTime(s);
+        t.ms.push_back(s * 1e3);
+        for (const auto& [path, n] : eval.computeCounts()) t.recomputed += n;
+        for (const auto& [path, seconds] : eval.computeSeconds()) t.nodeSeconds[path] += seconds;
+    }
+    std::sort(t.ms.begin(), t.ms.end());
+    state.counters["edit_median_ms"] = t.ms[t.ms.size() / 2];
+    state.counters["edit_p90_ms"] = t.ms[t.ms.size() * 9 / 10];
+    state.counters["nodes_recomputed"] = benchmark::Counter(t.recomputed, benchmark::Counter::kAvgIterations);
+    return t;
+}
+
 // range(2), when given: the proxy factor (1, 2, 4); range(3): the threads (0 for every core).
 void interactive(benchmark::State& state, const std::string& param)
 {
@@ -70,7 +137,6 @@ void interactive(benchmark::State& state, const std::string& param)
     // A receiver edit: a wall behind the character moves, the light and the character stay, so
     // the shadow map is reused (the shadow is computed on the general path, which a wall needs).
     if (param == "wall_distance") applySet(graph, Registry::global(), "shadow.wall=true");
-    Cache cache(size_t(1) << 30);  // the viewer's budget (RenderWorker)
     double value = 0;
     auto edit = [&]() {
         value += 1;
@@ -81,53 +147,82 @@ void interactive(benchmark::State& state, const std::string& param)
         else v = std::to_string(1 + std::fmod(value, 4.0) + value * 1e-6);
         applySet(graph, Registry::global(), "shadow." + param + "=" + v);
     };
-    ExecGraph exec = compile(graph, Registry::global());
-    const Source preview = *exec.resolve("preview");
-    {
-        Evaluator warm(exec, cache);
-        warm.setProxy(proxy);
-        warm.pullImage(preview, 1, 0);  // cache warm: Read, AlphaSimplify, background
-    }
-    // A drag's steady state: the cache is full of earlier edits' results and evicts the oldest,
-    // whose blocks the pixel pool hands to the next edit. Until then every result takes fresh
-    // memory from the kernel (first_write shows what that costs), as in a drag's first second.
-    // Warm until three edits in a row took no fresh block (or 400 edits).
-    for (int i = 0, quiet = 0; i < 400 && quiet < 3; ++i) {
-        const size_t fresh = pixel_memory::stats().mapped;
-        edit();
-        exec = compile(graph, Registry::global());
-        Evaluator e(exec, cache);
-        e.setProxy(proxy);
-        e.pullImage(preview, 1, 0);
-        quiet = cache.stats().evictions > 0 && pixel_memory::stats().mapped == fresh ? quiet + 1 : 0;
-    }
-    double recomputed = 0;
     const long mapsBefore = shadow::ShadowMap::renders();
-    std::vector<double> ms;
-    std::map<std::string, double> nodeSeconds;
-    for (auto _ : state) {
-        edit();
-        exec = compile(graph, Registry::global());
-        const auto start = std::chrono::steady_clock::now();
-        Evaluator eval(exec, cache);
-        eval.setProxy(proxy);
-        benchmark::DoNotOptimize(eval.pullImage(preview, 1, 0));
-        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        state.SetIterationTime(s);
-        ms.push_back(s * 1e3);
-        for (const auto& [path, n] : eval.computeCounts()) recomputed += n;
-        for (const auto& [path, seconds] : eval.computeSeconds()) nodeSeconds[path] += seconds;
-    }
+    const DragTimes t = timeDrag(state, graph, "preview", 1, proxy, std::nullopt, edit);
     // With the threads given: each node's own time per edit, to see which scales and which not.
     if (state.range(3) > 0)
-        for (const auto& [path, seconds] : nodeSeconds)
-            state.counters[path + "_ms"] = 1e3 * seconds / double(ms.size());
-    std::sort(ms.begin(), ms.end());
-    state.counters["edit_median_ms"] = ms[ms.size() / 2];
-    state.counters["edit_p90_ms"] = ms[ms.size() * 9 / 10];
-    state.counters["nodes_recomputed"] = benchmark::Counter(recomputed, benchmark::Counter::kAvgIterations);
+        for (const auto& [path, seconds] : t.nodeSeconds)
+            state.counters[path + "_ms"] = 1e3 * seconds / double(t.ms.size());
     // Shadow maps rendered per edit: none for an edit of the receivers alone (a wall's distance).
     state.counters["maps_rendered"] = benchmark::Counter(double(shadow::ShadowMap::renders() - mapsBefore), benchmark::Counter::kAvgIterations);
+    state.counters["pixels"] = double(w) * h;
+}
+
+// A light edit as the viewer shows it: range(2) 0 fitted to a 1600 x 1000 window, 1 at 1:1 zoom
+// on the frame's centre. The proxy and the region are the viewer's own (view_region.h).
+void viewer(benchmark::State& state)
+{
+    const int w = int(state.range(0)), h = int(state.range(1));
+    const bool fitted = state.range(2) == 0;
+    constexpr int windowW = 1600, windowH = 1000;
+    const Box2i frame{0, 0, w, h};
+    const float zoom = fitted ? std::min(float(windowW) / w, float(windowH) / h) : 1.0f;
+    const int proxy = view::proxyForZoom(zoom);
+    // The frame's pixels under the window, centred: all of the frame and a band beyond it
+    // fitted, the window's worth about the centre at 1:1.
+    const int vw = int(windowW / zoom), vh = int(windowH / zoom);
+    const Box2i visible{(w - vw) / 2, (h - vh) / 2, (w - vw) / 2 + vw, (h - vh) / 2 + vh};
+    const Box2i region = view::requestRegion(visible, frame);
+    Graph graph = parseGraph(shotText(characterFrames(w, h), w, h), "bench.kage", Registry::global());
+    double value = 0;
+    auto edit = [&]() {
+        value += 1;
+        applySet(graph, Registry::global(), "shadow.light_azimuth=" + std::to_string(20 + std::fmod(value, 40.0) + value * 1e-6));
+    };
+    timeDrag(state, graph, "preview", 1, proxy, region, edit);
+    state.counters["proxy"] = proxy;
+    state.counters["region_pixels"] = double(region.area());
+    state.counters["computed_pixels"] = double(view::atProxy(region, proxy).area());
+}
+
+// The multiplane example, copied with its art into a folder laid out as the source tree is
+// (examples/ beside render/example-art/), once.
+std::string multiplaneExample()
+{
+    const fs::path dir = fs::temp_directory_path() / "kage_bench_multiplane";
+    const fs::path graph = dir / "examples" / "multiplane.kage";
+    if (!fs::exists(dir / "render" / "example-art" / "snow-ground.png") || !fs::exists(graph)) {
+        fs::create_directories(dir / "examples");
+        fs::copy_file(fs::path(KAGE_SOURCE_DIR) / "examples" / "multiplane.kage", graph, fs::copy_options::overwrite_existing);
+        const std::string cmd = std::string(KAGE_SOURCE_DIR) + "/scripts/extract-example-art.sh '" + (dir / "render" / "example-art").string() + "' > /dev/null";
+        if (std::system(cmd.c_str()) != 0) throw std::runtime_error("scripts/extract-example-art.sh failed (is supertux-data installed? scripts/setup.sh installs it)");
+    }
+    return graph.string();
+}
+
+// range(0) x range(1): the camera's frame; at 1920 x 1080 Tux's layer and the vignette grow with it
+// (the plates are what they are: the camera sees more of them).
+void multiplane_light(benchmark::State& state)
+{
+    const int w = int(state.range(0)), h = int(state.range(1));
+    Graph graph = loadGraph(multiplaneExample(), Registry::global());
+    const auto set = [&](const std::string& a) { applySet(graph, Registry::global(), a); };
+    if (w != 1280 || h != 720) {
+        const double s = double(h) / 720;
+        for (const char* node : {"camera", "tux_canvas"}) {
+            set(std::string(node) + ".width=" + std::to_string(w));
+            set(std::string(node) + ".height=" + std::to_string(h));
+        }
+        set("vignette.center=[" + std::to_string(w / 2.0) + ", " + std::to_string(h / 2.0) + "]");
+        set("vignette.radius=" + std::to_string(900 * s));
+    }
+    double value = 0;
+    auto edit = [&]() {
+        value += 1;
+        set("tux_shadow.light_azimuth=" + std::to_string(140 + std::fmod(value, 40.0) + value * 1e-6));
+    };
+    const DragTimes t = timeDrag(state, graph, "picture", 12, 1, std::nullopt, edit);
+    for (const auto& [path, seconds] : t.nodeSeconds) state.counters[path + "_ms"] = 1e3 * seconds / double(t.ms.size());
     state.counters["pixels"] = double(w) * h;
 }
 
@@ -217,5 +312,9 @@ BENCHMARK_CAPTURE(interactive, blur_sigma, std::string("blur_sigma"))->Apply(siz
 BENCHMARK_CAPTURE(interactive, wall_distance, std::string("wall_distance"))->Apply(sizes);
 BENCHMARK_CAPTURE(interactive, light_azimuth_proxy, std::string("light_azimuth"))->Apply(proxies);
 BENCHMARK_CAPTURE(interactive, light_azimuth_threads, std::string("light_azimuth"))->Apply(threads);
+BENCHMARK(viewer)
+    ->Args({1920, 1080, 0})->Args({3840, 2160, 0})->Args({7680, 4320, 0})->Args({3840, 2160, 1})->Args({7680, 4320, 1})
+    ->ArgNames({"w", "h", "one_to_one"})->Iterations(40)->Unit(benchmark::kMillisecond)->UseManualTime();
+BENCHMARK(multiplane_light)->Args({1280, 720})->Args({1920, 1080})->ArgNames({"w", "h"})->Iterations(40)->Unit(benchmark::kMillisecond)->UseManualTime();
 
 BENCHMARK_MAIN();

@@ -47,8 +47,14 @@ void NodeType::hashParamsAndInputs(const Context& ctx, Hasher& h) const
     h.append(name_).append(version_);
     for (size_t i = 0; i < params_.size(); ++i) hashValue(h, params_[i].type, ctx.value(int(i)));
     for (size_t i = 0; i < inputs_.size(); ++i) {
-        if (ctx.connected(int(i))) h.append(ctx.inputHash(int(i)));
-        else h.append("unconnected");
+        if (!ctx.connected(int(i))) {
+            h.append("unconnected");
+        } else if (inputs_[i].frameOnly) {
+            const Box2i f = ctx.inputFormat(int(i));
+            h.append("frame").append(f.x0).append(f.y0).append(f.x1).append(f.y1);
+        } else {
+            h.append(ctx.inputHash(int(i)));
+        }
     }
 }
 

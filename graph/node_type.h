@@ -84,6 +84,9 @@ struct PortSpec {
     std::string type = imagePort;
     bool optional = false;
     std::string doc;
+    // Only the input's frame is read (a generator's `format` input): the node's hash takes that
+    // frame, not the input's hash, so an edit upstream that leaves the frame alone changes nothing.
+    bool frameOnly = false;
 };
 
 struct FrameRange {

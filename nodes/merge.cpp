@@ -57,19 +57,38 @@ Box2i mergedWindow(Op op, const Box2i& a, const Box2i& b)
     }
 }
 
-// The rows of the output: A, B and the mask read into rows of the output's width (zero outside
-// their data windows), merged, and blended back towards B by the mix and the mask.
+// Row y of `img` over columns [x0, x1): a pointer into the image where its data window covers
+// them, else those columns copied into `scratch` (zero outside the window).
+const float* span(const Image& img, int y, int x0, int x1, std::vector<float>& scratch)
+{
+    const Box2i& w = img.dataWindow();
+    if (y >= w.y0 && y < w.y1 && x0 >= w.x0 && x1 <= w.x1) return img.pixel(x0, y);
+    scratch.resize(size_t(x1 - x0) * 4);
+    img.copyRow(y, x0, x1, scratch.data());
+    return scratch.data();
+}
+
+// The rows of the output: A, B and the mask as rows of the output's width (read in place where
+// their windows cover the row, else copied with zeros outside them), merged, and blended back
+// towards B by the mix and the mask.
 template <Op op>
 void run(const Image& a, const Image& b, const Image* mask, float mix, Image& out)
 {
     const Box2i win = out.dataWindow();
     const size_t n = size_t(win.width()) * 4;
     kage::parallelFor(win.y0, win.y1, [&](int y) {
-        std::vector<float> A(n), B(n), M(mask ? n : 0);
-        a.copyRow(y, win.x0, win.x1, A.data());
-        b.copyRow(y, win.x0, win.x1, B.data());
-        if (mask) mask->copyRow(y, win.x0, win.x1, M.data());
+        // One row's scratch a thread, kept: a row of a large frame would otherwise be
+        // allocated and zeroed three times a row.
+        thread_local std::vector<float> sa, sb, sm;
+        const float* A = span(a, y, win.x0, win.x1, sa);
+        const float* B = span(b, y, win.x0, win.x1, sb);
         float* o = out.row(y);
+        if (!mask && mix == 1) {
+            for (size_t i = 0; i < n; i += 4)
+                for (size_t c = 0; c < 4; ++c) o[i + c] = merged<op>(A[i + c], B[i + c], A[i + 3], B[i + 3]);
+            return;
+        }
+        const float* M = mask ? span(*mask, y, win.x0, win.x1, sm) : nullptr;
         for (size_t i = 0; i < n; i += 4) {
             const float m = mask ? mix * M[i + 3] : mix;
             for (size_t c = 0; c < 4; ++c) {

@@ -62,7 +62,7 @@ public:
         for (int i = 0; i < kLayers; ++i)
             addInput({"layer" + std::to_string(i), imagePort, true,
                       "a layer of artwork (premultiplied RGBA), its frame centred on the output's, at distance_" + std::to_string(i)});
-        addInput({"format", imagePort, true, "gives the output frame (its pixels are not used); unconnected, width x height"});
+        addInput({"format", imagePort, true, "gives the output frame (its pixels are not used); unconnected, width x height", true});
         addOutput({"out", imagePort, false, "the layers as the camera sees them, far to near"});
     }
 
@@ -101,22 +101,41 @@ public:
 
     Box2i format(const Context& ctx) const override { return outputFrame(ctx); }
 
+    // The layers are composited far to near, each over the composite of those behind it, which
+    // is kept as a side result (Context::memo) keyed by what it is made of: the layers behind an
+    // edited one come from the cache. A drag on the nearest layer (a character's shadow) then
+    // resamples and composites that layer alone, not every plate of the stand again.
     Result compute(const Context& ctx, int) const override
     {
         const Box2i frame = outputFrame(ctx);
         const Filter f = ctx.get(filter_);
         const std::vector<Layer> ls = layers(ctx);
-        std::vector<ImagePtr> in;
-        Box2i win;
+        const Box2i region = ctx.region();
+        // Layer i resampled over the part of the region its pixels reach.
+        const auto resampled = [&](const Layer& l) {
+            const ImagePtr in = ctx.inputImage(l.input, ctx.frame(), layerRegion(ctx, l));
+            Box2i win;
+            for (const Affine& m : l.maps) win = unite(win, affineWindow(m, f, in->dataWindow()));
+            return resampleAffine(*in, l.maps, f, frame, intersect(win, region));
+        };
+        if (ls.empty()) return Result::image(Image(frame, Box2i{}));
+        if (ls.size() == 1) return Result::image(resampled(ls[0]));
+        Hasher key;
+        key.append("Multiplane: the layers up to one").append(version()).append(int(f)).append(ctx.proxy());
+        for (const Box2i& b : {frame, region}) key.append(b.x0).append(b.y0).append(b.x1).append(b.y1);
+        std::shared_ptr<const Image> below;
         for (const Layer& l : ls) {
-            in.push_back(ctx.inputImage(l.input, ctx.frame(), layerRegion(ctx, l)));
-            for (const Affine& m : l.maps) win = unite(win, affineWindow(m, f, in.back()->dataWindow()));
+            key.append(l.input).append(ctx.inputHash(l.input));
+            for (const Affine& m : l.maps) key.append(m.a).append(m.b).append(m.c).append(m.d).append(m.e).append(m.f);
+            below = ctx.memo<Image>(key.finish(), [&] {
+                Image layer = resampled(l);
+                if (!below) return layer;
+                Image out = below->windowed(unite(below->dataWindow(), layer.dataWindow()));
+                over(layer, out);
+                return out;
+            });
         }
-        win = intersect(win, ctx.region());
-        if (ls.size() == 1) return Result::image(resampleAffine(*in[0], ls[0].maps, f, frame, win));
-        Image out(frame, win);
-        for (size_t i = 0; i < ls.size(); ++i) over(resampleAffine(*in[i], ls[i].maps, f, frame, win), out);
-        return Result::image(std::move(out));
+        return Result{below, below->bytes(), std::nullopt};
     }
 
 private:

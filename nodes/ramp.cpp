@@ -101,7 +101,7 @@ class Ramp final : public NodeType {
 public:
     Ramp() : NodeType("Ramp", 1, "A linear or radial gradient between two colours with alpha, premultiplied.")
     {
-        addInput({"format", imagePort, true, "gives the frame (its pixels are not used); unconnected, width x height"});
+        addInput({"format", imagePort, true, "gives the frame (its pixels are not used); unconnected, width x height", true});
         addOutput({"out", imagePort, false, "the gradient"});
     }
 

@@ -80,7 +80,7 @@ class Shape final : public NodeType {
 public:
     Shape() : NodeType("Shape", 1, "A rectangle or an ellipse with an anti-aliased, optionally soft edge, premultiplied; or its inverse.")
     {
-        addInput({"format", imagePort, true, "gives the frame (its pixels are not used); unconnected, width x height"});
+        addInput({"format", imagePort, true, "gives the frame (its pixels are not used); unconnected, width x height", true});
         addOutput({"out", imagePort, false, "the shape"});
     }
 

@@ -172,6 +172,42 @@ TEST(Multiplane, APlateWiderThanTheFrameIsReadOnlyWhereTheCameraLooks)
     EXPECT_LT(worstShifted(*out, whole, 416, {0, 0, W, H}), 1e-6);
 }
 
+TEST(Multiplane, AnEditOfTheNearestLayerTakesTheLayersBehindItFromTheCache)
+{
+    // The plate behind, a soft ellipse in front: moving the ellipse composites it over the plate's
+    // part as it was, kept with what it is made of; the plate is neither asked for nor resampled
+    // again, and the picture is the one a cold cache computes.
+    Registry registry(&Registry::global());
+    registry.add(std::make_unique<CountingPlate>());
+    const std::string text = R"({"kage": 1, "nodes": {
+      "plate": {"type": "test_CountingPlate"},
+      "near": {"type": "Shape", "params": {"type": "ellipse", "center": [30, 20], "size": [20, 14], "softness": 3, "width": 64, "height": 48}},
+      "camera": {"type": "Multiplane", "inputs": {"layer0": "plate", "layer1": "near"},
+                 "params": {"width": 64, "height": 48, "filter": "bilinear", "pan": [37.5, 0], "distance_0": 200, "distance_1": 10}}}})";
+    Graph g = parseGraph(text, "stand.kage", registry);
+    Cache cache;
+    const auto pull = [&](Cache& c) {
+        const ExecGraph exec = compile(g, registry);
+        return Evaluator(exec, c).pullImage(*exec.resolve("camera"), 1);
+    };
+    platePixels = 0;
+    const ImagePtr before = pull(cache);
+    const long read = platePixels;
+    EXPECT_GT(read, 0);
+    applySet(g, registry, "near.center=[34, 22]");
+    const ImagePtr after = pull(cache);
+    EXPECT_EQ(platePixels, read);  // the plate was not asked for again
+    Cache cold;
+    EXPECT_EQ(compare(*after, *pull(cold)).maxAbs, 0.0);
+    EXPECT_GT(compare(*after, *before).maxAbs, 0.1);  // the ellipse moved
+    // Moving the plate's layer makes the part behind anew.
+    applySet(g, registry, "camera.distance_0=150");
+    const ImagePtr moved = pull(cache);
+    Cache cold2;
+    EXPECT_EQ(compare(*moved, *pull(cold2)).maxAbs, 0.0);
+    EXPECT_GT(compare(*moved, *after).maxAbs, 0.01);
+}
+
 TEST(Multiplane, TheDataWindowIsTheMovedWindowWithinTheRegion)
 {
     NodeHarness n("Multiplane");

@@ -126,7 +126,12 @@ TEST(Ramp, ParametersAndTheFormatChangeTheHash)
     n.input("format", filled(20, 10, Box2i{}, 0, 0, 0, 0));
     const Hash c = n.hash();
     n.input("format", filled(20, 12, Box2i{}, 0, 0, 0, 0));
-    EXPECT_NE(n.hash(), c);
+    const Hash d = n.hash();
+    EXPECT_NE(d, c);
+    // Only the format's frame counts: other pixels in the same frame leave the ramp as it was, so
+    // a vignette over a moving camera is computed once.
+    n.input("format", filled(20, 12, Box2i{2, 2, 9, 9}, 1, 0.5f, 0, 1));
+    EXPECT_EQ(n.hash(), d);
 }
 
 // Keys [1, 0] and [11, 1] on alpha0: 0.5 at frame 6, at the centre of a radial ramp.

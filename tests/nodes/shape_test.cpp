@@ -116,8 +116,11 @@ TEST(Shape, ParametersAndTheOverscanChangeTheHash)
     n.set("softness", 0.0);
     EXPECT_EQ(n.hash(), a);
     n.input("format", filled(20, 10, Box2i{}, 0, 0, 0, 0));
-    EXPECT_NE(n.hash(), a);
+    const Hash b = n.hash();
+    EXPECT_NE(b, a);
     EXPECT_EQ(n.evaluate()->frame(), (Box2i{0, 0, 20, 10}));
+    n.input("format", filled(20, 10, Box2i{3, 3, 8, 8}, 1, 1, 1, 1));  // the same frame: the same shape
+    EXPECT_EQ(n.hash(), b);
 }
 
 // Keys [1, 0] and [11, 16] on softness: 8 at frame 6, the edge of the soft-edge case.

@@ -13,8 +13,9 @@ namespace kage::view {
 int proxyForZoom(float zoom);
 
 // The region to ask for, in the frame's own pixels: `visible` (the frame's pixels on screen)
-// grown by an eighth of its size on each side, snapped outward to `grid` pixels, and kept within
-// the frame grown by an eighth of its larger side (what lies farther out is not drawn: no shadow
+// grown by a sixteenth of its size on each side within the frame, snapped outward to `grid`
+// pixels; beyond the frame only what is visible (snapped to 32 pixels), and nothing farther out
+// than an eighth of the frame's larger side (what lies farther out is not drawn: no shadow
 // leaving the frame is followed that far). Empty when nothing of it is visible.
 Box2i requestRegion(const Box2i& visible, const Box2i& frame, int grid = 128);
 
