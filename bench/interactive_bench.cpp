@@ -1,5 +1,6 @@
 // interactive: the example shot's graph, cache warm; each iteration edits one shadow parameter
-// (light azimuth, ground row, blur sigma, or a wall's distance behind the character) to a value not seen before and pulls the preview, as a
+// (light azimuth, ground row, blur sigma, a wall's distance behind the character, or the width
+// of the shadow's boundary line) to a value not seen before and pulls the preview, as a
 // drag in the viewer does. Reports the median time per edit (edit_median_ms) and how many nodes
 // were recomputed per edit.
 // coverage: the shadow group alone after a light edit, for an occluder whose data window covers
@@ -137,6 +138,8 @@ void interactive(benchmark::State& state, const std::string& param)
     // A receiver edit: a wall behind the character moves, the light and the character stay, so
     // the shadow map is reused (the shadow is computed on the general path, which a wall needs).
     if (param == "wall_distance") applySet(graph, Registry::global(), "shadow.wall=true");
+    // The boundary line (BoundaryLine in the group), its width dragged.
+    if (param == "boundary_width") applySet(graph, Registry::global(), "shadow.boundary_width=2");
     double value = 0;
     auto edit = [&]() {
         value += 1;
@@ -144,15 +147,16 @@ void interactive(benchmark::State& state, const std::string& param)
         if (param == "light_azimuth") v = std::to_string(20 + std::fmod(value, 40.0) + value * 1e-6);
         else if (param == "ground_row") v = std::to_string(h * 0.85 + std::fmod(value, 20.0) + value * 1e-6);
         else if (param == "wall_distance") v = std::to_string(20 + std::fmod(value, 40.0) + value * 1e-6);
+        else if (param == "boundary_width") v = std::to_string(1 + std::fmod(value, 8.0) + value * 1e-6);
         else v = std::to_string(1 + std::fmod(value, 4.0) + value * 1e-6);
         applySet(graph, Registry::global(), "shadow." + param + "=" + v);
     };
     const long mapsBefore = shadow::ShadowMap::renders();
     const DragTimes t = timeDrag(state, graph, "preview", 1, proxy, std::nullopt, edit);
-    // With the threads given: each node's own time per edit, to see which scales and which not.
-    if (state.range(3) > 0)
-        for (const auto& [path, seconds] : t.nodeSeconds)
-            state.counters[path + "_ms"] = 1e3 * seconds / double(t.ms.size());
+    // Each node's own time per edit: which nodes an edit costs, and (with the threads given)
+    // which scale and which not.
+    for (const auto& [path, seconds] : t.nodeSeconds)
+        state.counters[path + "_ms"] = 1e3 * seconds / double(t.ms.size());
     // Shadow maps rendered per edit: none for an edit of the receivers alone (a wall's distance).
     state.counters["maps_rendered"] = benchmark::Counter(double(shadow::ShadowMap::renders() - mapsBefore), benchmark::Counter::kAvgIterations);
     state.counters["pixels"] = double(w) * h;
@@ -179,7 +183,8 @@ void viewer(benchmark::State& state)
         value += 1;
         applySet(graph, Registry::global(), "shadow.light_azimuth=" + std::to_string(20 + std::fmod(value, 40.0) + value * 1e-6));
     };
-    timeDrag(state, graph, "preview", 1, proxy, region, edit);
+    const DragTimes t = timeDrag(state, graph, "preview", 1, proxy, region, edit);
+    for (const auto& [path, seconds] : t.nodeSeconds) state.counters[path + "_ms"] = 1e3 * seconds / double(t.ms.size());
     state.counters["proxy"] = proxy;
     state.counters["region_pixels"] = double(region.area());
     state.counters["computed_pixels"] = double(view::atProxy(region, proxy).area());
@@ -310,6 +315,7 @@ BENCHMARK_CAPTURE(interactive, light_azimuth, std::string("light_azimuth"))->App
 BENCHMARK_CAPTURE(interactive, ground_row, std::string("ground_row"))->Apply(sizes);
 BENCHMARK_CAPTURE(interactive, blur_sigma, std::string("blur_sigma"))->Apply(sizes);
 BENCHMARK_CAPTURE(interactive, wall_distance, std::string("wall_distance"))->Apply(sizes);
+BENCHMARK_CAPTURE(interactive, boundary_width, std::string("boundary_width"))->Apply(sizes);
 BENCHMARK_CAPTURE(interactive, light_azimuth_proxy, std::string("light_azimuth"))->Apply(proxies);
 BENCHMARK_CAPTURE(interactive, light_azimuth_threads, std::string("light_azimuth"))->Apply(threads);
 BENCHMARK(viewer)

@@ -50,11 +50,12 @@ void transform1d(const std::vector<double>& f, std::vector<double>& d, std::vect
 }
 
 // The squared distances in g, the nearest cells in cell; rows, then columns.
-void transform2d(const std::vector<char>& feature, int w, int h, std::vector<double>& g, std::vector<int>& cell)
+void transform2d(const char* feature, int w, int h, PooledVector<double>& g, PooledVector<int>& cell)
 {
-    g.resize(feature.size());
-    cell.resize(feature.size());
-    std::vector<int> nearestX(feature.size());
+    const size_t n = size_t(w) * size_t(h);
+    g.resize(n);
+    cell.resize(n);
+    PooledVector<int> nearestX(n);
     kage::parallelFor(0, h, [&](int y) {
         std::vector<double> f(static_cast<size_t>(w)), d, z;
         std::vector<int> nearest, v;
@@ -95,16 +96,18 @@ float coverage(float a) { return a > 0 ? std::min(a, 1.0f) : 0.0f; }  // NaN: 0
 
 } // namespace
 
-std::vector<double> distanceTransform(const std::vector<char>& feature, int w, int h)
+PooledVector<double> distanceTransform(const std::vector<char>& feature, int w, int h)
 {
-    std::vector<double> g;
-    std::vector<int> cell;
-    transform2d(feature, w, h, g, cell);
+    PooledVector<double> g;
+    PooledVector<int> cell;
+    transform2d(feature.data(), w, h, g, cell);
     for (double& d : g) d = std::sqrt(d);
     return g;
 }
 
-NearestFeature nearestFeature(const std::vector<char>& feature, int w, int h)
+NearestFeature nearestFeature(const std::vector<char>& feature, int w, int h) { return nearestFeature(feature.data(), w, h); }
+
+NearestFeature nearestFeature(const char* feature, int w, int h)
 {
     NearestFeature r;
     transform2d(feature, w, h, r.distance, r.cell);
@@ -123,7 +126,7 @@ EdgeDistances edgeDistances(const Image& matte, Box2i window, double range)
     // range, lie in the grid; their neighbours (for the gradient) one pixel further.
     const Box2i grid = window.grown(edgeDistanceReach(range) - 1), ring = grid.grown(1);
     const int rw = ring.width(), w = grid.width(), h = grid.height();
-    std::vector<float> alpha(size_t(rw) * ring.height());
+    PooledVector<float> alpha(size_t(rw) * ring.height());  // every one set below
     kage::parallelFor(ring.y0, ring.y1, [&](int y) {
         for (int x = ring.x0; x < ring.x1; ++x) alpha[size_t(y - ring.y0) * rw + size_t(x - ring.x0)] = coverage(matte.at(x, y, 3));
     });
@@ -131,9 +134,10 @@ EdgeDistances edgeDistances(const Image& matte, Box2i window, double range)
     auto fractional = [](float v) { return v > 0 && v < 1; };
 
     // Each edge pixel's edge point, and the inside pixel a grown matte takes its colour from.
-    std::vector<char> edge(size_t(w) * h), sides(edge.size());
-    std::vector<float> edgeX(edge.size()), edgeY(edge.size());
-    std::vector<int> fromX(edge.size()), fromY(edge.size());
+    // edge and sides zeroed; the rest is read only where edge is set, after it is written.
+    PooledVector<char> edge(size_t(w) * h, 0), sides(edge.size(), 0);
+    PooledVector<float> edgeX(edge.size()), edgeY(edge.size());
+    PooledVector<int> fromX(edge.size()), fromY(edge.size());
     kage::parallelFor(grid.y0, grid.y1, [&](int y) {
         for (int x = grid.x0; x < grid.x1; ++x) {
             const size_t k = size_t(y - grid.y0) * w + size_t(x - grid.x0);
@@ -173,7 +177,7 @@ EdgeDistances edgeDistances(const Image& matte, Box2i window, double range)
         if (sides[s] & 8) d = std::min(d, std::hypot(px - cx, py - y - 1));
         return d;
     };
-    const NearestFeature nearest = nearestFeature(edge, w, h);
+    const NearestFeature nearest = nearestFeature(edge.data(), w, h);
     const size_t n = size_t(window.width()) * window.height();
     r.distance.resize(n), r.insideX.resize(n), r.insideY.resize(n);
     kage::parallelFor(window.y0, window.y1, [&](int y) {
@@ -182,17 +186,24 @@ EdgeDistances edgeDistances(const Image& matte, Box2i window, double range)
             const size_t k = size_t(y - grid.y0) * w + size_t(x - grid.x0);
             const bool in = a(x, y) >= 0.5f;
             // The edge pixel nearest by centre, or one nearest to a neighbour's centre whose edge
-            // is nearer still (the nearest centre need not hold the nearest edge).
+            // is nearer still (the nearest centre need not hold the nearest edge). An edge point
+            // lies within 1/sqrt(2) of its pixel's centre, so where the nearest centre is more
+            // than range + 1 away every edge is beyond the range: the centre's distance stands
+            // (beyond it as well), and most of a large matte skips the search.
             double d = 1e10;
             size_t best = k;
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx) {
-                    const size_t q = size_t(y + dy - grid.y0) * w + size_t(x + dx - grid.x0);
-                    if (nearest.distance[q] > 1e9) continue;
-                    const size_t s = size_t(nearest.cell[q]);
-                    const double e = toEdge(x + 0.5, y + 0.5, s);
-                    if (e < d) d = e, best = s;
-                }
+            if (nearest.distance[k] > range + 1) {
+                if (nearest.distance[k] < 1e9) d = nearest.distance[k], best = size_t(nearest.cell[k]);
+            } else {
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        const size_t q = size_t(y + dy - grid.y0) * w + size_t(x + dx - grid.x0);
+                        if (nearest.distance[q] > 1e9) continue;
+                        const size_t s = size_t(nearest.cell[q]);
+                        const double e = toEdge(x + 0.5, y + 0.5, s);
+                        if (e < d) d = e, best = s;
+                    }
+            }
             r.distance[i] = float(in ? -d : d);
             r.insideX[i] = in || d > 1e9 ? x : fromX[best];
             r.insideY[i] = in || d > 1e9 ? y : fromY[best];

@@ -9,17 +9,22 @@
 
 namespace kage {
 
+// Their per-pixel vectors come from the pixel pool (core/pixel_memory.h): a large matte's
+// intermediates would otherwise take fresh memory from the kernel at every call, which costs
+// more than the transform.
+
 // A grid cell's distance to the nearest cell where `feature` holds (centre to centre), for every
 // cell of a w x h grid stored row by row; 1e10 where no cell holds.
-std::vector<double> distanceTransform(const std::vector<char>& feature, int w, int h);
+PooledVector<double> distanceTransform(const std::vector<char>& feature, int w, int h);
 
 // The same, with the nearest feature cell of every cell (its index y * w + x; any index where no
 // cell holds).
 struct NearestFeature {
-    std::vector<double> distance;
-    std::vector<int> cell;
+    PooledVector<double> distance;
+    PooledVector<int> cell;
 };
 NearestFeature nearestFeature(const std::vector<char>& feature, int w, int h);
+NearestFeature nearestFeature(const char* feature, int w, int h);
 
 // The signed distance from pixel centres to the edge of a matte: the 0.5 level set of its alpha
 // (held to [0, 1], NaN as 0), negative inside (alpha >= 0.5), to sub-pixel accuracy. The edge
@@ -32,10 +37,10 @@ NearestFeature nearestFeature(const std::vector<char>& feature, int w, int h);
 // and to its 8 neighbours.
 struct EdgeDistances {
     Box2i window;
-    std::vector<float> distance;  // per pixel of window, row by row
+    PooledVector<float> distance;  // per pixel of window, row by row
     // For each pixel of window, an inside pixel next to that edge point (the pixel itself when it
     // is inside): where a grown matte takes its colour from.
-    std::vector<int> insideX, insideY;
+    PooledVector<int> insideX, insideY;
 };
 
 // How far beyond `window` edgeDistances reads the matte for `range`: the caller's input region.

@@ -58,6 +58,10 @@ struct PixelAllocator {
 using PixelVector = std::vector<float, PixelAllocator<float>>;
 // And bytes (pixels in a file's own type, on their way to or from a codec).
 using ByteVector = std::vector<unsigned char, PixelAllocator<unsigned char>>;
+// And any per-pixel intermediate (distances, indices, flags). Its elements are left unset by
+// resize and by the size constructor, as PixelVector's: give a value where zeros are wanted.
+template <class T>
+using PooledVector = std::vector<T, PixelAllocator<T>>;
 
 class Image {
 public:

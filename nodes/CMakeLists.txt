@@ -7,6 +7,7 @@ add_library(kage_nodes STATIC
   checker.cpp
   clamp.cpp
   color_space.cpp
+  boundary_line.cpp
   composite.cpp
   constant.cpp
   crop.cpp

@@ -13,6 +13,7 @@ void registerComposite(Registry&);
 void registerConstant(Registry&);
 void registerCrop(Registry&);
 void registerDepthComposite(Registry&);
+void registerBoundaryLine(Registry&);
 void registerDilate(Registry&);
 void registerEdgeBlur(Registry&);
 void registerFrameHold(Registry&);
@@ -49,6 +50,7 @@ void registerBuiltinNodes(Registry& r)
     registerConstant(r);
     registerCrop(r);
     registerDepthComposite(r);
+    registerBoundaryLine(r);
     registerDilate(r);
     registerEdgeBlur(r);
     registerFrameHold(r);

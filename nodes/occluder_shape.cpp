@@ -32,7 +32,7 @@ Image inflated(const Image& occ, double r)
             inside[k] = in;
             outside[k] = !in;
         }
-    const std::vector<double> toInside = distanceTransform(inside, w, h), toOutside = distanceTransform(outside, w, h);
+    const PooledVector<double> toInside = distanceTransform(inside, w, h), toOutside = distanceTransform(outside, w, h);
     Image img(frame, out);
     for (int y = out.y0; y < out.y1; ++y)
         for (int x = out.x0; x < out.x1; ++x) {

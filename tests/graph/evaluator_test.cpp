@@ -216,6 +216,31 @@ TEST_F(EvaluatorTest, PassThroughNodesShareTheirInputsHash)
     EXPECT_EQ(computed().count("shadow/blur"), 0u);
 }
 
+TEST_F(EvaluatorTest, TheShadowsBoundaryLineIsOffUntilItHasAWidth)
+{
+    // Off (boundary_width 0, the default) the group's output is its colour step's, hash and all;
+    // on, the line is drawn over it, also where it meets the character alone.
+    const int color = exec->find("shadow/color");
+    const Hash plain = eval->hash(Source{color, 0}, 1);
+    EXPECT_EQ(eval->hash(*exec->resolve("shadow"), 1), plain);
+    const ImagePtr before = pull("shadow", 1);
+    EXPECT_EQ(computed().count("shadow/boundary"), 0u);
+    // The line asks for the shadow a little beyond the frame: computed once more, over that.
+    set("shadow.boundary_width=2");
+    pull("shadow", 1);
+    EXPECT_EQ(computed().count("shadow/boundary"), 1u);
+    // A drag of the width, or its colour, draws the line anew over the shadow as it was.
+    set("shadow.boundary_width=3");
+    set("shadow.boundary_color=[1, 0, 0]");
+    const ImagePtr lined = pull("shadow", 1);
+    EXPECT_EQ(computed(), (Counts{{"shadow/boundary", 1}}));
+    EXPECT_GT(kage::testing::compare(*lined, *before).maxAbs, 0.5);
+    set("shadow.boundary_where=contact");
+    const ImagePtr contact = pull("shadow", 1);
+    EXPECT_EQ(computed(), (Counts{{"shadow/boundary", 1}}));
+    EXPECT_GT(kage::testing::compare(*contact, *lined).maxAbs, 0.1);  // less of the line
+}
+
 TEST_F(EvaluatorTest, ATinyCacheStillGivesTheSameImages)
 {
     const ImagePtr big = pull("preview", 3);

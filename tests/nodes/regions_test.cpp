@@ -79,6 +79,7 @@ const std::map<std::string, Setup>& setups()
         {"Constant", {{{"width", "64"}, {"height", "48"}, {"color", "[0.2, 0.4, 0.6]"}}, {}}},
         {"Crop", {{{"box_min", "[6, 5]"}, {"box_max", "[50, 40]"}, {"softness", "3"}, {"reformat", "true"}}, {"in"}}},
         {"DepthComposite", {{}, {"character", "other"}}},
+        {"BoundaryLine", {{{"width", "3"}, {"placement", "centered"}, {"where", "contact"}, {"contact_distance", "5"}, {"color", "[1, 0.5, 0]"}}, {"in", "character"}}},
         {"Dilate", {{{"size", "3.5"}}, {"in"}}},
         {"Erode", {{{"size", "2.5"}}, {"in"}}},
         {"EdgeBlur", {{{"size", "2"}, {"edge_width", "3"}, {"falloff", "2"}}, {"in"}}},
