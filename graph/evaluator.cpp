@@ -1,13 +1,13 @@
 #include "graph/evaluator.h"
 
 #include "core/error.h"
+#include "graph/frames.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <limits>
-#include <sstream>
 #include <unordered_map>
 #include <utility>
 
@@ -194,12 +194,20 @@ std::shared_ptr<const void> Context::memoImpl(const Hash& key, const std::functi
 
 std::string Context::where() const
 {
-    std::ostringstream os;
-    os << "node '" << path() << "' at frame " << frame_;
-    return os.str();
+    if (forRange_) return "node '" + path() + "' (its frame range)";
+    return "node '" + path() + "' at frame " + frameText(frame_);
 }
 
 void Context::fail(const std::string& message) const { throw Error(where() + ": " + message); }
+
+int Context::frameNumber(double frame, const std::string& what) const
+{
+    try {
+        return checkedFrame(frame, what);
+    } catch (const Error& e) {
+        fail(e.what());
+    }
+}
 
 void Context::requireSameFrame(int input, const Image& image, int reference, const Box2i& frame) const
 {
@@ -220,10 +228,10 @@ auto naming(const std::string& path, double frame, F&& f)
         return f();
     } catch (const Error&) {
         throw;
+    } catch (const std::bad_alloc&) {
+        throw Error("node '" + path + "' at frame " + frameText(frame) + ": out of memory");
     } catch (const std::exception& e) {
-        std::ostringstream os;
-        os << "node '" << path << "' at frame " << frame << ": " << e.what();
-        throw Error(os.str());
+        throw Error("node '" + path + "' at frame " + frameText(frame) + ": " + e.what());
     }
 }
 
@@ -334,11 +342,14 @@ Result Evaluator::pull(HashMemo& memo, Source s, double frame, const Box2i& regi
     } catch (const Error&) {
         inputSecondsOnThisThread = outerInputs;
         throw;
+    } catch (const std::bad_alloc&) {
+        inputSecondsOnThisThread = outerInputs;
+        // What was being done, and how much of it: the allocation that failed was the node's.
+        throw Error("node '" + n.path + "' at frame " + frameText(at.frame) + ": out of memory computing its result over " +
+                    std::to_string(at.region.width()) + " x " + std::to_string(at.region.height()) + " pixels");
     } catch (const std::exception& e) {
         inputSecondsOnThisThread = outerInputs;
-        std::ostringstream os;
-        os << "node '" << n.path << "' at frame " << at.frame << ": " << e.what();
-        throw Error(os.str());
+        throw Error("node '" + n.path + "' at frame " + frameText(at.frame) + ": " + e.what());
     }
     const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const double own = took - inputSecondsOnThisThread;
@@ -393,7 +404,9 @@ std::optional<FrameRange> Evaluator::frameRange(int node) const
 
 std::optional<FrameRange> Evaluator::frameRange(HashMemo& memo, int node) const
 {
-    return graph_.nodes[size_t(node)].type->frameRange(Context(*this, memo, node, 0, Box2i{}));
+    Context ctx(*this, memo, node, 0, Box2i{});
+    ctx.forRange_ = true;
+    return graph_.nodes[size_t(node)].type->frameRange(ctx);
 }
 
 // As Nuke has it: a Write renders the project's range, which the first Read brought in sets, and

@@ -86,11 +86,14 @@ public:
 
     // Throws kage::Error prefixed with where(): the node's path and the frame.
     [[noreturn]] void fail(const std::string& message) const;
+    // The whole frame number `frame` rounds to, checked against limits::frameNumber (graph/frames.h
+    // checkedFrame): a node's frame arithmetic past it fails here, naming `what` and the node.
+    int frameNumber(double frame, const std::string& what) const;
     // Fails unless `image`, from input `input`, has the frame `frame` of input `reference`:
     // layers of different frame sizes do not line up, and placing one by its top-left corner in
     // the other's frame would hide the mistake. The message names both inputs and both sizes.
     void requireSameFrame(int input, const Image& image, int reference, const Box2i& frame) const;
-    std::string where() const;  // "node 'shadow/blur' at frame 12"
+    std::string where() const;  // "node 'shadow/blur' at frame 12", or "node 'plate' (its frame range)"
 
 private:
     friend class Evaluator;
@@ -107,6 +110,7 @@ private:
     int node_;
     double frame_;
     Box2i region_;
+    bool forRange_ = false;  // working out the node's frame range (read at frame 0), at no frame of its own
 };
 
 // A node's parameters at another time, read with its handles: ParamsAt(ctx, 12.25).get(h).

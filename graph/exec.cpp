@@ -1,10 +1,13 @@
 #include "graph/exec.h"
 
 #include "core/error.h"
+#include "graph/limits.h"
 #include "graph/registry.h"
 
+#include <algorithm>
+#include <cstdint>
 #include <deque>
-#include <functional>
+#include <filesystem>
 
 namespace kage {
 
@@ -101,35 +104,106 @@ public:
         }
     }
 
-    void checkCycles() const
+    // No cycle, and no chain of inputs longer than limits::chainDepth (the evaluator goes down a
+    // chain by recursion). Depth-first over the flattened graph with a stack of its own, as a
+    // chain of 150,000 nodes would overflow the thread's by recursion: 0 unvisited, 1 on the
+    // stack, 2 done. In post-order each node's depth (nodes on its longest chain of inputs, itself
+    // included) is one more than its deepest input's.
+    void checkCyclesAndDepth() const
     {
-        // Depth-first search over the flattened graph; 0 unvisited, 1 on the stack, 2 done.
-        std::vector<int> state(out_.nodes.size(), 0);
-        std::vector<int> stack;
-        std::function<void(int)> visit = [&](int i) {
-            state[size_t(i)] = 1;
-            stack.push_back(i);
-            for (const auto& src : out_.nodes[size_t(i)].inputs) {
-                if (!src) continue;
-                if (state[size_t(src->node)] == 1) {
-                    std::string msg = "cycle: ";
-                    bool in = false;
-                    for (int s : stack) {
-                        if (s == src->node) in = true;
-                        if (in) msg += out_.nodes[size_t(s)].path + " <- ";
+        const size_t count = out_.nodes.size();
+        std::vector<int> state(count, 0), depth(count, 0), deepestInput(count, -1);
+        std::vector<Visit> stack;
+        for (size_t root = 0; root < count; ++root) {
+            if (state[root] != 0) continue;
+            state[root] = 1;
+            stack.push_back({int(root), 0});
+            while (!stack.empty()) {
+                const int i = stack.back().node;
+                const auto& inputs = out_.nodes[size_t(i)].inputs;
+                if (stack.back().next < inputs.size()) {
+                    const auto& src = inputs[stack.back().next++];
+                    if (!src) continue;
+                    if (state[size_t(src->node)] == 1) throw Error(cycleMessage(stack, src->node));
+                    if (state[size_t(src->node)] == 0) {
+                        state[size_t(src->node)] = 1;
+                        stack.push_back({src->node, 0});
                     }
-                    throw Error(msg + out_.nodes[size_t(src->node)].path);
+                    continue;
                 }
-                if (state[size_t(src->node)] == 0) visit(src->node);
+                depth[size_t(i)] = 1;
+                for (const auto& src : inputs)
+                    if (src && depth[size_t(src->node)] + 1 > depth[size_t(i)]) {
+                        depth[size_t(i)] = depth[size_t(src->node)] + 1;
+                        deepestInput[size_t(i)] = src->node;
+                    }
+                if (depth[size_t(i)] > limits::chainDepth) {
+                    int first = i;
+                    while (deepestInput[size_t(first)] >= 0) first = deepestInput[size_t(first)];
+                    throw Error("node '" + out_.nodes[size_t(i)].path + "' ends a chain of inputs " + std::to_string(depth[size_t(i)]) +
+                                " nodes long, from '" + out_.nodes[size_t(first)].path + "': a chain may be at most " +
+                                std::to_string(limits::chainDepth) + " nodes long (evaluation goes down it by recursion)");
+                }
+                state[size_t(i)] = 2;
+                stack.pop_back();
             }
-            stack.pop_back();
-            state[size_t(i)] = 2;
-        };
-        for (size_t i = 0; i < out_.nodes.size(); ++i)
-            if (state[i] == 0) visit(int(i));
+        }
+    }
+
+    // Refuses a document whose groups flatten past limits::flatNodes before instantiating any of
+    // it, naming the chain of group nodes that holds the most.
+    void checkFlatSize(const Graph& top) const
+    {
+        std::map<const Graph*, uint64_t> memo;
+        if (leafCount(top, memo) <= limits::flatNodes) return;
+        std::string chain;
+        for (const Graph* g = &top; g;) {
+            const NodeDesc* biggest = nullptr;
+            for (const auto& [name, desc] : g->nodes)
+                if (desc.group && (!biggest || memo.at(desc.group->graph.get()) > memo.at(biggest->group->graph.get()))) biggest = &desc;
+            if (!biggest) break;
+            const uint64_t n = memo.at(biggest->group->graph.get());
+            chain += std::string(chain.empty() ? "" : " > ") + "'" + biggest->name + "' (" + std::filesystem::path(biggest->group->path).filename().string() +
+                     ", " + (n >= countCap ? "more than " + std::to_string(countCap) : std::to_string(n)) + " nodes)";
+            g = biggest->group->graph.get();
+        }
+        throw Error("the groups expand to more than " + std::to_string(limits::flatNodes) + " nodes, the most a graph flattens to: group node " + chain);
     }
 
 private:
+    // Where leaf counts stop: ten files instancing the next ten times would count ten billion,
+    // and a hundred such levels would overflow.
+    static constexpr uint64_t countCap = uint64_t(1) << 50;
+
+    // The leaf nodes `g` flattens to (its groups' counted once each, by definition). Recursion is
+    // bounded by limits::groupDepth, checked as the files load.
+    static uint64_t leafCount(const Graph& g, std::map<const Graph*, uint64_t>& memo)
+    {
+        if (auto it = memo.find(&g); it != memo.end()) return it->second;
+        uint64_t n = 0;
+        for (const auto& [name, desc] : g.nodes)
+            n = std::min(countCap, n + (desc.group ? leafCount(*desc.group->graph, memo) : 1));
+        memo[&g] = n;
+        return n;
+    }
+
+    struct Visit {
+        int node;
+        size_t next;  // the input to look at next
+    };
+
+    // "cycle: a <- b <- a": the nodes on the stack from `back`, the node an input links back to.
+    std::string cycleMessage(const std::vector<Visit>& stack, int back) const
+    {
+        std::string msg = "cycle: ";
+        bool in = false;
+        for (const Visit& v : stack) {
+            if (v.node == back) in = true;
+            if (in) msg += out_.nodes[size_t(v.node)].path + " <- ";
+        }
+        return msg + out_.nodes[size_t(back)].path;
+    }
+
     // The value that governs (node, param) in `scope`: the outermost promoted value set by the
     // user wins over the value set inside, which wins over the default (null here).
     const ParamValue* resolveParam(const Scope* s, const std::string& node, const std::string& param,
@@ -145,44 +219,64 @@ private:
         return local;
     }
 
-    std::optional<Source> resolveLink(const Scope* s, const Link& link, std::string& why) const
+    // Follows a link through group ports to the leaf output that feeds it. A loop, not recursion:
+    // a chain of group nodes each handing its input to its output is a step a node. Without a
+    // cycle each step enters or leaves a different group node instance, so more steps than twice
+    // the instances is a cycle through group ports.
+    std::optional<Source> resolveLink(const Scope* s, Link link, std::string& why) const
     {
-        if (link.isGroupInput()) {
-            if (!s->groupNode) {
-                why = "links to group input '" + link.node + "' outside a group";
+        const size_t maxSteps = 2 * scopes_.size() + 2;
+        std::vector<std::string> through;  // the last group ports passed, for the cycle's message
+        for (size_t step = 0;; ++step) {
+            if (step > maxSteps) {
+                std::string chain;
+                for (const std::string& port : through) chain += port + " <- ";
+                throw Error("cycle through group ports: " + chain + "...");
+            }
+            const bool last = step + 8 > maxSteps;
+            if (link.isGroupInput()) {
+                if (!s->groupNode) {
+                    why = "links to group input '" + link.node + "' outside a group";
+                    return std::nullopt;
+                }
+                auto it = s->groupNode->inputs.find(link.groupPort());
+                if (it == s->groupNode->inputs.end()) {
+                    why = "comes from input '" + link.groupPort() + "' of group node '" + s->parent->prefix +
+                          s->groupNode->name + "', which is not connected";
+                    return std::nullopt;
+                }
+                if (last) through.push_back(s->parent->prefix + s->groupNode->name + "." + link.groupPort());
+                link = it->second;
+                s = s->parent;
+                continue;
+            }
+            const NodeDesc* target = s->graph->find(link.node);
+            if (!target) {
+                why = "links to missing node '" + s->prefix + link.node + "'";
                 return std::nullopt;
             }
-            auto it = s->groupNode->inputs.find(link.groupPort());
-            if (it == s->groupNode->inputs.end()) {
-                why = "comes from input '" + link.groupPort() + "' of group node '" + s->parent->prefix +
-                      s->groupNode->name + "', which is not connected";
+            if (target->group) {
+                const GroupDef& def = *target->group;
+                const std::string port = link.output.empty() && !def.outputs.empty() ? def.outputs[0].name : link.output;
+                auto it = def.outputLinks.find(port);
+                if (it == def.outputLinks.end()) {
+                    why = "links to missing output '" + port + "' of group node '" + s->prefix + link.node + "'";
+                    return std::nullopt;
+                }
+                if (last) through.push_back(s->prefix + link.node + "." + port);
+                s = childScopes_.at({s, link.node});
+                link = it->second;
+                continue;
+            }
+            const int leaf = leaves_.at({s, link.node});
+            const NodeType* t = out_.nodes[size_t(leaf)].type;
+            const int output = link.output.empty() ? 0 : t->outputIndex(link.output);
+            if (output < 0 || output >= int(t->outputs().size())) {
+                why = "links to missing output '" + link.output + "' of node '" + s->prefix + link.node + "'";
                 return std::nullopt;
             }
-            return resolveLink(s->parent, it->second, why);
+            return Source{leaf, output};
         }
-        const NodeDesc* target = s->graph->find(link.node);
-        if (!target) {
-            why = "links to missing node '" + s->prefix + link.node + "'";
-            return std::nullopt;
-        }
-        if (target->group) {
-            const GroupDef& def = *target->group;
-            const std::string port = link.output.empty() && !def.outputs.empty() ? def.outputs[0].name : link.output;
-            auto it = def.outputLinks.find(port);
-            if (it == def.outputLinks.end()) {
-                why = "links to missing output '" + port + "' of group node '" + s->prefix + link.node + "'";
-                return std::nullopt;
-            }
-            return resolveLink(childScopes_.at({s, link.node}), it->second, why);
-        }
-        const int leaf = leaves_.at({s, link.node});
-        const NodeType* t = out_.nodes[size_t(leaf)].type;
-        const int output = link.output.empty() ? 0 : t->outputIndex(link.output);
-        if (output < 0 || output >= int(t->outputs().size())) {
-            why = "links to missing output '" + link.output + "' of node '" + s->prefix + link.node + "'";
-            return std::nullopt;
-        }
-        return Source{leaf, output};
     }
 
     const Registry& registry_;
@@ -199,11 +293,12 @@ ExecGraph compile(const Graph& graph, const Registry& registry)
 {
     ExecGraph out;
     Compiler c(registry, out);
+    c.checkFlatSize(graph);
     Scope top{&graph, nullptr, nullptr, ""};
     c.instantiate(&top);
     c.connect();
     c.recordTopLevel(&top);
-    c.checkCycles();
+    c.checkCyclesAndDepth();
     return out;
 }
 

@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "graph/frames.h"
+#include "graph/limits.h"
 #include "graph/registry.h"
 
 #include <nlohmann/json.hpp>
@@ -148,6 +149,114 @@ void scanTokens(const std::string& t, F f)
     }
 }
 
+// ---- Parsing, bounded --------------------------------------------------------------------------
+// nlohmann's parser takes any depth (it keeps its own stack) and keeps the last of a key given
+// twice; kage refuses both. A value nested past limits::jsonDepth would overflow the stack later,
+// in dump() and in every walk of a value (they recurse); a key given twice loses the first silently
+// (a node defined twice, then "an unconnected input" where its links went). A SAX pass sees each
+// key and container as it opens, and counts them so that the caller can find the refused one in
+// the text again: the n-th '{' or '[', or the n-th key. (A pass of its own rather than the
+// parser's callback: with a callback, nlohmann scans an object's members each time one of them
+// closes, quadratic in a graph of 150,000 nodes.)
+struct Refusal {
+    bool duplicateKey = false;  // else too deep
+    size_t index = 0;           // of the key, or of the container, in the order they appear
+    std::string message;
+};
+
+class BoundsCheck : public nlohmann::json_sax<json> {
+public:
+    bool null() override { return true; }
+    bool boolean(bool) override { return true; }
+    bool number_integer(number_integer_t) override { return true; }
+    bool number_unsigned(number_unsigned_t) override { return true; }
+    bool number_float(number_float_t, const string_t&) override { return true; }
+    bool string(string_t&) override { return true; }
+    bool binary(binary_t&) override { return true; }
+    bool start_object(std::size_t) override { return open(true); }
+    bool start_array(std::size_t) override { return open(false); }
+    bool end_object() override { return close(); }
+    bool end_array() override { return close(); }
+    bool key(string_t& k) override
+    {
+        Container& c = open_.back();
+        c.key = k;
+        if (!c.keys.insert(k).second) {
+            const std::string message = open_.size() == 2 && c.name == "nodes"
+                ? "node '" + k + "' is defined twice: each node has a name of its own (the second would replace the first)"
+                : "key '" + k + "' is given twice" + (c.name.empty() ? std::string() : " in \"" + c.name + "\"") +
+                      ": each key is given once (the second would replace the first)";
+            throw Refusal{true, keys_, message};
+        }
+        ++keys_;
+        return true;
+    }
+    // The parser proper reports the error, with its message.
+    bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override { return false; }
+
+private:
+    struct Container {
+        bool object;
+        std::string name;  // the key it is the value of ("" at the top, "nodes", "params", ...)
+        std::string key;   // an object's latest key
+        std::set<std::string> keys;
+    };
+    bool open(bool object)
+    {
+        if (open_.size() + 1 > size_t(limits::jsonDepth))
+            throw Refusal{false, containers_,
+                          "nested more than " + std::to_string(limits::jsonDepth) + " levels deep (a graph file's objects and arrays nest at most " +
+                              std::to_string(limits::jsonDepth) + " levels, \"ui\" metadata included)"};
+        ++containers_;
+        std::string name = open_.empty() ? "" : open_.back().object ? open_.back().key : open_.back().name;
+        open_.push_back({object, std::move(name), "", {}});
+        return true;
+    }
+    bool close()
+    {
+        open_.pop_back();
+        return true;
+    }
+    std::vector<Container> open_;
+    size_t containers_ = 0, keys_ = 0;
+};
+
+// Throws Refusal, or json::exception when the text is not JSON.
+json parseBounded(const std::string& text)
+{
+    BoundsCheck check;
+    if (!json::sax_parse(text, &check)) return json::parse(text);  // throws the parser's own error
+    return json::parse(text);
+}
+
+// The offset in `t` of a parser's refusal: its container's opening bracket, or its key.
+size_t refusalOffset(const std::string& t, const Refusal& r)
+{
+    size_t seen = 0, at = 0, previous = std::string::npos;
+    bool found = false;
+    scanTokens(t, [&](size_t start, size_t length) {
+        if (r.duplicateKey) {
+            // A key is a string token followed by ':'.
+            if (length == 1 && t[start] == ':' && previous != std::string::npos && t[previous] == '"') {
+                if (seen++ == r.index) {
+                    at = previous;
+                    found = true;
+                    return true;
+                }
+            }
+            previous = start;
+            return false;
+        }
+        if (length == 1 && (t[start] == '{' || t[start] == '[') && seen++ == r.index) {
+            at = start;
+            found = true;
+            return true;
+        }
+        return false;
+    });
+    return found ? at : 0;
+}
+
 std::string describe(const json& j)
 {
     std::string s = j.dump();
@@ -177,6 +286,13 @@ std::string suggest(const std::string& word, const std::vector<std::string>& nam
 }
 
 // ---- Parameter values <-> JSON ----------------------------------------------------------------
+
+// "a float", "an int", "an enum".
+std::string withArticle(ParamType t)
+{
+    const std::string name = paramTypeName(t);
+    return (std::strchr("aeiou", name[0]) ? "an " : "a ") + name;
+}
 
 // Reads a constant. Returns false with `why` set when the JSON is not of the parameter's type.
 bool constantFromJson(const json& j, const ParamSpec& spec, Value& out, std::string& why)
@@ -225,9 +341,9 @@ bool constantFromJson(const json& j, const ParamSpec& spec, Value& out, std::str
         return true;
     }
     if (spec.type == ParamType::Vec2 || spec.type == ParamType::Vec3 || spec.type == ParamType::Color)
-        why = "expects a " + std::string(paramTypeName(spec.type)) + " of " + std::to_string(n) + " numbers, got " + describe(j);
+        why = "expects " + withArticle(spec.type) + " of " + std::to_string(n) + " numbers, got " + describe(j);
     else
-        why = "expects a " + std::string(paramTypeName(spec.type)) + (spec.allowAuto ? " or \"auto\"" : "") + ", got " + describe(j);
+        why = "expects " + withArticle(spec.type) + (spec.allowAuto ? " or \"auto\"" : "") + ", got " + describe(j);
     return false;
 }
 
@@ -255,7 +371,7 @@ ParamValue paramFromJson(const json& j, const ParamSpec& spec)
 {
     std::string why;
     if (j.is_object()) {
-        if (!isNumeric(spec.type)) throw Error("a " + std::string(paramTypeName(spec.type)) + " parameter cannot be keyed");
+        if (!isNumeric(spec.type)) throw Error(withArticle(spec.type) + " parameter cannot be keyed");
         if (j.size() != 1 || !j.contains("keys") || !j["keys"].is_array() || j["keys"].empty())
             throw Error("an animated value is {\"keys\": [[frame, value, \"interpolation\"], ...]}");
         ParamValue pv(spec.defaultValue);
@@ -266,7 +382,8 @@ ParamValue paramFromJson(const json& j, const ParamSpec& spec)
                 throw Error("a key is [frame, value] or [frame, value, \"interpolation\"], got " + describe(k));
             AnimKey key;
             key.frame = k[0].get<double>();
-            if (!std::isfinite(key.frame)) throw Error("a key's frame must be finite");
+            if (!(std::abs(key.frame) <= limits::frameNumber))
+                throw Error("key at frame " + describe(k[0]) + ": " + frameLimitText());
             if (key.frame <= previous) throw Error("keys must be in increasing frame order, with one key a frame");
             previous = key.frame;
             Value v;
@@ -323,6 +440,12 @@ bool parseLink(const std::string& s, Link& out)
 
 // ---- Loading ----------------------------------------------------------------------------------
 
+// Groups nested past limits::groupDepth: named once, with the chain of files, not once a level.
+class GroupsTooDeep : public Error {
+public:
+    using Error::Error;
+};
+
 // Throws an Error at the position of a key path; never returns.
 using FailFn = std::function<void(const std::vector<std::string>&, const std::string&)>;
 
@@ -356,7 +479,8 @@ public:
         Graph g;
         g.path = path;
         if (doc.contains("settings")) parseSettings(doc["settings"], g, fail);
-        if (!doc.contains("nodes") || !doc["nodes"].is_object()) fail({"nodes"}, "missing \"nodes\": an object of nodes by name");
+        if (!doc.contains("nodes")) fail({}, "missing \"nodes\": an object of nodes by name");
+        if (!doc["nodes"].is_object()) fail({"nodes"}, "\"nodes\" is an object of nodes by name, not " + describe(doc["nodes"]));
         for (const auto& [name, nj] : doc["nodes"].items()) g.nodes[name] = parseNode(name, nj, g, fail);
         if (doc.contains("group")) parseInterface(doc["group"], g, fail);
         checkLinks(g, fail);
@@ -367,7 +491,9 @@ public:
     static json parseJson(const std::string& text, const std::string& file, const Locator& loc)
     {
         try {
-            return json::parse(text);
+            return parseBounded(text);
+        } catch (const Refusal& r) {
+            throw Error(file + ":" + loc.lineCol(refusalOffset(text, r)) + ": " + r.message);
         } catch (const json::exception& e) {
             // A parse_error's byte is one past the last character read: the bad character itself
             // when the lexer fails ("last read: ..."), else the end of a well-formed token that may
@@ -453,6 +579,9 @@ public:
             n.groupFile = nj["file"].get<std::string>();
             try {
                 n.group = loadGroup(n.groupFile, g.directory());
+            } catch (const GroupsTooDeep& e) {
+                if (!stack_.empty()) throw;  // its chain names every file: the top-level file alone adds where
+                fail({"nodes", name, "file"}, "group node '" + name + "': " + std::string(e.what()));
             } catch (const Error& e) {
                 fail({"nodes", name, "file"}, "group node '" + name + "': " + e.what());
             }
@@ -658,10 +787,14 @@ private:
             if (d.empty()) continue;
             const fs::path p = fs::path(file).is_absolute() ? fs::path(file) : fs::path(d) / file;
             std::error_code ec;
-            if (fs::is_regular_file(p, ec)) {
+            const fs::file_status st = fs::status(p, ec);
+            if (fs::is_regular_file(st)) {
                 found = fs::weakly_canonical(p, ec).string();
                 break;
             }
+            // Something of that name that cannot be read as a file (reading a FIFO would block).
+            if (fs::exists(st))
+                throw Error("group file '" + p.string() + "' is " + (fs::is_directory(st) ? "a folder" : "not a regular file") + ", not a group file");
         }
         if (found.empty()) {
             std::string where;
@@ -672,6 +805,13 @@ private:
         if (auto it = groups_.find(found); it != groups_.end()) return it->second;
         for (const std::string& s : stack_)
             if (s == found) throw Error("group file '" + found + "' includes itself");
+        if (stack_.size() >= size_t(limits::groupDepth)) {
+            std::string chain;
+            for (const std::string& s : stack_) chain += fs::path(s).filename().string() + " > ";
+            throw GroupsTooDeep("group files nested more than " + std::to_string(limits::groupDepth) + " deep (" + chain +
+                                fs::path(found).filename().string() + "): at most " + std::to_string(limits::groupDepth) +
+                                " levels of groups inside groups");
+        }
         stack_.push_back(found);
         Graph inner = loadFile(found);
         stack_.pop_back();
@@ -845,7 +985,9 @@ ParamValue parseParamValue(const std::string& text, const ParamSpec& spec, const
 {
     json j;
     try {
-        j = json::parse(text);
+        j = parseBounded(text);
+    } catch (const Refusal& r) {
+        throw Error(where + ": " + r.message);
     } catch (const json::exception&) {
         j = text;  // a bare word: a string, an enum choice or "auto" (or a number too large)
     }

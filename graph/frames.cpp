@@ -1,9 +1,11 @@
 #include "graph/frames.h"
 
 #include "core/error.h"
+#include "graph/limits.h"
 
 #include <cctype>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -20,9 +22,53 @@ bool parseInt(const std::string& s, int& out)
 }
 
 // The longest frame list a render takes: guards against "1-2000000000" eating all memory.
-constexpr size_t maxFrames = 1000000;
+constexpr size_t maxFrames = limits::frameCount;
+
+std::string countText(size_t n) { return n == 1000000 ? "a million" : std::to_string(n); }
 
 } // namespace
+
+bool isFrameNumber(double frame) { return std::abs(frame) <= limits::frameNumber; }
+
+std::string frameLimitText()
+{
+    return "frames run from " + std::to_string(-limits::frameNumber) + " to " + std::to_string(limits::frameNumber);
+}
+
+int checkedFrame(double frame, const std::string& what)
+{
+    const double whole = std::round(frame);
+    if (!isFrameNumber(whole)) throw Error(what + " " + frameText(frame) + ", is beyond the frames kage renders (" + frameLimitText() + ")");
+    return int(whole);
+}
+
+std::string frameText(double frame)
+{
+    if (!std::isfinite(frame)) return std::isnan(frame) ? "nan" : frame > 0 ? "inf" : "-inf";
+    char buf[64];
+    // Whole frames as integers (any size a double holds exactly), fractions with the digits a
+    // double has, trailing zeros dropped.
+    if (frame == std::floor(frame) && std::abs(frame) < 1e15) std::snprintf(buf, sizeof buf, "%.0f", frame);
+    else std::snprintf(buf, sizeof buf, "%.17g", frame);
+    if (frame != std::floor(frame) && std::abs(frame) < 1e15) {
+        // The shortest that reads back as the same double: 12.25, not 12.250000000000000.
+        for (int digits = 1; digits <= 17; ++digits) {
+            char shorter[64];
+            std::snprintf(shorter, sizeof shorter, "%.*f", digits, frame);
+            if (std::strtod(shorter, nullptr) == frame) return shorter;
+        }
+    }
+    return buf;
+}
+
+std::vector<int> frameSpan(int first, int last, const std::string& what)
+{
+    if ((long long)last - first + 1 > (long long)maxFrames)
+        throw Error(what + " " + std::to_string(first) + "-" + std::to_string(last) + " has more than " + countText(maxFrames) + " frames");
+    std::vector<int> out;
+    for (long long f = first; f <= last; ++f) out.push_back(int(f));
+    return out;
+}
 
 std::vector<int> parseFrames(const std::string& text)
 {
@@ -41,6 +87,7 @@ std::vector<int> parseFrames(const std::string& text)
         if (dash == std::string::npos) {
             int f;
             if (!parseInt(part, f)) bad("is not a frame number or a range like 1-10 or 1-100x2");
+            if (!isFrameNumber(f)) bad("is beyond the frames kage renders (" + frameLimitText() + ")");
             // Single frames count toward the cap too: a range just under it, then a few more.
             if (out.size() + 1 > maxFrames) bad("has more than a million frames");
             out.push_back(f);
@@ -59,6 +106,7 @@ std::vector<int> parseFrames(const std::string& text)
                 if (!parseInt(stepText, step) || step <= 0) bad("needs a positive whole step after 'x'");
             const long long count = (std::llabs((long long)last - first)) / step + 1;
             if (out.size() + size_t(count) > maxFrames) bad("has more than a million frames");
+            if (!isFrameNumber(first) || !isFrameNumber(last)) bad("is beyond the frames kage renders (" + frameLimitText() + ")");
             if (first <= last)
                 for (long long f = first; f <= last; f += step) out.push_back(int(f));
             else

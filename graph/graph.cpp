@@ -9,13 +9,13 @@ bool validName(const std::string& name)
 {
     if (name.empty()) return false;
     for (char c : name)
-        if (!(std::isalnum((unsigned char)c) || c == '_' || c == '-')) return false;
+        if (!(std::isalnum((unsigned char)c) || c == '_' || c == '-')) return false;  // C locale: ASCII only
     return true;
 }
 
 std::string invalidNameMessage(const std::string& what, const std::string& name)
 {
-    return what + " '" + name + "' may hold only letters, digits, '_' and '-'";
+    return what + " '" + name + "' may hold only ASCII letters and digits, '_' and '-'";
 }
 
 const PromotedParam* GroupDef::param(const std::string& n) const

@@ -28,11 +28,11 @@ struct Link {
     std::string text() const { return output.empty() ? node : node + "." + output; }
 };
 
-// The one rule for the names of nodes and of the ports and parameters a group declares: letters,
-// digits, '_' and '-'. A name then never holds the '.' of a link ("node.output"), the '@' of a
+// The one rule for the names of nodes and of the ports and parameters a group declares: ASCII
+// letters and digits, '_' and '-'. A name then never holds the '.' of a link ("node.output"), the '@' of a
 // group port, the '=' of --set NODE.PARAM=VALUE, or a space a shell would split.
 bool validName(const std::string& name);
-// The refusal of a name that breaks it: "<what> '<name>' may hold only letters, digits, '_' and '-'".
+// The refusal of a name that breaks it: "<what> '<name>' may hold only ASCII letters and digits, '_' and '-'".
 std::string invalidNameMessage(const std::string& what, const std::string& name);
 
 struct GroupDef;

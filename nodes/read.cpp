@@ -9,9 +9,11 @@
 #include "core/image_io.h"
 #include "graph/evaluator.h"
 #include "graph/frames.h"
+#include "graph/limits.h"
 #include "graph/registry.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -25,12 +27,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The frame numbers present on disk for a pattern, rescanned when the folder changes.
-std::set<int> scanSequence(const std::string& pattern)
+// The frame numbers present on disk for a pattern, rescanned when the folder changes. A file
+// numbered beyond limits::frameNumber (a stray "walk.99999999999.png", more digits than an int
+// holds) is no frame of the sequence: the first such is kept, for the error that names it.
+struct Sequence {
+    std::set<int> frames;
+    std::string stray;
+};
+
+Sequence scanSequence(const std::string& pattern)
 {
     struct Entry {
         fs::file_time_type stamp;
-        std::set<int> frames;
+        Sequence sequence;
     };
     static std::mutex mutex;
     static std::map<std::string, Entry> scans;
@@ -41,24 +50,29 @@ std::set<int> scanSequence(const std::string& pattern)
     const auto stamp = fs::last_write_time(dir, ec);
     if (ec) return {};
     std::lock_guard lock(mutex);
-    if (auto it = scans.find(pattern); it != scans.end() && it->second.stamp == stamp) return it->second.frames;
+    if (auto it = scans.find(pattern); it != scans.end() && it->second.stamp == stamp) return it->second.sequence;
 
     // The file name with its frame token turned into a digits group.
     const std::string name = p.filename().string();
     static const std::regex token(R"(#+|@+|%0?\d*d)");
     std::smatch m;
-    std::set<int> frames;
+    Sequence found;
     if (std::regex_search(name, m, token)) {
         const auto quote = [](const std::string& s) { return std::regex_replace(s, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)"); };
         const std::regex re(quote(m.prefix().str()) + "(-?\\d+)" + quote(m.suffix().str()));
         for (const auto& e : fs::directory_iterator(dir, ec)) {
             std::smatch fm;
             const std::string f = e.path().filename().string();
-            if (std::regex_match(f, fm, re)) frames.insert(std::stoi(fm[1].str()));
+            if (!std::regex_match(f, fm, re)) continue;
+            const std::string digits = fm[1].str();
+            long long n = 0;
+            const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), n);
+            if (error == std::errc() && end == digits.data() + digits.size() && isFrameNumber(double(n))) found.frames.insert(int(n));
+            else if (found.stray.empty() || f < found.stray) found.stray = f;
         }
     }
-    scans[pattern] = {stamp, frames};
-    return frames;
+    scans[pattern] = {stamp, found};
+    return found;
 }
 
 // A fingerprint of a file's bytes, remembered by path, size and modification time so that each
@@ -167,10 +181,24 @@ public:
     {
         const std::string pattern = filePattern(ctx);
         if (!hasFramePattern(pattern)) return std::nullopt;
-        const std::set<int> frames = scanSequence(pattern);
+        const Sequence sequence = scanSequence(pattern);
+        const std::string folder = fs::path(pattern).parent_path().string();
+        if (!sequence.stray.empty())
+            ctx.fail("the sequence's folder " + folder + " holds " + sequence.stray + ", numbered beyond the frames kage renders (" + frameLimitText() +
+                     "): move it out, or give --frames");
+        const std::set<int>& frames = sequence.frames;
         if (frames.empty()) return std::nullopt;
+        // The shot a sequence makes is its first to its last frame: one file far from the rest
+        // would make it millions of frames long.
+        const int first = *frames.begin(), last = *frames.rbegin();
+        if ((long long)last - first + 1 > (long long)limits::frameCount) {
+            const auto near = [&](int f) { return fs::path(expandFramePattern(pattern, f)).filename().string(); };
+            ctx.fail("the sequence runs from " + near(first) + " to " + near(last) + ", more than " + std::to_string(limits::frameCount) +
+                     " frames: is one of them a stray file? Move it out, or give --frames");
+        }
         const int offset = ctx.get(frameOffset_);
-        return FrameRange{*frames.begin() - offset, *frames.rbegin() - offset};
+        return FrameRange{ctx.frameNumber(double(first) - offset, "the sequence's first frame less frame_offset,"),
+                          ctx.frameNumber(double(last) - offset, "the sequence's last frame less frame_offset,")};
     }
 
 private:
@@ -208,12 +236,12 @@ private:
     {
         const std::string pattern = filePattern(ctx);
         if (!hasFramePattern(pattern)) return {pattern, false};
-        const int fileFrame = int(std::lround(ctx.frame())) + ctx.get(frameOffset_);
+        const int fileFrame = ctx.frameNumber(std::round(ctx.frame()) + ctx.get(frameOffset_), "the file's frame (the frame plus frame_offset),");
         const std::string path = expandFramePattern(pattern, fileFrame);
         std::error_code ec;
         if (fs::exists(path, ec)) return {path, false};
         const Missing policy = ctx.get(missing_);
-        const std::set<int> frames = scanSequence(pattern);
+        const std::set<int> frames = scanSequence(pattern).frames;
         if (policy == Missing::Error || frames.empty())
             ctx.fail("missing frame " + std::to_string(fileFrame) + ": " + path + " does not exist" +
                      (frames.empty() ? "" : " (the sequence has " + std::to_string(*frames.begin()) + "-" + std::to_string(*frames.rbegin()) + "; set missing to hold or black to render past gaps)"));

@@ -13,7 +13,6 @@
 #include "graph/registry.h"
 
 #include <algorithm>
-#include <climits>
 #include <cmath>
 
 namespace kage {
@@ -82,8 +81,8 @@ public:
         const double k0 = std::ceil(std::min(from, to) - wholeFrame), k1 = std::floor(std::max(from, to) + wholeFrame);
         if (k0 > k1) return std::nullopt;
         const int step = ctx.get(step_);
-        const auto frame = [](double x) { return int(std::clamp(x, double(INT_MIN), double(INT_MAX))); };
-        return FrameRange{frame(ctx.get(start_) + k0 * step), frame(ctx.get(start_) + k1 * step + step - 1)};
+        return FrameRange{ctx.frameNumber(ctx.get(start_) + k0 * step, "the retimed range's first frame,"),
+                          ctx.frameNumber(ctx.get(start_) + k1 * step + step - 1, "the retimed range's last frame,")};
     }
 
 private:

@@ -27,7 +27,8 @@ public:
         const auto in = ctx.inputFrameRange(0);
         if (!in) return std::nullopt;
         const int offset = ctx.get(offset_);
-        return FrameRange{in->first + offset, in->last + offset};
+        return FrameRange{ctx.frameNumber(double(in->first) + offset, "the input's first frame plus offset,"),
+                          ctx.frameNumber(double(in->last) + offset, "the input's last frame plus offset,")};
     }
 
     Result compute(const Context& ctx, int) const override { ctx.fail("internal: TimeOffset always passes its input through"); }

@@ -54,7 +54,7 @@ public:
     {
         const std::string file = ctx.get(file_);
         if (file.empty()) ctx.fail("parameter 'file' is empty");
-        return ctx.outputPath(expandFramePattern(file, int(std::lround(ctx.frame()))));
+        return ctx.outputPath(expandFramePattern(file, ctx.frameNumber(ctx.frame(), "the output file's frame,")));
     }
     Result compute(const Context& ctx, int) const override { ctx.fail("a Write node has no output to compute"); }
 

@@ -377,6 +377,11 @@ int main(int argc, char** argv)
     } catch (const Error& e) {
         std::cerr << "kage: " << e.what() << "\n";
         return 2;
+    } catch (const std::bad_alloc&) {
+        // Outside a node's compute (which names the node, graph/evaluator.cpp): loading, checking
+        // or planning the graph.
+        std::cerr << "kage: out of memory while " << (*render ? "loading and planning " + ro.graphPath : "loading and checking " + path) << "\n";
+        return 2;
     } catch (const std::exception& e) {
         std::cerr << "kage: unexpected error: " << e.what() << "\n";
         return 2;

@@ -134,9 +134,11 @@ std::vector<int> frameList(const RenderOptions& options, const Graph& graph, con
     if (!graph.settings.frames.empty()) return parseFrames(graph.settings.frames);
     const std::optional<FrameRange> range = eval.graphFrameRange();
     if (!range) throw Error(options.graphPath + ": no frame list: give --frames, or \"frames\" in the graph's settings");
-    std::vector<int> frames;
-    for (int f = range->first; f <= range->last; ++f) frames.push_back(f);
-    return frames;
+    try {
+        return frameSpan(range->first, range->last, "the graph's frame range");
+    } catch (const Error& e) {
+        throw Error(options.graphPath + ": " + e.what() + " (taken from the files its Reads find): give --frames or a \"frames\" setting");
+    }
 }
 
 // The cache plan (RenderOptions::planCache): the last frame (by its place in the list) that needs
