@@ -164,7 +164,7 @@ public:
             if (!biggest) break;
             const uint64_t n = memo.at(biggest->group->graph.get());
             chain += std::string(chain.empty() ? "" : " > ") + "'" + biggest->name + "' (" + std::filesystem::path(biggest->group->path).filename().string() +
-                     ", " + (n >= countCap ? "more than " + std::to_string(countCap) : std::to_string(n)) + " nodes)";
+                     ", " + (n >= countCap ? "more than " + std::to_string(countCap) : std::to_string(n)) + (n == 1 ? " node)" : " nodes)");
             g = biggest->group->graph.get();
         }
         throw Error("the groups expand to more than " + std::to_string(limits::flatNodes) + " nodes, the most a graph flattens to: group node " + chain);

@@ -383,7 +383,7 @@ ParamValue paramFromJson(const json& j, const ParamSpec& spec)
             AnimKey key;
             key.frame = k[0].get<double>();
             if (!(std::abs(key.frame) <= limits::frameNumber))
-                throw Error("key at frame " + describe(k[0]) + ": " + frameLimitText());
+                throw Error("key at frame " + frameText(key.frame) + " is beyond the frames kage renders (" + frameLimitText() + ")");
             if (key.frame <= previous) throw Error("keys must be in increasing frame order, with one key a frame");
             previous = key.frame;
             Value v;
@@ -794,7 +794,7 @@ private:
             }
             // Something of that name that cannot be read as a file (reading a FIFO would block).
             if (fs::exists(st))
-                throw Error("group file '" + p.string() + "' is " + (fs::is_directory(st) ? "a folder" : "not a regular file") + ", not a group file");
+                throw Error("group file '" + p.string() + "' is " + (fs::is_directory(st) ? "a folder" : "not a regular file (a pipe or a device)"));
         }
         if (found.empty()) {
             std::string where;
@@ -813,7 +813,13 @@ private:
                                 " levels of groups inside groups");
         }
         stack_.push_back(found);
-        Graph inner = loadFile(found);
+        Graph inner;
+        try {
+            inner = loadFile(found);
+        } catch (...) {
+            stack_.pop_back();  // so that the file that refers to it knows it is the top one
+            throw;
+        }
         stack_.pop_back();
         if (!inner.interface) throw Error("'" + found + "' is a graph, not a group: it has no \"group\" section");
         auto def = std::make_shared<GroupDef>(*inner.interface);

@@ -118,6 +118,48 @@ void writeLayersFile(const fs::path& p, const std::vector<std::string>& names)
     ASSERT_TRUE(out->close());
 }
 
+// ---- Hostile documents, too large to write out in a case ----------------------------------------
+
+// A graph whose node's "ui" holds arrays nested `depth` deep.
+std::string deeplyNested(int depth)
+{
+    return R"({"kage": 1, "nodes": {"c": {"type": "Constant", "ui": )" + std::string(size_t(depth), '[') + std::string(size_t(depth), ']') + "}}}\n";
+}
+
+// A Constant, then `length` - 1 Inverts each fed by the one before, and a Write.
+std::string chainOf(int length)
+{
+    std::string nodes = R"("n0": {"type": "Constant", "params": {"width": 8, "height": 8}})";
+    for (int i = 1; i < length; ++i)
+        nodes += ", \"n" + std::to_string(i) + "\": {\"type\": \"Invert\", \"inputs\": {\"in\": \"n" + std::to_string(i - 1) + "\"}}";
+    return "{\"kage\": 1, \"nodes\": {" + nodes + R"(, "write": {"type": "Write", "inputs": {"in": "n)" + std::to_string(length - 1) +
+           R"("}, "params": {"file": "out.####.png"}}}})" + "\n";
+}
+
+// Group files e0.kage ... e<levels-1>.kage: each but the last instances the next `copies` times
+// in a row; the last holds one Invert.
+void writeExpandingGroups(const fs::path& d, int levels, int copies)
+{
+    for (int l = 0; l < levels; ++l) {
+        std::string nodes, from;
+        if (l == levels - 1) {
+            nodes = R"("x": {"type": "Invert", "inputs": {"in": "@in"}})";
+            from = "x";
+        } else {
+            std::string previous = "@in";
+            for (int i = 0; i < copies; ++i) {
+                const std::string name = "g" + std::to_string(i);
+                nodes += std::string(i ? ", " : "") + "\"" + name + R"(": {"type": "Group", "file": "e)" + std::to_string(l + 1) +
+                         R"(.kage", "inputs": {"in": ")" + previous + "\"}}";
+                previous = name;
+            }
+            from = previous;
+        }
+        std::ofstream(d / ("e" + std::to_string(l) + ".kage"))
+            << R"({"kage": 1, "group": {"inputs": [{"name": "in"}], "outputs": [{"name": "out", "from": ")" << from << R"("}]}, "nodes": {)" << nodes << "}}\n";
+    }
+}
+
 // ---- The shared material: three 64 x 48 frames and small files of each format --------------------
 
 fs::path shared()
@@ -287,6 +329,74 @@ std::vector<Case> catalogue()
     c.push_back({"graph-missing", "a graph file that does not exist", "render $D/nosuch.kage", 2, {"nosuch.kage: cannot open graph file: no such file"}, {}});
     c.push_back({"graph-is-folder", "a folder given as the graph", "render $D", 2, {": cannot open graph file: it is a folder"}, {}});
     c.push_back({"graph-is-device", "a device given as the graph (it would never end)", "render /dev/zero", 2, {"/dev/zero: cannot open graph file: not a regular file"}, {}});
+    // -- What grows has a limit (graph/limits.h)
+    c.push_back({"json-too-deep", "a node's \"ui\" nested 100000 levels deep", render1, 2, {"g.kage:1:", "nested more than 100 levels deep"}, {}, "", 0,
+                 [](const fs::path& d) { std::ofstream(d / "g.kage") << deeplyNested(100000); }});
+    c.push_back({"set-too-deep", "a --set value nested 101 levels deep", "render $D/g.kage --set 'blur.sigma=" + std::string(101, '[') + std::string(101, ']') + "'", 2,
+                 {"--set blur.sigma: nested more than 100 levels deep"}, {{"g.kage", good}}});
+    c.push_back({"chain-too-long", "a chain of 150000 nodes", render1, 2, {"ends a chain of inputs 1001 nodes long", "a chain may be at most 1000 nodes long"}, {}, "", 0,
+                 [](const fs::path& d) { std::ofstream(d / "g.kage") << chainOf(150000); }});
+    c.push_back({"groups-expand-too-far", "nine group files, each instancing the next ten times (10^8 nodes)", render1, 2,
+                 {"the groups expand to more than 1000000 nodes", "group node 'g' (e0.kage, 100000000 nodes) > 'g0' (e1.kage, 10000000 nodes)", "'g0' (e8.kage, 1 node)"},
+                 {{"g.kage", graph(plate + R"(, "g": {"type": "Group", "file": "e0.kage", "inputs": {"in": "plate"}}, )" + writeFrom("g"))}}, "", 0,
+                 [](const fs::path& d) { writeExpandingGroups(d, 9, 10); }});
+    c.push_back({"groups-too-deep", "group files nested 40 deep", render1, 2, {"g.kage:1:", "group node 'g': group files nested more than 32 deep (e0.kage > e1.kage >"},
+                 {{"g.kage", graph(plate + R"(, "g": {"type": "Group", "file": "e0.kage", "inputs": {"in": "plate"}}, )" + writeFrom("g"))}}, "", 0,
+                 [](const fs::path& d) { writeExpandingGroups(d, 40, 1); }});
+    c.push_back({"group-port-cycle", "two groups that pass their input through, each fed by the other", render1, 2, {"cycle through group ports: ", "a.in <- b.out <- b.in"},
+                 {{"g.kage", graph(R"("a": {"type": "Group", "file": "pass.kage", "inputs": {"in": "b"}}, "b": {"type": "Group", "file": "pass.kage", "inputs": {"in": "a"}}, )" + writeFrom("a"))},
+                  {"pass.kage", R"({"kage": 1, "group": {"inputs": [{"name": "in"}], "outputs": [{"name": "out", "from": "@in"}]}, "nodes": {}})"}}});
+    const std::string strayRead = graph(R"("plate": {"type": "Read", "params": {"file": "seq/walk.####.png"}}, )" + writeFrom("plate"));
+    const auto strayFile = [](const std::string& name) {
+        return [name](const fs::path& d) {
+            fs::copy(shared() / "frames", d / "seq");
+            fs::copy_file(shared() / "frames" / "walk.0001.png", d / "seq" / name);
+        };
+    };
+    c.push_back({"frames-stray-file", "no --frames, and a stray file numbered 2147483000 beside the sequence", "render $D/g.kage --output-dir $D/out", 2,
+                 {"node 'plate' (its frame range): the sequence's folder", "seq holds walk.2147483000.png, numbered beyond the frames kage renders (frames run from -100000000 to 100000000)"},
+                 {{"g.kage", strayRead}}, "", 0, strayFile("walk.2147483000.png")});
+    c.push_back({"frames-stray-digits", "no --frames, and a stray file whose number has more digits than an int holds", "render $D/g.kage --output-dir $D/out", 2,
+                 {"node 'plate' (its frame range):", "holds walk.99999999999.png, numbered beyond the frames kage renders"}, {{"g.kage", strayRead}}, "", 0,
+                 strayFile("walk.99999999999.png")});
+    c.push_back({"frames-stray-far", "no --frames, and a stray file numbered 99999999 beside frames 1-3", "render $D/g.kage --output-dir $D/out", 2,
+                 {"node 'plate' (its frame range): the sequence runs from walk.0001.png to walk.99999999.png, more than 1000000 frames"}, {{"g.kage", strayRead}}, "", 0,
+                 strayFile("walk.99999999.png")});
+    c.push_back({"frames-beyond-limit", "--frames 2147483000", "render $D/g.kage --frames 2147483000", 2, {"'2147483000' is beyond the frames kage renders (frames run from -100000000 to 100000000)"},
+                 {{"g.kage", good}}});
+    std::string offsets = plate;
+    for (int i = 0; i < 101; ++i)
+        offsets += ", \"t" + std::to_string(i) + R"(": {"type": "TimeOffset", "inputs": {"in": ")" + (i ? "t" + std::to_string(i - 1) : std::string("plate")) + R"("}, "params": {"offset": 1000000}})";
+    c.push_back({"time-offsets-overflow", "no --frames, and 101 TimeOffsets of 1000000 frames each after the sequence", "render $D/g.kage --output-dir $D/out", 2,
+                 {"node 't99' (its frame range): the input's first frame plus offset, 100000001, is beyond the frames kage renders"},
+                 {{"g.kage", graph(offsets + ", " + writeFrom("t100"))}}});
+    c.push_back({"read-offset-beyond", "a Read's frame_offset taking frame 99999999 past the limit", "render $D/g.kage --frames 99999999 --output-dir $D/out", 1,
+                 {"node 'plate' at frame 99999999: the file's frame (the frame plus frame_offset), 100999999, is beyond the frames kage renders"},
+                 {{"g.kage", graph(R"("plate": {"type": "Read", "params": {"file": "frames/walk.####.png", "frame_offset": 1000000}}, )" + writeFrom("plate"))}}});
+    c.push_back({"key-frame-beyond", "a key at frame 1e12", render1, 2, {"g.kage:1:", "key at frame 1000000000000 is beyond the frames kage renders"},
+                 {{"g.kage", graph(plate + ", " + blurWith(R"({"keys": [[1, 0], [1e12, 5]]})") + ", " + writeFrom("blur"))}}});
+    c.push_back({"out-of-memory", "a 16384 x 16384 blur under a 2 GB address-space limit (ulimit -v)", render1, 1,
+                 {"node 'c' at frame 1: out of memory computing its result over 16408 x 16408 pixels"},
+                 {{"g.kage", graph(R"("c": {"type": "Constant", "params": {"width": 16384, "height": 16384}}, "blur": {"type": "Blur", "inputs": {"in": "c"}, "params": {"sigma": 3}}, )" + writeFrom("blur", "out.####.exr"))}},
+                 "ulimit -v 2000000;"});
+    // -- Messages that say what is true
+    c.push_back({"nodes-not-object", "\"nodes\" as an empty list", render1, 2, {"g.kage:1:", "\"nodes\" is an object of nodes by name, not []"}, {{"g.kage", R"({"kage": 1, "nodes": []})"}}});
+    c.push_back({"duplicate-node", "two nodes of the same name", render1, 2, {"g.kage:1:", "node 'blur' is defined twice"},
+                 {{"g.kage", graph(plate + ", " + blurWith("1") + ", " + writeFrom("blur") + R"(, "blur": {"type": "Invert"})")}}});
+    c.push_back({"duplicate-key", "a parameter given twice", render1, 2, {"g.kage:1:", "key 'sigma' is given twice in \"params\""},
+                 {{"g.kage", graph(plate + R"(, "blur": {"type": "Blur", "inputs": {"in": "plate"}, "params": {"sigma": 1, "sigma": 2}}, )" + writeFrom("blur"))}}});
+    c.push_back({"group-is-folder", "a folder where a group file goes", render1, 2, {"g.kage:1:", "group node 'g': group file", "sub.kage' is a folder"},
+                 {{"g.kage", graph(plate + R"(, "g": {"type": "Group", "file": "sub.kage", "inputs": {"in": "plate"}}, )" + writeFrom("g"))}}, "", 0,
+                 [](const fs::path& d) { fs::create_directories(d / "sub.kage"); }});
+    c.push_back({"group-is-fifo", "a named pipe where a group file goes (it would block)", render1, 2, {"g.kage:1:", "pipe.kage' is not a regular file (a pipe or a device)"},
+                 {{"g.kage", graph(plate + R"(, "g": {"type": "Group", "file": "pipe.kage", "inputs": {"in": "plate"}}, )" + writeFrom("g"))}}, "", 0,
+                 [](const fs::path& d) { ::mkfifo((d / "pipe.kage").c_str(), 0644); }});
+    c.push_back({"node-name-non-ascii", "a node name with a non-ASCII letter", render1, 2, {"g.kage:1:", "node name 'bl\u00fcte' may hold only ASCII letters and digits, '_' and '-'"},
+                 {{"g.kage", graph(plate + R"(, "bl\u00fcte": {"type": "Invert", "inputs": {"in": "plate"}})")}}});
+    c.push_back({"frame-printed-whole", "a missing frame numbered 1234567", "render $D/g.kage --frames 1234567 --output-dir $D/out", 1,
+                 {"node 'plate' at frame 1234567: missing frame 1234567:"}, {{"g.kage", good}}});
+    c.push_back({"wrong-type-int", "a string where a whole number goes", render1, 2, {"g.kage:1:", "node 'c': parameter 'width' expects an int, got \"wide\""},
+                 {{"g.kage", graph(R"("c": {"type": "Constant", "params": {"width": "wide"}}, )" + writeFrom("c"))}}});
     // -- Input images
     c.push_back({"missing-frame-error", "a frame missing from a sequence (missing: error)", "render $D/g.kage --frames 1-5 --output-dir $D/out", 1,
                  {"frame 4 failed: node 'plate' at frame 4: missing frame 4:", "walk.0004.png does not exist (the sequence has 1-3; set missing to hold or black"},

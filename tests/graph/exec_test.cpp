@@ -1,9 +1,11 @@
 // compile() (graph/exec.h): flattening groups, binding parameters and inputs, and the checks that
 // need the whole flattened graph; and applySet, the command line's NODE.PARAM=VALUE.
 #include "core/error.h"
+#include "graph/evaluator.h"
 #include "graph/exec.h"
 #include "graph/format.h"
 #include "graph/graph.h"
+#include "graph/limits.h"
 #include "graph/registry.h"
 #include "graph/testing.h"
 
@@ -438,4 +440,93 @@ TEST(ApplySet, ValuesAsOnTheCommandLine)
     EXPECT_EQ(g.find("write")->params.at("file").constant().s, "a=b.####.png");
     EXPECT_EQ(g.find("comp")->params.at("operation").constant().s, "screen");
     EXPECT_EQ(g.find("write")->params.at("layers").constant().s, "123");
+}
+
+// ---- Limits (graph/limits.h): walks that do not recurse, and sizes that are bounded -----------
+
+namespace {
+
+// A Constant, then `length` - 1 Inverts each fed by the one before: `length` nodes deep.
+std::string chainText(int length)
+{
+    std::string nodes = R"("n0": {"type": "Constant", "params": {"width": 4, "height": 4, "color": [0.25, 0.5, 0.75]}})";
+    for (int i = 1; i < length; ++i)
+        nodes += ", \"n" + std::to_string(i) + R"(": {"type": "Invert", "inputs": {"in": "n)" + std::to_string(i - 1) + "\"}}";
+    return R"({"kage": 1, "nodes": {)" + nodes + "}}";
+}
+
+} // namespace
+
+// A chain of 150,000 nodes overflowed the stack in the recursive cycle check. It loads and is
+// written back whole; compile() refuses it with the limit, naming both ends of the chain.
+TEST(Limits, AChainOf150000NodesLoadsIsWrittenBackAndIsRefusedWithTheDepthLimit)
+{
+    const Graph g = parse(chainText(150000));
+    ASSERT_EQ(g.nodes.size(), 150000u);
+    const Graph again = parse(saveGraph(g, Registry::global()));
+    EXPECT_EQ(again.nodes.size(), 150000u);
+    EXPECT_EQ(again.nodes.at("n149999").inputs.at("in").node, "n149998");
+    const std::string msg = compileError(g);
+    EXPECT_THAT(msg, HasSubstr("ends a chain of inputs 1001 nodes long, from 'n0'"));
+    EXPECT_THAT(msg, HasSubstr("a chain may be at most 1000 nodes long"));
+}
+
+// At the limit, the chain compiles and evaluates: hashing and pulling go down all of it.
+TEST(Limits, AChainAtTheDepthLimitEvaluates)
+{
+    const Graph g = parse(chainText(limits::chainDepth));
+    const ExecGraph exec = compile(g, Registry::global());
+    Cache cache;
+    Evaluator eval(exec, cache);
+    const ImagePtr first = eval.pullImage(*exec.resolve("n0"), 1);
+    const ImagePtr last = eval.pullImage(*exec.resolve("n" + std::to_string(limits::chainDepth - 1)), 1);
+    ASSERT_TRUE(first && last);
+    // An odd number of Inverts: the colour turned once.
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(last->at(1, 1, c), 1 - first->at(1, 1, c), 1e-5) << c;
+    EXPECT_THAT(compileError(parse(chainText(limits::chainDepth + 1))), HasSubstr("at most 1000 nodes long"));
+}
+
+// Two groups that hand their input to their output, each fed by the other: resolving either's
+// output went round for ever, by recursion, until the stack overflowed.
+TEST(Limits, ACycleThroughGroupPortsIsRefused)
+{
+    TempDir dir;
+    dir.write("pass.kage", R"({"kage": 1, "group": {"inputs": [{"name": "in"}], "outputs": [{"name": "out", "from": "@in"}]}, "nodes": {}})");
+    const Graph g = parse(R"({"kage": 1, "nodes": {
+        "a": {"type": "Group", "file": "pass.kage", "inputs": {"in": "b"}},
+        "b": {"type": "Group", "file": "pass.kage", "inputs": {"in": "a"}}}})", dir.file("g.kage"));
+    EXPECT_THAT(compileError(g), HasSubstr("cycle through group ports: "));
+}
+
+// Group files each instancing the next ten times: counted before any is expanded, and the error
+// names the chain of group nodes that holds them.
+TEST(Limits, GroupsThatExpandPastTheNodeLimitAreRefusedNamingTheChain)
+{
+    TempDir dir;
+    const int levels = 7;  // 10^6 Inverts, and the Constant: one past the limit
+    for (int l = 0; l < levels; ++l) {
+        std::string nodes, previous = "@in";
+        if (l == levels - 1) {
+            nodes = R"("x": {"type": "Invert", "inputs": {"in": "@in"}})";
+            previous = "x";
+        } else {
+            for (int i = 0; i < 10; ++i) {
+                nodes += std::string(i ? ", " : "") + "\"g" + std::to_string(i) + R"(": {"type": "Group", "file": "e)" + std::to_string(l + 1) +
+                         R"(.kage", "inputs": {"in": ")" + previous + "\"}}";
+                previous = "g" + std::to_string(i);
+            }
+        }
+        dir.write("e" + std::to_string(l) + ".kage", R"({"kage": 1, "group": {"inputs": [{"name": "in"}], "outputs": [{"name": "out", "from": ")" +
+                                                         previous + R"("}]}, "nodes": {)" + nodes + "}}");
+    }
+    const Graph g = parse(R"({"kage": 1, "nodes": {"c": {"type": "Constant"}, "top": {"type": "Group", "file": "e0.kage", "inputs": {"in": "c"}}}})",
+                          dir.file("g.kage"));
+    const std::string msg = compileError(g);
+    EXPECT_THAT(msg, HasSubstr("the groups expand to more than 1000000 nodes"));
+    EXPECT_THAT(msg, HasSubstr("group node 'top' (e0.kage, 1000000 nodes) > 'g0' (e1.kage, 100000 nodes) >"));
+    // One level fewer flattens to 100,001 nodes, under the node limit; as the copies are in a
+    // row, that is a chain 100,001 deep, which the depth limit refuses instead.
+    const Graph smaller = parse(R"({"kage": 1, "nodes": {"c": {"type": "Constant"}, "top": {"type": "Group", "file": "e1.kage", "inputs": {"in": "c"}}}})",
+                                dir.file("g.kage"));
+    EXPECT_THAT(compileError(smaller), HasSubstr("a chain may be at most 1000 nodes long"));
 }

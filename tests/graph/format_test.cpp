@@ -896,7 +896,7 @@ TEST(FormatErrors, AnIntegerBeyond32BitsIsRefused)
 // link or the '=' of --set: node names, and the ports and promoted parameters of a group.
 TEST(FormatErrors, NodeGroupPortAndPromotedParameterNamesFollowOneRule)
 {
-    const std::string rule = "may hold only letters, digits, '_' and '-'";
+    const std::string rule = "may hold only ASCII letters and digits, '_' and '-'";
     EXPECT_THAT(loadError(R"({"kage": 1, "nodes": {"my.blur": {"type": "Blur"}}})", "n.kage"), HasSubstr("node name 'my.blur' " + rule));
     const auto group = [](const std::string& inputs, const std::string& output, const std::string& param) {
         return R"({"kage": 1, "nodes": {"b": {"type": "Blur", "inputs": {"in": "@src"}}},
@@ -910,4 +910,49 @@ TEST(FormatErrors, NodeGroupPortAndPromotedParameterNamesFollowOneRule)
     const std::string badInput = R"({"kage": 1, "nodes": {"b": {"type": "Blur"}},
   "group": {"inputs": [{"name": "my src"}], "outputs": [{"name": "out", "from": "b"}]}})";
     EXPECT_THAT(loadError(badInput, "g.kage"), HasSubstr("group input 'my src' " + rule));
+}
+
+// ---- Limits: nesting and keys given twice --------------------------------------------------------
+
+// nlohmann's dump() recurses a level at a time: a value nested 100,000 deep overflowed the stack
+// when the graph was written back. The document is refused as it loads, at the bracket that goes
+// one level past the limit.
+TEST(FormatLimits, ADocumentNested100000DeepIsRefusedWithOneError)
+{
+    const auto nested = [](int depth) {
+        return R"({"kage": 1, "nodes": {"c": {"type": "Constant", "ui": )" + std::string(size_t(depth), '[') + std::string(size_t(depth), ']') + "}}}";
+    };
+    const std::string text = nested(100000);
+    const std::string msg = loadError(text, "deep.kage");
+    // The top object, "nodes" and "c" are three levels: the 98th bracket of "ui" is the 101st.
+    EXPECT_EQ(msg, "deep.kage:1:" + std::to_string(text.find('[') + 97 + 1) + ": nested more than 100 levels deep (a graph file's objects and arrays nest at most 100 levels, \"ui\" metadata included)");
+    // At the limit it loads and is written back.
+    const Graph g = parseGraph(nested(97), "ok.kage", Registry::global());
+    EXPECT_EQ(g.nodes.at("c").metadata, std::string(97, '[') + std::string(97, ']'));
+    EXPECT_EQ(parseGraph(saveGraph(g, Registry::global()), "ok.kage", Registry::global()).nodes.at("c").metadata, g.nodes.at("c").metadata);
+    EXPECT_THAT(loadError(nested(98), "over.kage"), HasSubstr("nested more than 100 levels deep"));
+}
+
+// A key given twice kept the second silently: a node defined twice lost the first, and the error
+// then spoke of an input left unconnected.
+TEST(FormatLimits, AKeyGivenTwiceIsRefusedWhereItIsGivenAgain)
+{
+    const std::string twice = R"({"kage": 1, "nodes": {
+  "blur": {"type": "Blur"},
+  "blur": {"type": "Invert"}}})";
+    EXPECT_EQ(loadError(twice, "two.kage"), "two.kage:3:3: node 'blur' is defined twice: each node has a name of its own (the second would replace the first)");
+    const std::string param = R"({"kage": 1, "nodes": {"blur": {"type": "Blur", "params": {"sigma": 1, "sigma": 2}}}})";
+    EXPECT_EQ(loadError(param, "p.kage"), "p.kage:" + lineColOf(param, "\"sigma\"", 2) + ": key 'sigma' is given twice in \"params\": each key is given once (the second would replace the first)");
+    // The same key in two different objects is no repeat.
+    EXPECT_NO_THROW(parseGraph(R"({"kage": 1, "nodes": {"a": {"type": "Blur", "params": {"sigma": 1}}, "b": {"type": "Blur", "params": {"sigma": 1}}}})", "ok.kage", Registry::global()));
+}
+
+TEST(FormatLimits, MessagesSayWhatIsWrong)
+{
+    EXPECT_EQ(loadError(R"({"kage": 1, "nodes": []})", "n.kage"), "n.kage:1:13: \"nodes\" is an object of nodes by name, not []");
+    EXPECT_EQ(loadError(R"({"kage": 1})", "n.kage"), "n.kage:1:1: missing \"nodes\": an object of nodes by name");
+    EXPECT_THAT(loadError(R"({"kage": 1, "nodes": {"c": {"type": "Constant", "params": {"width": "x"}}}})", "n.kage"), HasSubstr("parameter 'width' expects an int, got \"x\""));
+    EXPECT_THAT(loadError(R"({"kage": 1, "nodes": {"m": {"type": "Merge", "params": {"operation": {"keys": [[1, 0]]}}}}})", "n.kage"), HasSubstr("an enum parameter cannot be keyed"));
+    EXPECT_THAT(loadError(R"({"kage": 1, "nodes": {"b": {"type": "Blur", "params": {"sigma": {"keys": [[1e12, 1]]}}}}})", "n.kage"),
+                HasSubstr("key at frame 1000000000000 is beyond the frames kage renders (frames run from -100000000 to 100000000)"));
 }

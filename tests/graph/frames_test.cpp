@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <numeric>
 
 using namespace kage;
@@ -153,4 +154,48 @@ TEST(ParseFrames, SingleFramesCountTowardTheCap)
     } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find("more than a million frames"), std::string::npos) << e.what();
     }
+}
+
+// ---- One cap and one checked conversion for every frame number (graph/limits.h) -------------------
+
+TEST(FrameLimits, FrameNumbersBeyondTheLimitAreRefusedWherever)
+{
+    EXPECT_EQ(checkedFrame(100000000, "frame"), 100000000);
+    EXPECT_EQ(checkedFrame(-99999999.6, "frame"), -100000000);
+    EXPECT_EQ(checkedFrame(12.4, "frame"), 12);
+    try {
+        checkedFrame(2147483648.0, "the output file's frame,");
+        ADD_FAILURE() << "no error";
+    } catch (const Error& e) {
+        EXPECT_STREQ(e.what(), "the output file's frame, 2147483648, is beyond the frames kage renders (frames run from -100000000 to 100000000)");
+    }
+    EXPECT_THROW(checkedFrame(NAN, "frame"), Error);
+    EXPECT_THROW(checkedFrame(INFINITY, "frame"), Error);
+    EXPECT_THROW(parseFrames("2147483000"), Error);
+    EXPECT_THROW(parseFrames("100000001"), Error);
+    EXPECT_THROW(parseFrames("-100000001--100000000"), Error);
+    EXPECT_EQ(parseFrames("99999999-100000000"), (std::vector<int>{99999999, 100000000}));
+}
+
+TEST(FrameLimits, ASpanIsCappedAndNeverLoopsPastTheEndOfInt)
+{
+    EXPECT_EQ(frameSpan(2147483645, 2147483647, "range").size(), 3u);  // the loop counts in long long
+    EXPECT_EQ(frameSpan(-3, 0, "range"), (std::vector<int>{-3, -2, -1, 0}));
+    EXPECT_TRUE(frameSpan(5, 4, "range").empty());
+    try {
+        frameSpan(1, 2147483000, "the graph's frame range");
+        ADD_FAILURE() << "no error";
+    } catch (const Error& e) {
+        EXPECT_STREQ(e.what(), "the graph's frame range 1-2147483000 has more than a million frames");
+    }
+}
+
+TEST(FrameLimits, FramesPrintAsDigits)
+{
+    EXPECT_EQ(frameText(1234567), "1234567");
+    EXPECT_EQ(frameText(-100000000), "-100000000");
+    EXPECT_EQ(frameText(12.25), "12.25");
+    EXPECT_EQ(frameText(1234567.5), "1234567.5");
+    EXPECT_EQ(frameText(0.1), "0.1");
+    EXPECT_EQ(frameText(INFINITY), "inf");
 }
