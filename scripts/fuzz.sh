@@ -19,7 +19,7 @@ scripts/setup.sh
 seconds=${FUZZ_SECONDS:-60}
 jobs=${FUZZ_JOBS:-1}
 build=build/fuzz
-all_targets=(graph set frames keys read_image)
+all_targets=(graph graph_shape groups set frames keys read_image)
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=("${all_targets[@]}")
 
