@@ -223,11 +223,22 @@ private:
     // a chain of group nodes each handing its input to its output is a step a node. Without a
     // cycle each step enters or leaves a different group node instance, so more steps than twice
     // the instances is a cycle through group ports.
+    // Each link passed on the way is remembered with where it led, so that a chain of group nodes
+    // resolved from every node along it (recordTopLevel) is walked once, not once a node.
     std::optional<Source> resolveLink(const Scope* s, Link link, std::string& why) const
     {
+        std::vector<ResolveKey> passed;
+        const auto done = [&](std::optional<Source> src, const std::string& reason) {
+            for (ResolveKey& k : passed) resolved_.emplace(std::move(k), Resolved{src, reason});
+            why = reason;
+            return src;
+        };
         const size_t maxSteps = 2 * scopes_.size() + 2;
         std::vector<std::string> through;  // the last group ports passed, for the cycle's message
         for (size_t step = 0;; ++step) {
+            ResolveKey key{s, link.node + "." + link.output};
+            if (auto it = resolved_.find(key); it != resolved_.end()) return done(it->second.source, it->second.why);
+            passed.push_back(std::move(key));
             if (step > maxSteps) {
                 std::string chain;
                 for (const std::string& port : through) chain += port + " <- ";
@@ -236,14 +247,12 @@ private:
             const bool last = step + 8 > maxSteps;
             if (link.isGroupInput()) {
                 if (!s->groupNode) {
-                    why = "links to group input '" + link.node + "' outside a group";
-                    return std::nullopt;
+                    return done(std::nullopt, "links to group input '" + link.node + "' outside a group");
                 }
                 auto it = s->groupNode->inputs.find(link.groupPort());
                 if (it == s->groupNode->inputs.end()) {
-                    why = "comes from input '" + link.groupPort() + "' of group node '" + s->parent->prefix +
-                          s->groupNode->name + "', which is not connected";
-                    return std::nullopt;
+                    return done(std::nullopt, "comes from input '" + link.groupPort() + "' of group node '" + s->parent->prefix +
+                                                  s->groupNode->name + "', which is not connected");
                 }
                 if (last) through.push_back(s->parent->prefix + s->groupNode->name + "." + link.groupPort());
                 link = it->second;
@@ -252,16 +261,14 @@ private:
             }
             const NodeDesc* target = s->graph->find(link.node);
             if (!target) {
-                why = "links to missing node '" + s->prefix + link.node + "'";
-                return std::nullopt;
+                return done(std::nullopt, "links to missing node '" + s->prefix + link.node + "'");
             }
             if (target->group) {
                 const GroupDef& def = *target->group;
                 const std::string port = link.output.empty() && !def.outputs.empty() ? def.outputs[0].name : link.output;
                 auto it = def.outputLinks.find(port);
                 if (it == def.outputLinks.end()) {
-                    why = "links to missing output '" + port + "' of group node '" + s->prefix + link.node + "'";
-                    return std::nullopt;
+                    return done(std::nullopt, "links to missing output '" + port + "' of group node '" + s->prefix + link.node + "'");
                 }
                 if (last) through.push_back(s->prefix + link.node + "." + port);
                 s = childScopes_.at({s, link.node});
@@ -272,15 +279,21 @@ private:
             const NodeType* t = out_.nodes[size_t(leaf)].type;
             const int output = link.output.empty() ? 0 : t->outputIndex(link.output);
             if (output < 0 || output >= int(t->outputs().size())) {
-                why = "links to missing output '" + link.output + "' of node '" + s->prefix + link.node + "'";
-                return std::nullopt;
+                return done(std::nullopt, "links to missing output '" + link.output + "' of node '" + s->prefix + link.node + "'");
             }
-            return Source{leaf, output};
+            return done(Source{leaf, output}, "");
         }
     }
 
+    using ResolveKey = std::pair<const Scope*, std::string>;  // a link ("node.output") in a scope
+    struct Resolved {
+        std::optional<Source> source;
+        std::string why;
+    };
+
     const Registry& registry_;
     ExecGraph& out_;
+    mutable std::map<ResolveKey, Resolved> resolved_;
     std::deque<Scope> scopes_;
     std::map<std::pair<const Scope*, std::string>, const Scope*> childScopes_;
     std::map<std::pair<const Scope*, std::string>, int> leaves_;

@@ -780,6 +780,9 @@ private:
 
     std::shared_ptr<const GroupDef> loadGroup(const std::string& file, const std::string& fromDir)
     {
+        // A graph of many instances of one group looks its file up once.
+        const std::string asked = fromDir + '\n' + file;
+        if (auto it = located_.find(asked); it != located_.end()) return groups_.at(it->second);
         std::vector<std::string> dirs{fromDir};
         dirs.insert(dirs.end(), options_.searchPath.begin(), options_.searchPath.end());
         std::string found;
@@ -802,7 +805,10 @@ private:
                 if (!d.empty()) where += " " + d;
             throw Error("group file '" + file + "' not found (looked in" + where + ")");
         }
-        if (auto it = groups_.find(found); it != groups_.end()) return it->second;
+        if (auto it = groups_.find(found); it != groups_.end()) {
+            located_[asked] = found;
+            return it->second;
+        }
         for (const std::string& s : stack_)
             if (s == found) throw Error("group file '" + found + "' includes itself");
         if (stack_.size() >= size_t(limits::groupDepth)) {
@@ -826,6 +832,7 @@ private:
         inner.interface.reset();
         def->graph = std::make_shared<const Graph>(std::move(inner));
         groups_[found] = def;
+        located_[asked] = found;
         return def;
     }
 
@@ -833,6 +840,7 @@ private:
     const LoadOptions& options_;
     std::vector<std::string> stack_;
     std::map<std::string, std::shared_ptr<const GroupDef>> groups_;
+    std::map<std::string, std::string> located_;  // (folder, file as written) -> the file found
 };
 
 // ---- Saving -----------------------------------------------------------------------------------

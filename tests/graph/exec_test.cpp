@@ -12,6 +12,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -529,4 +530,27 @@ TEST(Limits, GroupsThatExpandPastTheNodeLimitAreRefusedNamingTheChain)
     const Graph smaller = parse(R"({"kage": 1, "nodes": {"c": {"type": "Constant"}, "top": {"type": "Group", "file": "e1.kage", "inputs": {"in": "c"}}}})",
                                 dir.file("g.kage"));
     EXPECT_THAT(compileError(smaller), HasSubstr("a chain may be at most 1000 nodes long"));
+}
+
+// A row of 30,000 group nodes that each hand their input through: resolving a link through them
+// recursed (a stack overflow at 150,000) and was walked again from every node (20,000 took 77 s).
+// Each link is now followed once.
+TEST(Limits, ARowOf30000PassThroughGroupsResolvesOnce)
+{
+    TempDir dir;
+    dir.write("pass.kage", R"({"kage": 1, "group": {"inputs": [{"name": "in"}], "outputs": [{"name": "out", "from": "@in"}]}, "nodes": {}})");
+    std::string nodes = R"("c": {"type": "Constant"})", previous = "c";
+    for (int i = 0; i < 30000; ++i) {
+        const std::string name = "p" + std::to_string(i);
+        nodes += ", \"" + name + R"(": {"type": "Group", "file": "pass.kage", "inputs": {"in": ")" + previous + "\"}}";
+        previous = name;
+    }
+    const Graph g = parse(R"({"kage": 1, "nodes": {)" + nodes + "}}", dir.file("g.kage"));
+    const auto start = std::chrono::steady_clock::now();
+    const ExecGraph exec = compile(g, Registry::global());
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
+    ASSERT_EQ(exec.nodes.size(), 1u);
+    const auto src = exec.resolve("p29999");
+    ASSERT_TRUE(src);
+    EXPECT_EQ(exec.nodes[size_t(src->node)].path, "c");
 }
