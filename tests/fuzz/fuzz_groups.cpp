@@ -21,14 +21,20 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// Made once a process, removed as it exits (the path is never destroyed, so that the handler may
+// still read it).
 const fs::path& folder()
 {
-    static const fs::path dir = [] {
-        fs::path d = fs::temp_directory_path() / ("kage_fuzz_groups_" + std::to_string(::getpid()));
-        fs::create_directories(d);
+    static const fs::path* const dir = [] {
+        auto* d = new fs::path(fs::temp_directory_path() / ("kage_fuzz_groups_" + std::to_string(::getpid())));
+        fs::create_directories(*d);
+        std::atexit([] {
+            std::error_code ec;
+            fs::remove_all(folder(), ec);
+        });
         return d;
     }();
-    return dir;
+    return *dir;
 }
 
 } // namespace
