@@ -20,9 +20,10 @@ inline constexpr int groupDepth = 32;
 inline constexpr size_t flatNodes = 1'000'000;
 
 // Nodes on the longest chain of inputs after flattening. Hashing, frame ranges and pulling a
-// result go down a chain by recursion (graph/evaluator.cpp): measured, a chain of Merges takes
-// about 3.2 KiB of stack a node and of Grades 1.3 KiB, so 1,000 deep stays inside the 8 MiB of a
-// main thread with a margin, and inside the 4 MiB of a oneTBB worker.
+// result go down a chain by recursion (graph/evaluator.cpp). Measured (kage render, 2026-12): a
+// chain of Merges takes about 3.2 KiB of stack a node, of Grades 1.3 KiB; 1,000 Merges render
+// with a 4 MiB stack and not with 3 MiB, so 1,000 deep keeps a margin of two inside the 8 MiB of
+// the main thread, which evaluates a render's frames.
 inline constexpr int chainDepth = 1'000;
 
 // Every frame number, whatever it comes from (--frames, the graph's settings, the files a Read

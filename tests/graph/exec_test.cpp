@@ -554,3 +554,19 @@ TEST(Limits, ARowOf30000PassThroughGroupsResolvesOnce)
     ASSERT_TRUE(src);
     EXPECT_EQ(exec.nodes[size_t(src->node)].path, "c");
 }
+
+// Merge takes the most stack a node of those measured (graph/limits.h): a chain of them at the
+// limit still evaluates on this thread.
+TEST(Limits, AChainOfMergesAtTheDepthLimitEvaluates)
+{
+    std::string nodes = R"("n0": {"type": "Constant", "params": {"width": 4, "height": 4, "color": [0.1, 0.1, 0.1], "alpha": 0.1}})";
+    for (int i = 1; i < limits::chainDepth; ++i)
+        nodes += ", \"n" + std::to_string(i) + R"(": {"type": "Merge", "inputs": {"A": "n)" + std::to_string(i - 1) + R"(", "B": "n0"}})";
+    const ExecGraph exec = compile(parse(R"({"kage": 1, "nodes": {)" + nodes + "}}"), Registry::global());
+    Cache cache;
+    Evaluator eval(exec, cache);
+    const ImagePtr last = eval.pullImage(*exec.resolve("n" + std::to_string(limits::chainDepth - 1)), 1);
+    ASSERT_TRUE(last);
+    // A over B, a thousand times, of alpha 0.1: the alpha tends to 1.
+    EXPECT_NEAR(last->at(1, 1, 3), 1.0f, 1e-4);
+}
