@@ -3,6 +3,7 @@ add_library(kage_core STATIC
   colour.cpp
   curve.cpp
   distance.cpp
+  files.cpp
   gaussian.cpp
   hash.cpp
   image.cpp

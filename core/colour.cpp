@@ -1,6 +1,7 @@
 #include "core/colour.h"
 
 #include "core/error.h"
+#include "core/files.h"
 #include "core/parallel.h"
 
 #include <OpenColorIO/OpenColorIO.h>
@@ -84,6 +85,7 @@ void ensureConfig(State& s)
     if (s.config) return;
     const char* env = std::getenv("OCIO");
     if (env && *env) {
+        checkInputFile(env, std::string("$OCIO: cannot load OpenColorIO config"));
         try {
             s.config = OCIO::Config::CreateFromFile(env);
             s.name = env;
@@ -108,6 +110,7 @@ void useConfig(const std::string& path)
         ensureConfig(s);
         return;
     }
+    checkInputFile(path, "ocio_config: cannot load OpenColorIO config");
     try {
         s.config = OCIO::Config::CreateFromFile(path.c_str());
         s.name = path;

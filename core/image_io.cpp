@@ -2,6 +2,7 @@
 
 #include "core/colour.h"
 #include "core/error.h"
+#include "core/files.h"
 #include "core/image_layers.h"
 #include "core/parallel.h"
 
@@ -262,12 +263,7 @@ void checkJpegSegments(const std::string& path)
 
 std::unique_ptr<OIIO::ImageInput> openInput(const std::string& path, const OIIO::ImageSpec& config)
 {
-    std::error_code ec;
-    if (!fs::exists(path, ec)) throw Error(path + ": cannot read image: no such file");
-    if (fs::is_directory(path, ec)) throw Error(path + ": cannot read image: it is a folder");
-    // A FIFO or a device would block the reader or never end.
-    if (!fs::is_regular_file(path, ec)) throw Error(path + ": cannot read image: not a regular file");
-    if (::access(path.c_str(), R_OK) != 0) throw Error(path + ": cannot read image: " + std::strerror(errno));
+    checkInputFile(path, "cannot read image");
     const std::string sniffed = sniffFormat(path);
     std::string format = sniffed;
     if (format.empty()) {
@@ -617,15 +613,70 @@ Image readImage(const std::string& path, const ReadRequest& request, ReadInfo* i
 
 namespace {
 
-OIIO::TypeDesc pickType(const std::string& dataType, const std::string& format)
+// The formats kage writes, with what each can hold: asked for anything else, Write says what the
+// format can do rather than write something else (OpenImageIO would turn half into 8 bits in a
+// PNG, uint8 into half in an OpenEXR and an unknown compression into zip without a word). Each
+// is written and checked in tests/nodes/write_test.cpp and, on a full disk and under the
+// file-size limit, in the catalogue (docs/errors.md). A JPEG has no alpha: its colour is written
+// unpremultiplied over nothing and the alpha dropped, as every JPEG writer does.
+struct FileFormat {
+    const char* name;   // OpenImageIO's
+    const char* title;  // as messages name it
+    std::vector<std::string> types;         // the first is "auto"'s
+    std::vector<std::string> compressions;  // the first is "auto"'s; empty: no choice
+    // Written through kage's checked file (CheckedFile): OpenImageIO 2.4 writes multi-part
+    // OpenEXR and SGI only by name, and its TIFF writer through a proxy makes broken 16-bit files.
+    bool proxied;
+};
+
+const std::vector<FileFormat>& fileFormats()
 {
-    if (dataType == "uint8") return OIIO::TypeDesc::UINT8;
-    if (dataType == "uint16") return OIIO::TypeDesc::UINT16;
-    if (dataType == "half") return OIIO::TypeDesc::HALF;
-    if (dataType == "float") return OIIO::TypeDesc::FLOAT;
-    if (format == "openexr") return OIIO::TypeDesc::HALF;
-    if (format == "tiff") return OIIO::TypeDesc::UINT16;
-    return OIIO::TypeDesc::UINT8;
+    static const std::vector<FileFormat> formats{
+        {"png", "PNG (.png)", {"uint8", "uint16"}, {}, true},
+        {"jpeg", "JPEG (.jpg)", {"uint8"}, {}, true},
+        {"tiff", "TIFF (.tif)", {"uint16", "uint8", "float"}, {"zip", "none", "lzw", "packbits"}, false},
+        {"openexr", "OpenEXR (.exr)", {"half", "float"}, {"zip", "none", "rle", "zips", "piz", "pxr24", "b44", "b44a", "dwaa", "dwab"}, true},
+        {"sgi", "SGI (.sgi, .rgb)", {"uint8", "uint16"}, {}, false},
+    };
+    return formats;
+}
+
+std::string joined(const std::vector<std::string>& words, const std::string& last)
+{
+    std::string s;
+    for (size_t i = 0; i < words.size(); ++i) s += (i == 0 ? "" : i + 1 == words.size() ? " " + last + " " : ", ") + words[i];
+    return s;
+}
+
+const FileFormat& findFormat(const std::string& path, const std::string& extension, const std::string& oiioName)
+{
+    std::vector<std::string> titles;
+    for (const FileFormat& f : fileFormats()) {
+        if (f.name == oiioName) return f;
+        titles.push_back(f.title);
+    }
+    throw Error(path + ": no image format for the extension '" + extension + "': kage writes " + joined(titles, "and"));
+}
+
+OIIO::TypeDesc pickType(const std::string& path, const std::string& dataType, const FileFormat& format)
+{
+    const std::string t = dataType == "auto" ? format.types[0] : dataType;
+    if (std::find(format.types.begin(), format.types.end(), t) == format.types.end())
+        throw Error(path + ": " + format.title + " holds " + joined(format.types, "or") + " pixels, not " + t + " (parameter 'data_type')");
+    return t == "uint8" ? OIIO::TypeDesc::UINT8 : t == "uint16" ? OIIO::TypeDesc::UINT16 : t == "half" ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT;
+}
+
+// The compression to ask for, or "" for none to ask.
+std::string pickCompression(const std::string& path, const std::string& compression, const FileFormat& format)
+{
+    if (compression == "auto") return format.compressions.empty() ? "" : format.compressions[0];
+    if (format.compressions.empty())
+        throw Error(path + ": " + format.title + " has no compression to choose, not '" + compression + "' (parameter 'compression' must be auto" +
+                    (std::string(format.name) == "png" ? "; png_level sets PNG's zlib level)" : ")"));
+    if (std::find(format.compressions.begin(), format.compressions.end(), compression) == format.compressions.end())
+        throw Error(path + ": " + format.title + " compression '" + compression + "' is not one of " + joined(format.compressions, "or") +
+                    " (parameter 'compression')");
+    return compression;
 }
 
 // The frame's pixels in the file's own type, RGBA. Converted here, in bands of rows on every core,
@@ -655,64 +706,20 @@ ByteVector toFilePixels(const Image& image, OIIO::TypeDesc type, const std::stri
     return pixels;
 }
 
-} // namespace
-
-namespace {
-
-// The temporary files of the writes in progress, where a signal handler can reach them: fixed
-// slots, no allocation, so that removeTemporaryImages() needs only unlink(2).
-struct TempSlot {
-    std::atomic<int> state{0};  // 0 free, 1 being filled, 2 holds a path
-    char path[4096];
-};
-TempSlot tempSlots[32];
-
-class TempRegistration {
-public:
-    explicit TempRegistration(const std::string& path)
-    {
-        if (path.size() >= sizeof(TempSlot::path)) return;
-        for (int i = 0; i < int(std::size(tempSlots)); ++i) {
-            int expected = 0;
-            if (tempSlots[i].state.compare_exchange_strong(expected, 1)) {
-                std::memcpy(tempSlots[i].path, path.c_str(), path.size() + 1);
-                tempSlots[i].state.store(2);
-                slot_ = i;
-                return;
-            }
-        }
-    }
-    ~TempRegistration()
-    {
-        if (slot_ >= 0) tempSlots[slot_].state.store(0);
-    }
-    TempRegistration(const TempRegistration&) = delete;
-    TempRegistration& operator=(const TempRegistration&) = delete;
-
-private:
-    int slot_ = -1;
-};
 
 // The file an encoder writes through, with every system call checked: some encoders (PNG's) do
 // not report a short write and would leave a truncated frame, so the proxy remembers the first
 // failure itself. A full disk (ENOSPC) or the file-size limit (EFBIG; SIGXFSZ must be ignored for
-// the call to fail rather than kill) is then an error naming the cause.
+// the call to fail rather than kill) is then an error naming the cause. The descriptor is the
+// temporary file's (TempFile), which closes it.
 class CheckedFile final : public OIIO::Filesystem::IOProxy {
 public:
-    explicit CheckedFile(const fs::path& file) : IOProxy(file.string(), Write)
-    {
-        fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-        if (fd_ < 0) {
-            errno_ = errno;
-            m_mode = Closed;
-        }
-    }
+    CheckedFile(int fd, const std::string& name) : IOProxy(name, Write), fd_(fd) {}
     ~CheckedFile() override { close(); }
     // Not "file": OpenImageIO takes a proxy of that type for its own IOFile and uses its FILE*.
     const char* proxytype() const override { return "kage-checked-file"; }
     void close() override
     {
-        if (fd_ >= 0 && ::close(fd_) != 0 && !errno_) errno_ = errno;
         fd_ = -1;
         m_mode = Closed;
     }
@@ -734,6 +741,7 @@ public:
             }
             done += size_t(n);
         }
+        end_ = std::max(end_, offset + int64_t(done));
         return done;
     }
     size_t read(void* buf, size_t size) override
@@ -764,19 +772,17 @@ public:
         if (!errno_) return "";
         return std::string(std::strerror(errno_)) + (errno_ == EFBIG || errno_ == ENOSPC ? " (the disk is full or the file-size limit is reached)" : "");
     }
+    int64_t end() const { return end_; }  // one past the last byte written
 
 private:
     int fd_ = -1;
     int errno_ = 0;
+    int64_t end_ = 0;
 };
 
 } // namespace
 
-void removeTemporaryImages() noexcept
-{
-    for (TempSlot& s : tempSlots)
-        if (s.state.load() == 2) ::unlink(s.path);
-}
+void removeTemporaryImages() noexcept { removeTemporaryFiles(); }
 
 namespace {
 
@@ -798,8 +804,8 @@ struct Encoded {
     std::vector<ByteVector> pixels;
 };
 
-Encoded encodeLayers(const std::string& path, const std::vector<Layer>& layers, const WriteOptions& options, const std::string& format,
-                     OIIO::TypeDesc type, const std::string& space)
+Encoded encodeLayers(const std::string& path, const std::vector<Layer>& layers, const WriteOptions& options, const FileFormat& format,
+                     OIIO::TypeDesc type, const std::string& compression, const std::string& space)
 {
     const bool display = space != colour::sceneLinear();
     const Box2i frame = layers[0].image->frame();
@@ -815,9 +821,8 @@ Encoded encodeLayers(const std::string& path, const std::vector<Layer>& layers, 
         spec.alpha_channel = 3;
         if (!layer.name.empty()) spec.attribute("name", layer.name);
         spec.attribute("oiio:ColorSpace", space);
-        if (format == "openexr") spec.attribute("compression", options.compression == "auto" ? "zip" : options.compression);
-        else if (options.compression != "auto") spec.attribute("compression", options.compression);
-        if (format == "png") spec.attribute("png:compressionLevel", options.pngLevel);
+        if (!compression.empty()) spec.attribute("compression", compression);
+        if (std::string(format.name) == "png") spec.attribute("png:compressionLevel", options.pngLevel);
         if (display) spec.attribute("oiio:UnassociatedAlpha", 1);
         if (options.threads > 0) spec.attribute("oiio:threads", options.threads);
         e.specs.push_back(spec);
@@ -826,54 +831,85 @@ Encoded encodeLayers(const std::string& path, const std::vector<Layer>& layers, 
     return e;
 }
 
-// Writes the layers to `tmp` and checks the result. PNG, JPEG and single-part OpenEXR are written
-// through a checked file. (OpenImageIO 2.4 writes multi-part OpenEXR straight to its file, and its
-// TIFF writer through a proxy makes broken 16-bit files; libtiff and OpenEXR report failed writes
-// themselves. Any other format is read back once written.) On failure the temporary file is gone.
-void writeChecked(std::unique_ptr<OIIO::ImageOutput> out, const fs::path& tmp, const std::string& path, const std::string& format, OIIO::TypeDesc type,
-                  const Encoded& e, Box2i frame)
+// Reads the written file back whole, through its descriptor, and compares it with what was
+// encoded, pixel for pixel: for the encoders that write by name, whose failed writes kage cannot
+// see (SGI's ignores a full disk and leaves rows of zeros). Returns why it differs, or "".
+std::string readBackDiffers(const std::string& name, const FileFormat& format, OIIO::TypeDesc type, const Encoded& e)
 {
-    std::error_code ec;
+    OIIO::ImageSpec config, spec;
+    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::create(format.name, false);
+    if (!in || !in->open(name, spec, config)) {
+        const std::string err = in ? in->geterror() : std::string();
+        (void)OIIO::geterror();
+        return "the written file does not read back" + (err.empty() ? std::string() : ": " + err);
+    }
+    for (size_t i = 0; i < e.specs.size(); ++i) {
+        const OIIO::ImageSpec& want = e.specs[i];
+        if (i > 0 && !in->seek_subimage(int(i), 0)) return "the written file lacks layer " + std::to_string(i + 1);
+        const OIIO::ImageSpec& got = in->spec();
+        if (got.width != want.width || got.height != want.height || got.nchannels != 4) return "the written file reads back as another image";
+        ByteVector back(e.pixels[i].size());
+        if (!in->read_image(int(i), 0, 0, 4, type, back.data())) {
+            (void)in->geterror();
+            return "the written file does not read back whole";
+        }
+        // Channels by name: a reader may list them in another order (OpenEXR sorts them).
+        int order[4];
+        for (int c = 0; c < 4; ++c) {
+            order[c] = -1;
+            for (int k = 0; k < 4; ++k)
+                if (got.channel_name(k) == want.channelnames[size_t(c)]) order[c] = k;
+            if (order[c] < 0) return "the written file lacks channel " + want.channelnames[size_t(c)];
+        }
+        const size_t valueBytes = type.size(), pixels = size_t(want.width) * size_t(want.height);
+        const bool same = order[0] == 0 && order[1] == 1 && order[2] == 2 && order[3] == 3;
+        if (same ? std::memcmp(back.data(), e.pixels[i].data(), back.size()) != 0 : [&] {
+                for (size_t p = 0; p < pixels; ++p)
+                    for (int c = 0; c < 4; ++c)
+                        if (std::memcmp(&back[(4 * p + size_t(order[c])) * valueBytes], &e.pixels[i][(4 * p + size_t(c)) * valueBytes], valueBytes) != 0)
+                            return true;
+                return false;
+            }())
+            return "the written file reads back with other pixels than were written";
+    }
+    return "";
+}
+
+// Writes the layers into the temporary file and checks the result, whatever the format, before
+// it is renamed into place: an encoder writing through kage's checked file has every write
+// checked and the file's size compared with what it wrote; any other is read back whole and
+// compared with what it was given (readBackDiffers). The library opens the temporary file by
+// its descriptor's name, never by its name in the folder.
+void writeChecked(std::unique_ptr<OIIO::ImageOutput> out, const TempFile& tmp, const std::string& path, const FileFormat& format, OIIO::TypeDesc type,
+                  const Encoded& e)
+{
+    const std::string name = tmp.descriptorPath();
     std::unique_ptr<CheckedFile> file;
-    const bool proxied = e.specs.size() == 1 && (format == "png" || format == "jpeg" || format == "openexr") && out->supports("ioproxy");
-    if (proxied) {
-        file = std::make_unique<CheckedFile>(tmp);
-        if (!file->opened()) throw Error(path + ": cannot write image: " + file->failure());
+    if (format.proxied && e.specs.size() == 1 && out->supports("ioproxy")) {
+        file = std::make_unique<CheckedFile>(tmp.fd(), name);
         if (!out->set_ioproxy(file.get())) file.reset();
     }
     const auto fail = [&](std::string why) {
         out.reset();
-        if (file) {
-            if (!file->failure().empty()) why = file->failure();
-            file.reset();
-        }
+        if (file && !file->failure().empty()) why = file->failure();
         (void)OIIO::geterror();
-        fs::remove(tmp, ec);
         throw Error(path + ": cannot write image: " + why);
     };
-    const bool ok = e.specs.size() > 1 ? out->open(tmp.string(), int(e.specs.size()), e.specs.data()) : out->open(tmp.string(), e.specs[0]);
+    const bool ok = e.specs.size() > 1 ? out->open(name, int(e.specs.size()), e.specs.data()) : out->open(name, e.specs[0]);
     if (!ok) fail(out->geterror());
     for (size_t i = 0; i < e.specs.size(); ++i) {
-        if (i > 0 && !out->open(tmp.string(), e.specs[i], OIIO::ImageOutput::AppendSubimage)) fail(out->geterror());
+        if (i > 0 && !out->open(name, e.specs[i], OIIO::ImageOutput::AppendSubimage)) fail(out->geterror());
         if (!out->write_image(type, e.pixels[i].data())) fail(out->geterror());
     }
     if (!out->close()) fail(out->geterror());
     out.reset();
     if (file) {
-        file->close();
         if (!file->failure().empty()) fail(file->failure());
-        file.reset();
-    } else if (format != "openexr" && format != "tiff") {
-        // An encoder that may not report a failed write: the file must at least open again as
-        // what was written.
-        bool same = false;
-        try {
-            const Box2i back = readImageHeader(tmp.string()).frame;
-            same = back.width() == frame.width() && back.height() == frame.height();
-        } catch (const Error&) {
-            // reported below, as the failed write it is
-        }
-        if (!same) fail("the written file does not read back (the disk may be full)");
+        struct stat st {};
+        if (::fstat(tmp.fd(), &st) != 0 || int64_t(st.st_size) != file->end())
+            fail("the written file holds " + std::to_string(st.st_size) + " bytes, not the " + std::to_string(file->end()) + " written");
+    } else if (const std::string why = readBackDiffers(name, format, type, e); !why.empty()) {
+        fail(why + " (the disk may be full or the file-size limit reached)");
     }
 }
 
@@ -887,30 +923,21 @@ void writeImage(const std::string& path, const std::vector<Layer>& layers, const
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) throw Error(path + ": output folder '" + dir.string() + "' does not exist");
     if (fs::is_directory(target, ec)) throw Error(path + ": cannot write image: a folder of that name is in the way");
-    // The temporary keeps the extension, so OpenImageIO picks the same format for it.
-    const fs::path tmp = dir / ("." + target.stem().string() + ".kage-tmp-" + std::to_string(getpid()) + target.extension().string());
 
     auto out = OIIO::ImageOutput::create(path);
-    if (!out) {
-        (void)OIIO::geterror();
-        throw Error(path + ": no image format for the extension '" + target.extension().string() + "' (png, tif, exr, jpg, ...)");
-    }
-    const std::string format = out->format_name();
+    (void)OIIO::geterror();
+    const FileFormat& format = findFormat(path, target.extension().string(), out ? out->format_name() : "");
     if (layers.size() > 1 && !out->supports("multiimage")) throw Error(path + ": several layers need a multi-part format (OpenEXR, .exr)");
-    const OIIO::TypeDesc type = pickType(options.dataType, format);
+    const OIIO::TypeDesc type = pickType(path, options.dataType, format);
+    const std::string compression = pickCompression(path, options.compression, format);
     const std::string space = targetSpace(path, options.colourSpace, type == OIIO::TypeDesc::HALF || type == OIIO::TypeDesc::FLOAT);
     const Box2i frame = layers[0].image->frame();
     if (frame.width() <= 0 || frame.height() <= 0) throw Error(path + ": the image to write has zero size");
-    const Encoded encoded = encodeLayers(path, layers, options, format, type, space);
+    const Encoded encoded = encodeLayers(path, layers, options, format, type, compression, space);
 
-    const TempRegistration registration(tmp.string());
-    writeChecked(std::move(out), tmp, path, format, type, encoded, frame);
-    fs::rename(tmp, target, ec);
-    if (ec) {
-        const std::string why = ec.message();
-        fs::remove(tmp, ec);
-        throw Error(path + ": cannot move the finished image into place: " + why);
-    }
+    TempFile tmp(path, "cannot write image");
+    writeChecked(std::move(out), tmp, path, format, type, encoded);
+    tmp.commit();
 }
 
 } // namespace kage

@@ -79,8 +79,12 @@ struct WriteOptions {
 };
 
 // Writes the layers: several layers go to one multi-part OpenEXR, a part per layer, channels named
-// "layer.R", "layer.G", ... as Nuke writes them. Throws kage::Error naming the file; on failure no
-// file (neither partial nor temporary) is left at `path`.
+// "layer.R", "layer.G", ... as Nuke writes them. The formats are PNG, JPEG, TIFF, OpenEXR and SGI;
+// a data type or compression the format cannot hold is an error naming what it can. The file is
+// written to a temporary file (core/files.h) and checked before it is renamed into place: every
+// write of an encoder writing through kage's descriptor, else the whole file read back and
+// compared with what was encoded. Throws kage::Error naming the file; on failure no file (neither
+// partial nor temporary) is left at `path`.
 void writeImage(const std::string& path, const std::vector<Layer>& layers, const WriteOptions& options = {});
 
 // Deletes the temporary files of the writes in progress. Async-signal-safe (it only calls

@@ -1,4 +1,4 @@
-// Write: the frame to a file through OpenImageIO, PNG, TIFF, EXR or any format it knows, converted
+// Write: the frame to a file through OpenImageIO, PNG, JPEG, TIFF, OpenEXR or SGI, converted
 // back to the file's colour space, written atomically. Up to 16 inputs with layer names make one
 // multi-part OpenEXR (the paper's character, shadow and preview in one file), a part per layer.
 #include "core/error.h"
@@ -30,15 +30,15 @@ std::vector<std::string> splitNames(const std::string& s)
 
 class Write final : public NodeType {
     const Param<std::string> file_ =
-        add(stringParam("file", "", "output file, with the frame as ####, @@@@ or %04d; relative to --output-dir", ParamType::Path));
+        add(stringParam("file", "", "output file, with the frame as ####, @@@@ or %04d (needed over more than one frame); relative to --output-dir; its extension picks the format: .png, .jpg, .tif, .exr or .sgi", ParamType::Path));
     const Param<std::string> layers_ =
         add(stringParam("layers", "", "layer names for in, in2, ... in16 joined by commas (\"character,shadow,preview\"), at most 16; empty: plain RGBA of in"));
     const Param<std::string> colorspace_ =
         add(stringParam("colorspace", "auto", "OpenColorIO colour space of the file; auto: sRGB for integer data, scene-linear for float"));
     // Passed to image_io by name (WriteOptions::dataType), so read as the choice's name.
     const Param<std::string> dataType_ =
-        add(enumParam("data_type", {"auto", "uint8", "uint16", "half", "float"}, "auto", "pixel type; auto: half for EXR, uint16 for TIFF, uint8 otherwise"));
-    const Param<std::string> compression_ = add(stringParam("compression", "auto", "the format's compression; auto: zip for EXR"));
+        add(enumParam("data_type", {"auto", "uint8", "uint16", "half", "float"}, "auto", "pixel type; auto: half for EXR, uint16 for TIFF, uint8 otherwise. PNG and SGI hold uint8 or uint16, JPEG uint8, TIFF uint8, uint16 or float, EXR half or float: anything else is an error"));
+    const Param<std::string> compression_ = add(stringParam("compression", "auto", "EXR: zip (auto), none, rle, zips, piz, pxr24, b44, b44a, dwaa or dwab; TIFF: zip (auto), none, lzw or packbits; PNG, JPEG and SGI: auto only"));
     const Param<int> pngLevel_ = add(intParam("png_level", 3, 0, 9, "zlib level for PNG: 1 is fastest, 9 smallest"));
 
 public:

@@ -1,0 +1,130 @@
+// Output that cannot be hijacked, end to end: kage renders every format it writes into a folder
+// where someone planted links at the temporary names kage used to use, a name at the length
+// limit, and a folder holding a killed render's temporary file. (The full disk and the file-size
+// limit, format by format, are in the catalogue: tests/apps/errors_test.cpp.)
+#include <OpenImageIO/imageio.h>
+
+#include "core/files.h"
+#include "tests/apps/kage_process.h"
+
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+using namespace kage_test;
+
+namespace {
+
+std::string graph(const std::string& nodes) { return "{\"kage\": 1, \"nodes\": {" + nodes + "}}\n"; }
+const std::string checker = R"("c": {"type": "Checker", "params": {"width": 64, "height": 48, "size": 4}})";
+
+// Every pixel of every part decodes.
+bool readsWhole(const fs::path& p, int parts = 1)
+{
+    auto in = OIIO::ImageInput::open(p.string());
+    if (!in) return false;
+    for (int s = 0; s < parts; ++s) {
+        if (!in->seek_subimage(s, 0)) return false;
+        std::vector<float> px(size_t(in->spec().image_pixels()) * size_t(in->spec().nchannels));
+        if (in->spec().width != 64 || !in->read_image(s, 0, 0, in->spec().nchannels, OIIO::TypeDesc::FLOAT, px.data())) return false;
+    }
+    return true;
+}
+
+struct Format {
+    std::string ext, params;
+    int parts = 1;
+};
+const std::vector<Format> formats{{".png", ""},
+                                  {".jpg", ""},
+                                  {".tif", ""},
+                                  {".exr", ""},
+                                  {".sgi", ""},
+                                  {".exr", R"(, "layers": "a,b")", 2}};
+
+std::string writeNode(const Format& f)
+{
+    const std::string inputs = f.parts == 2 ? R"({"in": "c", "in2": "c"})" : R"({"in": "c"})";
+    return R"("write": {"type": "Write", "inputs": )" + inputs + R"(, "params": {"file": "out.####)" + f.ext + "\"" + f.params + "}}";
+}
+
+} // namespace
+
+// The attack of issue 15: a link planted at the temporary file's name made kage truncate and
+// overwrite the link's target. The old name was predictable (".out.0001.kage-tmp-<pid>.png"), so
+// the shell plants one at it for the pid kage will have (exec keeps the shell's), for each
+// format; kage must write its frame and leave the target alone.
+TEST(Output, ALinkPlantedAtTheTemporaryNameIsNeverFollowed)
+{
+    for (const Format& f : formats) {
+        SCOPED_TRACE(f.ext + f.params);
+        const fs::path d = scratch("kage_output_link");
+        fs::create_directories(d / "out");
+        std::ofstream(d / "victim.txt") << "precious";
+        std::ofstream(d / "g.kage") << graph(checker + ", " + writeNode(f));
+        const std::string plant = "ln -s " + (d / "victim.txt").string() + " " + (d / "out").string() + "/.out.0001.kage-tmp-$$" + f.ext + " &&";
+        const Outcome r = runKage("render " + (d / "g.kage").string() + " --frames 1 --output-dir " + (d / "out").string(), d, plant);
+        EXPECT_EQ(r.code, 0) << r.err;
+        EXPECT_EQ(slurp(d / "victim.txt"), "precious") << "the link's target was overwritten";
+        EXPECT_TRUE(readsWhole(d / "out" / ("out.0001" + f.ext), f.parts));
+        int temporaries = 0;
+        for (const auto& e : fs::directory_iterator(d / "out")) temporaries += kage::isTemporaryName(e.path().filename().string());
+        EXPECT_EQ(temporaries, 0);
+        fs::remove_all(d);
+    }
+}
+
+// A legal name of 255 bytes failed: its temporary's name was longer than the limit.
+TEST(Output, AnOutputNameOfTheLengthLimitIsWritten)
+{
+    const fs::path d = scratch("kage_output_long");
+    const std::string stem(246, 'a');  // + ".####.png": 255 bytes once the frame is in
+    std::ofstream(d / "g.kage") << graph(checker + R"(, "write": {"type": "Write", "inputs": {"in": "c"}, "params": {"file": ")" + stem + R"(.####.png"}})");
+    const Outcome r = runKage("render " + (d / "g.kage").string() + " --frames 1-2 --output-dir " + (d / "out").string(), d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    ASSERT_EQ((stem + ".0001.png").size(), 255u);
+    EXPECT_TRUE(readsWhole(d / "out" / (stem + ".0001.png")));
+    EXPECT_TRUE(readsWhole(d / "out" / (stem + ".0002.png")));
+    fs::remove_all(d);
+}
+
+// A render killed by SIGKILL leaves its temporary file; the next render into that folder removes
+// it (its pid no longer runs on this host) and leaves another host's young one alone.
+TEST(Output, ALaterRenderRemovesAKilledRendersTemporaryFile)
+{
+    const fs::path d = scratch("kage_output_stale");
+    fs::create_directories(d / "out");
+    std::ofstream(d / "g.kage") << graph(checker + R"(, "write": {"type": "Write", "inputs": {"in": "c"}, "params": {"file": "out.####.png"}})");
+    // A killed render: kage stopped by SIGKILL while it writes, here as soon as a temporary file
+    // shows in the folder (a 4096 x 4096 frame takes long enough to write to see it).
+    std::ofstream(d / "big.kage") << graph(R"("c": {"type": "Checker", "params": {"width": 4096, "height": 4096, "size": 1}}, )"
+                                           R"("write": {"type": "Write", "inputs": {"in": "c"}, "params": {"file": "big.####.png", "png_level": 9}})");
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+        ::execl(KAGE_BINARY, KAGE_BINARY, "render", (d / "big.kage").c_str(), "--frames", "1", "--output-dir", (d / "out").c_str(), "--threads", "1",
+                static_cast<char*>(nullptr));
+        ::_exit(127);
+    }
+    std::string left;
+    for (int i = 0; i < 3000 && left.empty(); ++i) {
+        for (const auto& e : fs::directory_iterator(d / "out"))
+            if (kage::isTemporaryName(e.path().filename().string())) left = e.path().filename().string();
+        if (left.empty()) ::usleep(10000);
+    }
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, nullptr, 0);
+    ASSERT_FALSE(left.empty()) << "no temporary file seen";
+    ASSERT_TRUE(fs::exists(d / "out" / left));
+    // Another host's, written a moment ago: not this host's to judge.
+    std::string other = left;
+    const size_t h = other.find(".kage-tmp-") + 10;
+    other[h] = other[h] == '0' ? '1' : '0';
+    std::ofstream(d / "out" / other) << "another host's write in progress";
+
+    const Outcome r = runKage("render " + (d / "g.kage").string() + " --frames 1 --output-dir " + (d / "out").string(), d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_FALSE(fs::exists(d / "out" / left)) << "the killed render's temporary file is still there";
+    EXPECT_TRUE(fs::exists(d / "out" / other));
+    EXPECT_TRUE(readsWhole(d / "out" / "out.0001.png"));
+    fs::remove_all(d);
+}
