@@ -2,6 +2,7 @@
 
 #include "core/colour.h"
 #include "core/error.h"
+#include "core/files.h"
 #include "core/pixel_memory.h"
 #include "core/text.h"
 #include "graph/evaluator.h"
@@ -80,6 +81,34 @@ void checkOutputsAreNotInputs(const ExecGraph& exec, const Evaluator& eval, cons
     }
 }
 
+// Refuses, before anything is written, two writes onto one file anywhere in the render: two
+// Write nodes whose files are one path at a frame would write into it at once (a corrupt file),
+// and a Write whose file has no frame token would overwrite it every frame of a range.
+void checkOutputsAreDistinct(const ExecGraph& exec, const Evaluator& eval, const std::vector<int>& frames)
+{
+    std::map<std::string, std::pair<int, int>> written;  // canonical path -> the node and frame writing it
+    for (int f : frames)
+        for (int w : exec.outputs) {
+            std::vector<std::string> files;
+            try {
+                files = eval.outputFiles(w, f);
+            } catch (const Error&) {
+                continue;  // the frame reports it
+            }
+            for (const std::string& file : files) {
+                const auto [it, fresh] = written.emplace(canonical(file), std::pair{w, f});
+                if (fresh) continue;
+                const auto [other, otherFrame] = it->second;
+                const std::string where = "node '" + exec.nodes[size_t(w)].path + "' at frame " + std::to_string(f) + ": output file " + file;
+                if (other == w)
+                    throw Error(where + " is the file it writes at frame " + std::to_string(otherFrame) +
+                                ": its file has no frame token (####, @@@@ or %04d), so each frame would overwrite the last; add one, or render one frame");
+                throw Error(where + " is also written by node '" + exec.nodes[size_t(other)].path + "' at frame " + std::to_string(otherFrame) +
+                            ": two Write nodes onto one file");
+            }
+        }
+}
+
 bool allOutputsExist(const ExecGraph& exec, const Evaluator& eval, int frame)
 {
     for (int w : exec.outputs) {
@@ -101,11 +130,7 @@ bool allOutputsExist(const ExecGraph& exec, const Evaluator& eval, int frame)
 
 void checkGraphFile(const std::string& path)
 {
-    std::error_code ec;
-    const auto status = std::filesystem::status(path, ec);
-    if (!std::filesystem::exists(status)) throw Error(path + ": cannot open graph file: no such file");
-    if (std::filesystem::is_directory(status)) throw Error(path + ": cannot open graph file: it is a folder");
-    if (!std::filesystem::is_regular_file(status)) throw Error(path + ": cannot open graph file: not a regular file");
+    checkInputFile(path, "cannot open graph file");
 }
 
 namespace {
@@ -296,6 +321,7 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
     }
     const std::vector<int> frames = frameList(options, graph, eval);
     checkOutputsAreNotInputs(exec, eval, frames);
+    checkOutputsAreDistinct(exec, eval, frames);
 
     RenderSummary summary;
     summary.total = frames.size();

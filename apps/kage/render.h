@@ -67,7 +67,9 @@ struct RenderSummary {
 void checkGraphFile(const std::string& path);
 
 // Loads, checks and renders. Graph and usage errors throw kage::Error before any frame is
-// rendered, and so does a Write that would overwrite a file a Read reads at the same frame; a
+// rendered, and so does a Write that would overwrite a file a Read reads at the same frame, or a
+// file another Write writes (two Write nodes onto one path, or a file without a frame token over
+// several frames); a
 // failing frame stops the render (or, with skipBadFrames, is reported and skipped).
 // `onFrame` is called after each frame with it and the frame count.
 RenderSummary render(const RenderOptions& options, const std::function<void(const FrameReport&, size_t done, size_t total)>& onFrame = {});
