@@ -1,12 +1,14 @@
 #include "graph/format.h"
 
 #include "core/error.h"
+#include "core/files.h"
 #include "graph/frames.h"
 #include "graph/registry.h"
 
 #include <nlohmann/json.hpp>
 
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <cstdlib>
@@ -15,6 +17,7 @@
 #include <functional>
 #include <set>
 #include <sstream>
+#include <unistd.h>
 
 #ifndef KAGE_LIBRARY_DIR
 #define KAGE_LIBRARY_DIR ""
@@ -178,6 +181,11 @@ std::string suggest(const std::string& word, const std::vector<std::string>& nam
 
 // ---- Parameter values <-> JSON ----------------------------------------------------------------
 
+// A string becomes a path or a name for C APIs that stop at a NUL ("a\u0000b.png" would read
+// "a"), so no string in a graph may hold one.
+bool hasNul(const std::string& s) { return s.find('\0') != std::string::npos; }
+const std::string nulMessage = "holds a NUL character (\\u0000), which no path or name may hold";
+
 // Reads a constant. Returns false with `why` set when the JSON is not of the parameter's type.
 bool constantFromJson(const json& j, const ParamSpec& spec, Value& out, std::string& why)
 {
@@ -222,6 +230,10 @@ bool constantFromJson(const json& j, const ParamSpec& spec, Value& out, std::str
     case ParamType::Path:
         if (!j.is_string()) break;
         out.s = j.get<std::string>();
+        if (hasNul(out.s)) {
+            why = nulMessage;
+            return false;
+        }
         return true;
     }
     if (spec.type == ParamType::Vec2 || spec.type == ParamType::Vec3 || spec.type == ParamType::Color)
@@ -332,6 +344,7 @@ public:
 
     Graph loadFile(const std::string& path)
     {
+        checkInputFile(path, "cannot open graph file");
         std::ifstream in(path, std::ios::binary);
         if (!in) throw Error(path + ": cannot open graph file");
         std::stringstream ss;
@@ -407,11 +420,12 @@ public:
     {
         if (!doc.contains("kage")) fail({}, "missing \"kage\": the format version (this kage writes " + std::to_string(formatVersion) + ")");
         if (!doc["kage"].is_number_integer()) fail({"kage"}, "\"kage\" is the format version, a whole number");
-        const int version = doc["kage"].get<int>();
-        if (version > formatVersion)
-            fail({"kage"}, "format version " + std::to_string(version) + " is newer than this kage reads (" + std::to_string(formatVersion) + "): upgrade kage");
-        if (version < 1) fail({"kage"}, "format version " + std::to_string(version) + " does not exist");
-        migrate(doc, version);
+        // Compared as the 64-bit number it is: as an int, 4294967297 would be version 1.
+        const json& v = doc["kage"];
+        const bool newer = v.is_number_unsigned() ? v.get<uint64_t>() > uint64_t(formatVersion) : v.get<int64_t>() > formatVersion;
+        if (newer) fail({"kage"}, "format version " + v.dump() + " is newer than this kage reads (" + std::to_string(formatVersion) + "): upgrade kage");
+        if (v.get<int64_t>() < 1) fail({"kage"}, "format version " + v.dump() + " does not exist");
+        migrate(doc, int(v.get<int64_t>()));
     }
 
     static void parseSettings(const json& s, Graph& g, const FailFn& fail)
@@ -419,6 +433,7 @@ public:
         if (!s.is_object()) fail({"settings"}, "\"settings\" is an object");
         for (const auto& [key, value] : s.items()) {
             if (!value.is_string()) fail({"settings", key}, "setting '" + key + "' is a string");
+            if (hasNul(value.get<std::string>())) fail({"settings", key}, "setting '" + key + "' " + nulMessage);
             if (key == "frames") {
                 g.settings.frames = value.get<std::string>();
                 try {
@@ -451,6 +466,7 @@ public:
         if (n.type == groupTypeName) {
             if (!nj.contains("file") || !nj["file"].is_string()) fail(at, "group node '" + name + "' needs a \"file\": the group definition it instantiates");
             n.groupFile = nj["file"].get<std::string>();
+            if (hasNul(n.groupFile)) fail({"nodes", name, "file"}, "group node '" + name + "': its \"file\" " + nulMessage);
             try {
                 n.group = loadGroup(n.groupFile, g.directory());
             } catch (const Error& e) {
@@ -821,24 +837,14 @@ std::string saveGraph(const Graph& graph, const Registry& registry)
 void writeGraph(const Graph& graph, const Registry& registry, const std::string& path)
 {
     const std::string text = saveGraph(graph, registry);
-    const std::string tmp = path + ".kage-tmp";
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) throw Error(path + ": cannot write graph file");
-        out << text;
-        out.flush();
-        if (!out) {
-            std::error_code ec;
-            fs::remove(tmp, ec);
-            throw Error(path + ": writing the graph failed (disk full?)");
-        }
+    TempFile tmp(path, "cannot write graph file");
+    for (size_t done = 0; done < text.size();) {
+        const ssize_t n = ::write(tmp.fd(), text.data() + done, text.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) throw Error(path + ": writing the graph failed: " + std::strerror(n < 0 ? errno : ENOSPC));
+        done += size_t(n);
     }
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec) {
-        fs::remove(tmp, ec);
-        throw Error(path + ": cannot replace the graph file: " + ec.message());
-    }
+    tmp.commit();
 }
 
 ParamValue parseParamValue(const std::string& text, const ParamSpec& spec, const std::string& where)

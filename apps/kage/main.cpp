@@ -33,6 +33,9 @@ namespace {
 // of the frame being written (unlink is async-signal-safe) and dies of the signal.
 std::atomic<int> stopSignal{0};
 
+// The largest --cache-mb: 1 TiB, past any machine kage renders on.
+constexpr long maxCacheMb = 1l << 20;
+
 extern "C" void onStopSignal(int sig)
 {
     int expected = 0;
@@ -326,7 +329,8 @@ int main(int argc, char** argv)
     render->add_option("--frames", ro.frames, "frames: 1-48, 1-100x2, lists joined by commas (default: the graph's, else what its Write nodes have frames for)");
     render->add_option("--set", ro.sets, "NODE.PARAM=VALUE, e.g. shadow.light_azimuth=40 (repeatable)");
     render->add_option("--threads", threads, "threads, 0 for every core")->check(CLI::NonNegativeNumber);
-    render->add_option("--cache-mb", cacheMb, "cache budget in MiB")->check(CLI::PositiveNumber);
+    // Checked after parsing (checkCacheMb): CLI11's range checks let NaN through.
+    render->add_option("--cache-mb", cacheMb, "cache budget in MiB, 1 to " + std::to_string(maxCacheMb));
     render->add_option("--output-dir", ro.outputDir, "folder for relative output files (created if missing)");
     render->add_flag("--json", jsonProgress, "machine-readable progress: one JSON object a line");
     render->add_flag("--skip-bad-frames", ro.skipBadFrames, "render on past failed frames; still exits 1");
@@ -368,6 +372,11 @@ int main(int argc, char** argv)
 
     try {
         if (*render) {
+            // An empty --frames is a mistake, not "the graph's frames" (which is no --frames).
+            if (render->count("--frames") > 0 && ro.frames.empty()) throw Error("--frames '': the frame list is empty");
+            if (!(cacheMb >= 1 && cacheMb <= double(maxCacheMb)))
+                throw Error("--cache-mb " + render->get_option("--cache-mb")->as<std::string>() + ": the cache budget is a number of MiB from 1 to " +
+                            std::to_string(maxCacheMb));
             ro.cacheBytes = size_t(cacheMb * 1024 * 1024);
             return cmdRender(ro, threads, jsonProgress);
         }
