@@ -21,7 +21,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 namespace kage {
@@ -875,6 +877,20 @@ std::string readBackDiffers(const std::string& name, const FileFormat& format, O
     return "";
 }
 
+// Why a library's write by name failed, where the file says: OpenImageIO's TIFF and SGI writers
+// do not pass on errno, so the file's size is held against the file-size limit and the disk's
+// free space looked at. "" when neither explains it.
+std::string noRoom(int fd)
+{
+    struct stat st {};
+    struct rlimit limit {};
+    if (::fstat(fd, &st) == 0 && ::getrlimit(RLIMIT_FSIZE, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY && uint64_t(st.st_size) + 4096 >= uint64_t(limit.rlim_cur))
+        return " (the file-size limit of " + std::to_string(limit.rlim_cur) + " bytes is reached)";
+    struct statvfs fsInfo {};
+    if (::fstatvfs(fd, &fsInfo) == 0 && fsInfo.f_bavail == 0) return " (the disk is full)";
+    return "";
+}
+
 // Writes the layers into the temporary file and checks the result, whatever the format, before
 // it is renamed into place: an encoder writing through kage's checked file has every write
 // checked and the file's size compared with what it wrote; any other is read back whole and
@@ -892,7 +908,10 @@ void writeChecked(std::unique_ptr<OIIO::ImageOutput> out, const TempFile& tmp, c
     const auto fail = [&](std::string why) {
         out.reset();
         if (file && !file->failure().empty()) why = file->failure();
+        else if (!file) why += noRoom(tmp.fd());
         (void)OIIO::geterror();
+        // A library's message names the file as it was given it: the file is the output's.
+        for (size_t k; (k = why.find(name)) != std::string::npos;) why.replace(k, name.size(), path);
         throw Error(path + ": cannot write image: " + why);
     };
     const bool ok = e.specs.size() > 1 ? out->open(name, int(e.specs.size()), e.specs.data()) : out->open(name, e.specs[0]);
@@ -909,7 +928,7 @@ void writeChecked(std::unique_ptr<OIIO::ImageOutput> out, const TempFile& tmp, c
         if (::fstat(tmp.fd(), &st) != 0 || int64_t(st.st_size) != file->end())
             fail("the written file holds " + std::to_string(st.st_size) + " bytes, not the " + std::to_string(file->end()) + " written");
     } else if (const std::string why = readBackDiffers(name, format, type, e); !why.empty()) {
-        fail(why + " (the disk may be full or the file-size limit reached)");
+        fail(why);
     }
 }
 

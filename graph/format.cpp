@@ -674,7 +674,8 @@ private:
             if (d.empty()) continue;
             const fs::path p = fs::path(file).is_absolute() ? fs::path(file) : fs::path(d) / file;
             std::error_code ec;
-            if (fs::is_regular_file(p, ec)) {
+            // Anything of that name: a FIFO or a folder is then refused as one (loadFile).
+            if (fs::exists(p, ec)) {
                 found = fs::weakly_canonical(p, ec).string();
                 break;
             }

@@ -145,10 +145,13 @@ Graph loadForRender(const RenderOptions& options, const Registry& registry)
         if (!isValidUtf8(s)) throw Error("--set: the argument is not valid UTF-8 text");
         applySet(graph, registry, s);
     }
+    // Loaded now, so that a bad config ($OCIO's too) is an error before any frame.
+    std::string config;
     if (!graph.settings.ocioConfig.empty()) {
         const std::filesystem::path p(graph.settings.ocioConfig);
-        colour::useConfig(p.is_absolute() ? p.string() : (std::filesystem::path(graph.directory()) / p).string());
+        config = p.is_absolute() ? p.string() : (std::filesystem::path(graph.directory()) / p).string();
     }
+    colour::useConfig(config);
     return graph;
 }
 
