@@ -179,3 +179,61 @@ TEST_F(WriteTest, MoreThanSixteenLayerNamesAreRefused)
     EXPECT_EQ(errorMessage([&] { w.execute(1, dir.string()); }), "node 'subject' at frame 1: parameter 'layers' names 17 layers; a Write writes at most 16");
     EXPECT_EQ(fileCount(), 0u);
 }
+
+// The one substitution Write makes, as the convention of the format: a JPEG has no alpha, so the
+// colour is written unpremultiplied and the alpha dropped.
+TEST_F(WriteTest, JpegDropsTheAlphaAndKeepsTheUnpremultipliedColour)
+{
+    const Image img = filled(16, 16, Box2i{0, 0, 16, 16}, 0.1f, 0.2f, 0.3f, 0.5f);  // premultiplied
+    NodeHarness w("Write");
+    w.input("in", img).set("file", "out.####.jpg");
+    w.execute(1, dir.string());
+    auto in = OIIO::ImageInput::open((dir / "out.0001.jpg").string());
+    ASSERT_TRUE(in);
+    EXPECT_EQ(in->spec().nchannels, 3);
+    std::vector<unsigned char> px(16 * 16 * 3);
+    ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data()));
+    const unsigned char* p = &px[(8 * 16 + 8) * 3];
+    EXPECT_NEAR(p[0], std::lround(255 * linearToSrgb(0.2)), 3);
+    EXPECT_NEAR(p[1], std::lround(255 * linearToSrgb(0.4)), 3);
+    EXPECT_NEAR(p[2], std::lround(255 * linearToSrgb(0.6)), 3);
+}
+
+// What a format cannot hold is an error naming what it can, and nothing is written: no silent
+// 8-bit PNG for half, no half OpenEXR for uint8, no zip for an unknown compression.
+TEST_F(WriteTest, ADataTypeOrCompressionTheFormatCannotHoldIsAnError)
+{
+    const Image img = filled(8, 4, Box2i{0, 0, 8, 4}, 0.5f, 0.5f, 0.5f, 1);
+    const struct {
+        const char *file, *param, *value, *message;
+    } cases[] = {
+        {"x.png", "data_type", "half", "PNG (.png) holds uint8 or uint16 pixels, not half"},
+        {"x.png", "data_type", "float", "PNG (.png) holds uint8 or uint16 pixels, not float"},
+        {"x.jpg", "data_type", "uint16", "JPEG (.jpg) holds uint8 pixels, not uint16"},
+        {"x.sgi", "data_type", "half", "SGI (.sgi, .rgb) holds uint8 or uint16 pixels, not half"},
+        {"x.tif", "data_type", "half", "TIFF (.tif) holds uint16, uint8 or float pixels, not half"},
+        {"x.exr", "data_type", "uint8", "OpenEXR (.exr) holds half or float pixels, not uint8"},
+        {"x.exr", "data_type", "uint16", "OpenEXR (.exr) holds half or float pixels, not uint16"},
+        {"x.exr", "compression", "zipp", "OpenEXR (.exr) compression 'zipp' is not one of zip, none"},
+        {"x.tif", "compression", "jpeg", "TIFF (.tif) compression 'jpeg' is not one of zip, none, lzw or packbits"},
+        {"x.sgi", "compression", "rle", "SGI (.sgi, .rgb) has no compression to choose, not 'rle'"},
+        {"x.bmp", "data_type", "auto", "x.bmp: no image format for the extension '.bmp': kage writes PNG (.png), JPEG (.jpg), TIFF (.tif), OpenEXR (.exr) and SGI (.sgi, .rgb)"},
+    };
+    for (const auto& c : cases) {
+        NodeHarness w("Write");
+        w.input("in", img).set("file", c.file).set(c.param, std::string("\"") + c.value + "\"");
+        const std::string msg = errorMessage([&] { w.execute(1, dir.string()); });
+        EXPECT_NE(msg.find(c.message), std::string::npos) << c.file << " " << c.value << ": " << msg;
+        EXPECT_EQ(fileCount(), 0u);
+    }
+    // And each format writes what it can hold, read back as it was written.
+    for (const char* ok : {"a.png:uint16", "b.jpg:uint8", "c.sgi:uint16", "d.tif:float", "e.exr:float", "f.tif:uint8"}) {
+        const std::string s = ok, file = s.substr(0, s.find(':')), type = s.substr(s.find(':') + 1);
+        NodeHarness w("Write");
+        w.input("in", img).set("file", file).set("data_type", "\"" + type + "\"");
+        w.execute(1, dir.string());
+        auto in = OIIO::ImageInput::open((dir / file).string());
+        ASSERT_TRUE(in) << file;
+        EXPECT_EQ(in->spec().format, OIIO::TypeDesc(type)) << file;
+    }
+}
