@@ -18,6 +18,7 @@
 #include <regex>
 #include <set>
 #include <thread>
+#include <tuple>
 
 #include <sys/stat.h>
 
@@ -425,6 +426,66 @@ std::vector<Case> catalogue()
     c.push_back({"unknown-option", "an unknown option", "render $D/g.kage --frobnicate", 2, {"--frobnicate"}, {{"g.kage", good}}});
     c.push_back({"unknown-command", "an unknown command", "frobnicate", 2, {"kage: unknown command 'frobnicate'"}, {}});
     c.push_back({"no-graph-argument", "render without a graph", "render", 2, {"graph"}, {}});
+    // -- Issue 15: output that cannot be corrupted or hijacked, and nothing substituted silently
+    c.push_back({"two-writes-one-file", "two Write nodes onto one file", render1, 2,
+                 {"node 'write2' at frame 1: output file", "out/out.0001.png is also written by node 'write' at frame 1: two Write nodes onto one file"},
+                 {{"g.kage", graph(plate + ", " + writeFrom("plate") + R"(, "write2": {"type": "Write", "inputs": {"in": "plate"}, "params": {"file": "out.%04d.png"}})")}}});
+    c.push_back({"write-no-frame-token", "a Write without a frame token over three frames", "render $D/g.kage --frames 1-3 --output-dir $D/out", 2,
+                 {"node 'write' at frame 2: output file", "out/still.png is the file it writes at frame 1: its file has no frame token"},
+                 {{"g.kage", graph(plate + ", " + writeFrom("plate", "still.png"))}}});
+    c.push_back({"output-png-half", "a PNG asked for half pixels", render1, 1, {"node 'write' at frame 1:", "PNG (.png) holds uint8 or uint16 pixels, not half (parameter 'data_type')"},
+                 {{"g.kage", graph(plate + ", " + writeFrom("plate", "out.####.png", R"(, "data_type": "half")"))}}});
+    c.push_back({"output-exr-uint8", "an OpenEXR asked for uint8 pixels", render1, 1, {"node 'write' at frame 1:", "OpenEXR (.exr) holds half or float pixels, not uint8"},
+                 {{"g.kage", graph(plate + ", " + writeFrom("plate", "out.####.exr", R"(, "data_type": "uint8")"))}}});
+    c.push_back({"output-tiff-half", "a TIFF asked for half pixels", render1, 1, {"node 'write' at frame 1:", "TIFF (.tif) holds uint16, uint8 or float pixels, not half"},
+                 {{"g.kage", graph(plate + ", " + writeFrom("plate", "out.####.tif", R"(, "data_type": "half")"))}}});
+    c.push_back({"output-exr-compression", "an OpenEXR compression that does not exist", render1, 1,
+                 {"node 'write' at frame 1:", "OpenEXR (.exr) compression 'zipp' is not one of zip, none, rle, zips, piz, pxr24, b44, b44a, dwaa or dwab"},
+                 {{"g.kage", graph(plate + ", " + writeFrom("plate", "out.####.exr", R"(, "compression": "zipp")"))}}});
+    c.push_back({"output-png-compression", "a compression asked of a PNG", render1, 1, {"node 'write' at frame 1:", "PNG (.png) has no compression to choose, not 'zip'", "png_level"},
+                 {{"g.kage", graph(plate + ", " + writeFrom("plate", "out.####.png", R"(, "compression": "zip")"))}}});
+    c.push_back({"output-format-unsupported", "an output format kage does not write (BMP)", render1, 1,
+                 {"node 'write' at frame 1:", "out.0001.bmp: no image format for the extension '.bmp': kage writes PNG (.png)"},
+                 {{"g.kage", graph(plate + ", " + writeFrom("plate", "out.####.bmp"))}}});
+    // Each format kage writes, on a full disk (a 64 KiB tmpfs) and past the file-size limit.
+    const std::string bigChecker = R"("c": {"type": "Checker", "params": {"width": 256, "height": 256, "size": 1}}, )";
+    const std::vector<std::tuple<std::string, std::string, std::string>> formats{
+        {"png", graph(bigChecker + writeFrom("c", "out.####.png", R"(, "png_level": 0)")), "a 256 KiB PNG frame"},
+        {"jpeg", graph(R"("c": {"type": "Checker", "params": {"width": 512, "height": 512, "size": 1}}, )" + writeFrom("c", "out.####.jpg")), "a 180 KiB JPEG frame"},
+        {"tiff", graph(bigChecker + writeFrom("c", "out.####.tif", R"(, "compression": "none")")), "a 512 KiB TIFF frame"},
+        {"sgi", graph(bigChecker + writeFrom("c", "out.####.sgi")), "a 256 KiB SGI frame"},
+        {"exr-layers", graph(bigChecker + R"("write": {"type": "Write", "inputs": {"in": "c", "in2": "c"}, "params": {"file": "out.####.exr", "layers": "a,b", "compression": "none", "data_type": "float"}})"),
+         "a 2 MiB two-part OpenEXR frame"},
+    };
+    for (const auto& [name, g, what] : formats) {
+        const std::string file = name == "exr-layers" ? "out.0001.exr" : name == "jpeg" ? "out.0001.jpg" : name == "tiff" ? "out.0001.tif" : "out.0001." + name;
+        if (name != "png")
+            c.push_back({"file-size-limit-" + name, "the file-size limit (ulimit -f 64) under " + what, render1, 1,
+                         {"node 'write' at frame 1:", "out/" + file + ": cannot write image"}, {{"g.kage", g}}, "ulimit -f 64;"});
+        c.push_back({"disk-full-" + name, "a full disk (a 64 KiB tmpfs) under " + what, "render $D/g.kage --frames 1 --output-dir $D/small", 1,
+                     {"node 'write' at frame 1:", "small/" + file + ": cannot write image"}, {{"g.kage", g}},
+                     "mkdir -p $D/small && mount -t tmpfs -o size=64k tmpfs $D/small &&", 0, {}, {}, true, "$D/small"});
+    }
+    c.push_back({"nul-in-path", "a NUL inside a Read's file (\"a\\u0000b.png\")", render1, 2, {"g.kage:1:", "node 'plate': parameter 'file' holds a NUL character (\\u0000), which no path or name may hold"},
+                 {{"g.kage", graph(R"("plate": {"type": "Read", "params": {"file": "a\u0000b.png"}}, )" + writeFrom("plate"))}, {"a", "not an image\n"}}});
+    c.push_back({"nul-in-set", "a NUL inside a --set path", "render $D/g.kage --set 'plate.file=\"frames/walk.####.png\\u0000x\"'", 2,
+                 {"--set plate.file: holds a NUL character (\\u0000)"}, {{"g.kage", good}}});
+    c.push_back({"nul-in-group-file", "a NUL inside a group's file", render1, 2, {"g.kage:1:", "group node 'g': its \"file\" holds a NUL character"},
+                 {{"g.kage", graph(R"("g": {"type": "Group", "file": "a.kage\u0000x"}, )" + writeFrom("g"))}}});
+    c.push_back({"version-huge", "a format version past 32 bits (4294967297, which is 1 truncated to 32 bits)", render1, 2,
+                 {"g.kage:1:2", "format version 4294967297 is newer than this kage reads (1)"}, {{"g.kage", R"({"kage": 4294967297, "nodes": {}})"}}});
+    c.push_back({"cache-nan", "--cache-mb nan", "render $D/g.kage --cache-mb nan", 2, {"--cache-mb nan: the cache budget is a number of MiB from 1 to 1048576"}, {{"g.kage", good}}});
+    c.push_back({"cache-huge", "--cache-mb 1e300", "render $D/g.kage --cache-mb 1e300", 2, {"--cache-mb 1e300: the cache budget is a number of MiB from 1 to 1048576"}, {{"g.kage", good}}});
+    c.push_back({"frames-empty", "--frames \"\"", "render $D/g.kage --frames ''", 2, {"--frames '': the frame list is empty"}, {{"g.kage", good}}});
+    c.push_back({"ocio-config-fifo", "a named pipe as the graph's ocio_config (it would block)", render1, 2,
+                 {"pipe.ocio: ocio_config: cannot load OpenColorIO config: not a regular file"},
+                 {{"g.kage", R"({"kage": 1, "settings": {"ocio_config": "pipe.ocio"}, "nodes": {)" + plate + ", " + writeFrom("plate") + "}}\n"}}, "", 0,
+                 [](const fs::path& d) { ::mkfifo((d / "pipe.ocio").c_str(), 0644); }});
+    c.push_back({"ocio-env-fifo", "a named pipe as $OCIO (it would block)", render1, 2, {"pipe.ocio: $OCIO: cannot load OpenColorIO config: not a regular file"},
+                 {{"g.kage", good}}, "export OCIO=$D/pipe.ocio;", 0, [](const fs::path& d) { ::mkfifo((d / "pipe.ocio").c_str(), 0644); }});
+    c.push_back({"group-is-fifo", "a named pipe as a group file", render1, 2, {"group node 'g':", "pipe.kage: cannot open graph file: not a regular file"},
+                 {{"g.kage", graph(R"("g": {"type": "Group", "file": "pipe.kage"}, )" + writeFrom("g"))}}, "", 0,
+                 [](const fs::path& d) { ::mkfifo((d / "pipe.kage").c_str(), 0644); }});
     return c;
 }
 
@@ -438,7 +499,7 @@ std::string normalise(std::string s, const fs::path& d)
     replaceAll(shared().string(), "$S");
     replaceAll(fs::weakly_canonical(KAGE_SOURCE_DIR).string(), "$SRC");
     replaceAll(fs::path(KAGE_SOURCE_DIR).string(), "$SRC");
-    s = std::regex_replace(s, std::regex("kage-tmp-[0-9]+"), "kage-tmp-PID");
+    s = std::regex_replace(s, std::regex("kage-tmp-[0-9a-f]{8}-[0-9]+-[a-z0-9]{12}"), "kage-tmp-HOST-PID-RANDOM");
     while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
     return s;
 }
