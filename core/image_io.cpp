@@ -839,6 +839,7 @@ Encoded encodeLayers(const std::string& path, const std::vector<Layer>& layers, 
 std::string readBackDiffers(const std::string& name, const FileFormat& format, OIIO::TypeDesc type, const Encoded& e)
 {
     OIIO::ImageSpec config, spec;
+    config.attribute("oiio:UnassociatedAlpha", 1);  // the values as stored: a TIFF reader would premultiply them
     std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::create(format.name, false);
     if (!in || !in->open(name, spec, config)) {
         const std::string err = in ? in->geterror() : std::string();

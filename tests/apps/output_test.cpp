@@ -128,3 +128,29 @@ TEST(Output, ALaterRenderRemovesAKilledRendersTemporaryFile)
     EXPECT_TRUE(readsWhole(d / "out" / "out.0001.png"));
     fs::remove_all(d);
 }
+
+// Every format and pixel type kage writes passes its own check of the written file: a
+// semi-transparent frame, which a reader that premultiplies on reading would change.
+TEST(Output, EveryFormatAndTypeWritesASemiTransparentFramePastItsReadBack)
+{
+    const fs::path d = scratch("kage_output_alpha");
+    const std::string constant = R"("c": {"type": "Constant", "params": {"color": [0.8, 0.4, 0.2], "alpha": 0.3, "width": 64, "height": 48}})";
+    std::string writes;
+    int n = 0;
+    for (const char* f : {"png:uint8", "png:uint16", "jpg:uint8", "tif:uint8", "tif:uint16", "tif:float", "exr:half", "exr:float", "sgi:uint8", "sgi:uint16"}) {
+        const std::string s = f, ext = s.substr(0, s.find(':')), type = s.substr(s.find(':') + 1);
+        writes += R"(, "w)" + std::to_string(++n) + R"(": {"type": "Write", "inputs": {"in": "c"}, "params": {"file": ")" + type + ".####." + ext +
+                  R"(", "data_type": ")" + type + "\"}}";
+    }
+    writes += R"(, "layers": {"type": "Write", "inputs": {"in": "c", "in2": "c"}, "params": {"file": "layers.####.exr", "layers": "a,b"}})";
+    std::ofstream(d / "g.kage") << graph(constant + writes);
+    const Outcome r = runKage("render " + (d / "g.kage").string() + " --frames 1 --output-dir " + (d / "out").string(), d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    int files = 0;
+    for (const auto& e : fs::directory_iterator(d / "out")) {
+        ++files;
+        EXPECT_TRUE(readsWhole(e.path(), e.path().filename().string().rfind("layers", 0) == 0 ? 2 : 1)) << e.path();
+    }
+    EXPECT_EQ(files, 11);
+    fs::remove_all(d);
+}
