@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 using namespace kage;
 using namespace kage::view;
 
@@ -37,6 +39,12 @@ TEST(Script, ErrorsNameFileAndLine)
     EXPECT_NE(msg("drag-link a b\n").find("s.txt:1: drag-link: 'b' is NODE.INPUT"), std::string::npos);
     EXPECT_EQ(parseScript("drag-link a b.in 5\n", "s.txt")[0].numbers, std::vector<double>{5});
     EXPECT_NE(kage::testing::errorMessage([] { loadScript("/nonexistent/script.txt"); }).find("cannot open script"), std::string::npos);
+    // A FIFO would block the viewer forever, a device never end: refused as images and graphs are.
+    kage::testing::TempDir tmp("kage_script");
+    const std::string fifo = tmp.file("pipe.txt");
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+    EXPECT_NE(kage::testing::errorMessage([&] { loadScript(fifo); }).find("pipe.txt: cannot open script: not a regular file"), std::string::npos);
+    EXPECT_NE(kage::testing::errorMessage([] { loadScript("/dev/zero"); }).find("/dev/zero: cannot open script: not a regular file"), std::string::npos);
 }
 
 TEST(Script, KeysTextDialogsAndProxy)

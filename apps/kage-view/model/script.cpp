@@ -1,6 +1,7 @@
 #include "apps/kage-view/model/script.h"
 
 #include "core/error.h"
+#include "core/files.h"
 
 #include <cmath>
 #include <fstream>
@@ -172,6 +173,7 @@ KeyChord parseKeyChord(const std::string& text)
 
 std::vector<ScriptAction> loadScript(const std::string& path)
 {
+    checkInputFile(path, "cannot open script");  // a FIFO would block the viewer
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error(path + ": cannot open script");
     std::ostringstream os;
