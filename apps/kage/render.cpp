@@ -99,6 +99,7 @@ void checkOutputsAreDistinct(const ExecGraph& exec, const Evaluator& eval, const
                 const auto [it, fresh] = written.emplace(canonical(file), std::pair{w, f});
                 if (fresh) continue;
                 const auto [other, otherFrame] = it->second;
+                if (other == w && otherFrame == f) continue;  // a frame listed twice: written twice, alike
                 const std::string where = "node '" + exec.nodes[size_t(w)].path + "' at frame " + std::to_string(f) + ": output file " + file;
                 if (other == w)
                     throw Error(where + " is the file it writes at frame " + std::to_string(otherFrame) +

@@ -154,3 +154,20 @@ TEST(Output, EveryFormatAndTypeWritesASemiTransparentFramePastItsReadBack)
     EXPECT_EQ(files, 11);
     fs::remove_all(d);
 }
+
+// What the one-file-one-write rule does not refuse: a file without a frame token rendered at one
+// frame (a still), listed twice or not.
+TEST(Output, AFileWithoutAFrameTokenIsWrittenOverOneFrame)
+{
+    const fs::path d = scratch("kage_output_still");
+    std::ofstream(d / "g.kage") << graph(checker + R"(, "write": {"type": "Write", "inputs": {"in": "c"}, "params": {"file": "still.png"}})");
+    for (const char* frames : {"3", "3,3"}) {
+        const Outcome r = runKage("render " + (d / "g.kage").string() + " --frames " + frames + " --output-dir " + (d / "out").string(), d);
+        EXPECT_EQ(r.code, 0) << frames << ": " << r.err;
+        EXPECT_TRUE(readsWhole(d / "out" / "still.png"));
+    }
+    const Outcome r = runKage("render " + (d / "g.kage").string() + " --frames 3-4 --output-dir " + (d / "out").string(), d);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("no frame token"), std::string::npos) << r.err;
+    fs::remove_all(d);
+}
