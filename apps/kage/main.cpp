@@ -33,8 +33,10 @@ namespace {
 // of the frame being written (unlink is async-signal-safe) and dies of the signal.
 std::atomic<int> stopSignal{0};
 
-// The largest --cache-mb: 1 TiB, past any machine kage renders on.
+// The largest --cache-mb: 1 TiB, past any machine kage renders on; and --threads: past any core
+// count, so that a typo is not taken for "every core".
 constexpr long maxCacheMb = 1l << 20;
+constexpr int maxThreads = 1024;
 
 extern "C" void onStopSignal(int sig)
 {
@@ -377,6 +379,8 @@ int main(int argc, char** argv)
             if (!(cacheMb >= 1 && cacheMb <= double(maxCacheMb)))
                 throw Error("--cache-mb " + render->get_option("--cache-mb")->as<std::string>() + ": the cache budget is a number of MiB from 1 to " +
                             std::to_string(maxCacheMb));
+            if (threads > maxThreads)
+                throw Error("--threads " + std::to_string(threads) + ": at most " + std::to_string(maxThreads) + " (0 for every core)");
             ro.cacheBytes = size_t(cacheMb * 1024 * 1024);
             return cmdRender(ro, threads, jsonProgress);
         }

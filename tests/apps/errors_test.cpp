@@ -476,6 +476,7 @@ std::vector<Case> catalogue()
                  {"g.kage:1:2", "format version 4294967297 is newer than this kage reads (1)"}, {{"g.kage", R"({"kage": 4294967297, "nodes": {}})"}}});
     c.push_back({"cache-nan", "--cache-mb nan", "render $D/g.kage --cache-mb nan", 2, {"--cache-mb nan: the cache budget is a number of MiB from 1 to 1048576"}, {{"g.kage", good}}});
     c.push_back({"cache-huge", "--cache-mb 1e300", "render $D/g.kage --cache-mb 1e300", 2, {"--cache-mb 1e300: the cache budget is a number of MiB from 1 to 1048576"}, {{"g.kage", good}}});
+    c.push_back({"threads-huge", "--threads 100000", "render $D/g.kage --threads 100000", 2, {"--threads 100000: at most 1024 (0 for every core)"}, {{"g.kage", good}}});
     c.push_back({"frames-empty", "--frames \"\"", "render $D/g.kage --frames ''", 2, {"--frames '': the frame list is empty"}, {{"g.kage", good}}});
     c.push_back({"ocio-config-fifo", "a named pipe as the graph's ocio_config (it would block)", render1, 2,
                  {"pipe.ocio: ocio_config: cannot load OpenColorIO config: not a regular file"},
