@@ -11,6 +11,7 @@
 #include <dirent.h>
 #include <fcntl.h>
 #include <filesystem>
+#include <limits>
 #include <mutex>
 #include <random>
 #include <set>
@@ -147,7 +148,8 @@ void removeStaleTemporaries(const fs::path& dir)
         struct stat st {};
         // Only a regular file, and never through a link: a link of this name is left alone.
         if (::fstatat(dfd, name.c_str(), &st, AT_SYMLINK_NOFOLLOW) != 0 || !S_ISREG(st.st_mode)) continue;
-        const bool ownHostDead = host == hostId() && pid > 0 && pid != ::getpid() && ::kill(pid_t(pid), 0) != 0 && errno == ESRCH;
+        const bool ownHostDead = host == hostId() && pid > 0 && pid <= std::numeric_limits<pid_t>::max() && pid != ::getpid() &&
+                                 ::kill(pid_t(pid), 0) != 0 && errno == ESRCH;
         const bool old = now - st.st_mtime > time_t(staleTemporaryHours) * 3600;
         if (ownHostDead || old) ::unlinkat(dfd, name.c_str(), 0);
     }
