@@ -619,8 +619,8 @@ namespace {
 // format can do rather than write something else (OpenImageIO would turn half into 8 bits in a
 // PNG, uint8 into half in an OpenEXR and an unknown compression into zip without a word). Each
 // is written and checked in tests/nodes/write_test.cpp and, on a full disk and under the
-// file-size limit, in the catalogue (docs/errors.md). A JPEG has no alpha: its colour is written
-// unpremultiplied over nothing and the alpha dropped, as every JPEG writer does.
+// file-size limit, in the catalogue (docs/errors.md). The one substitution is the convention of
+// the format: a JPEG has no alpha, so its colour is written unpremultiplied and the alpha dropped.
 struct FileFormat {
     const char* name;   // OpenImageIO's
     const char* title;  // as messages name it
@@ -707,7 +707,6 @@ ByteVector toFilePixels(const Image& image, OIIO::TypeDesc type, const std::stri
     });
     return pixels;
 }
-
 
 // The file an encoder writes through, with every system call checked: some encoders (PNG's) do
 // not report a short write and would leave a truncated frame, so the proxy remembers the first
