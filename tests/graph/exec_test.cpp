@@ -169,9 +169,10 @@ TEST(Compile, GroupsFlattenToLeafPaths)
     const ExecGraph eg = compile(g, Registry::global());
     std::vector<std::string> paths;
     for (const ExecNode& n : eg.nodes) paths.push_back(n.path);
-    // (shadow/light_blur and shadow/light make the group's second output, the light let through.)
-    EXPECT_THAT(paths, ::testing::UnorderedElementsAre("bg", "character", "comp", "shadow/blur", "shadow/color", "shadow/light", "shadow/light_blur",
-                                                       "shadow/project", "shadow/simplify", "write"));
+    // (shadow/light_blur and shadow/light make the group's second output, the light let through;
+    // shadow/boundary draws the boundary line, and hands on shadow/color while it has no width.)
+    EXPECT_THAT(paths, ::testing::UnorderedElementsAre("bg", "character", "comp", "shadow/blur", "shadow/boundary", "shadow/color", "shadow/light",
+                                                       "shadow/light_blur", "shadow/project", "shadow/simplify", "write"));
     EXPECT_EQ(eg.find("shadow"), -1);  // the group itself is not a node
     EXPECT_EQ(eg.nodes[size_t(eg.find("shadow/project"))].type->name(), "ShadowMapProject");
 
@@ -186,7 +187,7 @@ TEST(Compile, GroupsFlattenToLeafPaths)
     // And the group's consumer binds to the group's inner output.
     const ExecNode& comp = eg.nodes[size_t(eg.find("comp"))];
     ASSERT_TRUE(comp.inputs[0]);
-    EXPECT_EQ(comp.inputs[0]->node, eg.find("shadow/color"));
+    EXPECT_EQ(comp.inputs[0]->node, eg.find("shadow/boundary"));
     EXPECT_EQ(comp.inputs[0]->output, 0);
 
     // Only top-level Write nodes are outputs.
@@ -202,7 +203,7 @@ TEST(Compile, ResolveGivesTheInnerLeafOutput)
     const ExecGraph eg = compile(g, Registry::global());
     const auto s = eg.resolve("shadow");
     ASSERT_TRUE(s);
-    EXPECT_EQ(s->node, eg.find("shadow/color"));
+    EXPECT_EQ(s->node, eg.find("shadow/boundary"));
     EXPECT_EQ(s->output, 0);
     const auto named = eg.resolve("shadow", "out");
     ASSERT_TRUE(named);
