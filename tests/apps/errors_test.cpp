@@ -695,6 +695,17 @@ fs::path caseDir(const Case& c) { return shared().parent_path() / ("kage_errors_
 // Every case's outcome. kage takes most of a second just to start (it links some 260 shared
 // libraries through OpenImageIO), so the cases run a few at a time, once, the first time one
 // is asked for; each test then checks its own.
+// A case run under `ulimit -v`, which an AddressSanitizer build cannot start under.
+bool needsAddressSpaceLimit(const Case& c)
+{
+#ifdef KAGE_SANITIZE
+    return c.prefix.find("ulimit -v") != std::string::npos;
+#else
+    (void)c;
+    return false;
+#endif
+}
+
 const Outcome& outcome(const std::string& id)
 {
     static std::map<std::string, Outcome> outcomes;
@@ -717,6 +728,7 @@ const Outcome& outcome(const std::string& id)
                     }
                     const Case& c = all[i];
                     if (c.unshare && !canUnshare()) continue;
+                    if (needsAddressSpaceLimit(c)) continue;
                     const fs::path d = caseDir(c);
                     fs::remove_all(d);
                     fs::create_directories(d);
@@ -735,6 +747,8 @@ TEST_P(Errors, GivesOneClearErrorAndTheDocumentedExitCodeAndLeavesNoPartialFile)
     const std::vector<Case> all = catalogue();
     const Case& c = all[GetParam()];
     if (c.unshare && !canUnshare()) GTEST_SKIP() << "needs unshare -m to mount a tmpfs";
+    if (needsAddressSpaceLimit(c))
+        GTEST_SKIP() << "AddressSanitizer reserves terabytes of address space and cannot start under ulimit -v: the optimised build runs this case";
     const fs::path d = caseDir(c);
     const Outcome& r = outcome(c.id);
     const std::string message = normalise(r.err, d);

@@ -563,7 +563,8 @@ TEST(Limits, AChainOfMergesAtTheDepthLimitEvaluates)
     std::string nodes = R"("n0": {"type": "Constant", "params": {"width": 4, "height": 4, "color": [0.1, 0.1, 0.1], "alpha": 0.1}})";
     for (int i = 1; i < limits::chainDepth; ++i)
         nodes += ", \"n" + std::to_string(i) + R"(": {"type": "Merge", "inputs": {"A": "n)" + std::to_string(i - 1) + R"(", "B": "n0"}})";
-    const ExecGraph exec = compile(parse(R"({"kage": 1, "nodes": {)" + nodes + "}}"), Registry::global());
+    const Graph g = parse(R"({"kage": 1, "nodes": {)" + nodes + "}}");  // the compiled graph reads its values
+    const ExecGraph exec = compile(g, Registry::global());
     Cache cache;
     Evaluator eval(exec, cache);
     const ImagePtr last = eval.pullImage(*exec.resolve("n" + std::to_string(limits::chainDepth - 1)), 1);
