@@ -75,7 +75,10 @@ public:
         const Where where = ctx.get(where_);
         if (where != Where::All && !ctx.connected(kCharacter))
             ctx.fail("where = " + std::string(where == Where::Contact ? "contact" : "far") + " needs the character input connected");
-        const auto [lo, hi] = band(ctx);
+        // Named copies, not structured bindings: a lambda below uses them, which clang's C++20
+        // does not allow of a binding.
+        const std::pair<double, double> edges = band(ctx);
+        const double lo = edges.first, hi = edges.second;
         // The line covers pixels whose centres lie within hi + 1/2 of the edge, which lies inside
         // the input's data window: up to ceil(hi) pixels beyond it.
         const Box2i win = intersect(in->dataWindow().grown(int(std::ceil(std::max(hi, 0.0)))), ctx.region());
