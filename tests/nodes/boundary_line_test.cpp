@@ -1,6 +1,8 @@
 // BoundaryLine (the paper's boundary emphasis): the ring a disc's line makes has the area and
 // width the placement gives, contact and far split the line in two, the colour goes over the
 // shadow, pass-through at width 0, regions, keys, proxies and hashes.
+#include "mattes.h"
+
 #include "graph/testing.h"
 
 #include <gtest/gtest.h>
@@ -14,30 +16,10 @@ namespace {
 
 constexpr double pi = 3.14159265358979323846;
 
-// A disc of radius r about (cx, cy), its edge pixels covered as 8 x 8 samples find, grey.
-Image disc(int w, int h, double cx, double cy, double r)
-{
-    Image img(Box2i{0, 0, w, h}, Box2i{0, 0, w, h});
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            int n = 0;
-            for (int j = 0; j < 8; ++j)
-                for (int i = 0; i < 8; ++i) n += std::hypot(x + (i + 0.5) / 8 - cx, y + (j + 0.5) / 8 - cy) <= r;
-            const float a = float(n) / 64;
-            float* p = img.pixel(x, y);
-            p[0] = p[1] = p[2] = 0.3f * a, p[3] = a;
-        }
-    return img.windowed(img.nonZeroBounds());
-}
+// A grey disc of radius r about (cx, cy), anti-aliased.
+Image disc(int w, int h, double cx, double cy, double r) { return supersampledDisc(w, h, cx, cy, r, {0.3f, 0.3f, 0.3f}); }
 
-double area(const Image& img)
-{
-    double s = 0;
-    const Box2i w = img.dataWindow();
-    for (int y = w.y0; y < w.y1; ++y)
-        for (int x = w.x0; x < w.x1; ++x) s += img.at(x, y, 3);
-    return s;
-}
+double area(const Image& img) { return alphaSum(img); }
 
 } // namespace
 
@@ -73,8 +55,12 @@ TEST(BoundaryLine, ADiscsRingHasTheAreaOfItsPlacement)
         const int y = 39;  // centre row: pixel centre 39.5, 0.1 from the disc's centre
         for (int x = 0; x < 80; ++x) {
             const double d = std::abs(x + 0.5 - 40.3);  // distance from the centre along the row
-            if (d > lo + 0.7 && d < lo + w - 0.7) EXPECT_NEAR(line->at(x, y, 3), 1.0, 1e-3) << placement << " x " << x;
-            if (d < lo - 1.2 || d > lo + w + 1.2) EXPECT_EQ(line->at(x, y, 3), 0.0f) << placement << " x " << x;
+            if (d > lo + 0.7 && d < lo + w - 0.7) {
+                EXPECT_NEAR(line->at(x, y, 3), 1.0, 1e-3) << placement << " x " << x;
+            }
+            if (d < lo - 1.2 || d > lo + w + 1.2) {
+                EXPECT_EQ(line->at(x, y, 3), 0.0f) << placement << " x " << x;
+            }
         }
     }
 }
@@ -118,7 +104,9 @@ TEST(BoundaryLine, ContactAndFarSplitTheLine)
             sumAll += a->at(x, y, 3), sumC += c->at(x, y, 3), sumF += f->at(x, y, 3);
             // The contact lies within 6 pixels (and the half-pixel seam) of the bar.
             const double dx = std::max({42.0 - (x + 0.5), 0.0, x + 0.5 - 50}), dy = std::max({4.0 - (y + 0.5), 0.0, y + 0.5 - 34});
-            if (std::hypot(dx, dy) > 7.5) EXPECT_EQ(c->at(x, y, 3), 0.0f) << x << ", " << y;
+            if (std::hypot(dx, dy) > 7.5) {
+                EXPECT_EQ(c->at(x, y, 3), 0.0f) << x << ", " << y;
+            }
         }
     EXPECT_GT(sumC, 0.05 * sumAll);
     EXPECT_GT(sumF, 0.5 * sumAll);

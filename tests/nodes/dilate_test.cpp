@@ -1,3 +1,4 @@
+#include "mattes.h"
 #include "oiio_image.h"
 
 #include "graph/testing.h"
@@ -14,31 +15,10 @@ namespace {
 
 constexpr double pi = 3.14159265358979323846;
 
-// A disc of radius r about (cx, cy), its edge pixels covered as 8 x 8 samples find, in a colour
-// premultiplied by its coverage.
-Image disc(int w, int h, double cx, double cy, double r)
-{
-    Image img(Box2i{0, 0, w, h}, Box2i{0, 0, w, h});
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            int n = 0;
-            for (int j = 0; j < 8; ++j)
-                for (int i = 0; i < 8; ++i) n += std::hypot(x + (i + 0.5) / 8 - cx, y + (j + 0.5) / 8 - cy) <= r;
-            const float a = float(n) / 64;
-            float* p = img.pixel(x, y);
-            p[0] = 0.8f * a, p[1] = 0.4f * a, p[2] = 0.2f * a, p[3] = a;
-        }
-    return img.windowed(img.nonZeroBounds());
-}
+// A disc of radius r about (cx, cy), anti-aliased, in a colour premultiplied by its coverage.
+Image disc(int w, int h, double cx, double cy, double r) { return supersampledDisc(w, h, cx, cy, r, {0.8f, 0.4f, 0.2f}); }
 
-double area(const Image& img)
-{
-    double s = 0;
-    const Box2i w = img.dataWindow();
-    for (int y = w.y0; y < w.y1; ++y)
-        for (int x = w.x0; x < w.x1; ++x) s += img.at(x, y, 3);
-    return s;
-}
+double area(const Image& img) { return alphaSum(img); }
 
 // A binary rectangle of alpha (and grey) 1.
 Image rectangle(Box2i box) { return filled(48, 40, box, 1, 1, 1, 1); }

@@ -1,5 +1,7 @@
 // Shape: rectangles and ellipses, anti-aliased and soft, held to OpenImageIO's filled box, to the
 // disc's area and to the soft edge's formula; the data window is the shape and its edge.
+#include "mattes.h"
+
 #include "graph/testing.h"
 
 #include <OpenImageIO/imagebufalgo.h>
@@ -15,15 +17,6 @@ using namespace kage::testing;
 namespace {
 
 NodeHarness& frame(NodeHarness& n) { return n.set("width", 32.0).set("height", 24.0); }
-
-double alphaSum(const Image& img)
-{
-    double s = 0;
-    const Box2i w = img.dataWindow();
-    for (int y = w.y0; y < w.y1; ++y)
-        for (int x = w.x0; x < w.x1; ++x) s += img.at(x, y, 3);
-    return s;
-}
 
 } // namespace
 
