@@ -20,6 +20,7 @@
 #include <fcntl.h>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -321,6 +322,29 @@ void checkSpec(const std::string& path, const OIIO::ImageSpec& spec)
         if (!ec && claimed > maxCompression * double(std::max<uintmax_t>(fileBytes, 1)))
             throw Error(path + ": the header claims " + std::to_string(spec.width) + " x " + std::to_string(spec.height) + " pixels of " +
                         std::to_string(nc) + " channels, but the file holds only " + std::to_string(fileBytes) + " bytes: it is truncated or corrupt");
+        // A tiled file's decoder allocates a whole tile, whatever the image's size: a 1-pixel
+        // TIFF may claim 32768 x 32768 tiles. A tile is held to the same rule, and to no more
+        // pixels than the image (or a 1024 x 1024 tile, for small images in big tiles).
+        if (spec.tile_width > 0) {
+            const double tilePixels = double(spec.tile_width) * std::max(spec.tile_height, 1) * std::max(spec.tile_depth, 1);
+            const double tileBytes = tilePixels * double(spec.pixel_bytes(true));
+            if (tilePixels > std::max(double(spec.width) * spec.height, double(1 << 20)) ||
+                (!ec && tileBytes > maxCompression * double(std::max<uintmax_t>(fileBytes, 1))))
+                throw Error(path + ": the header claims tiles of " + std::to_string(spec.tile_width) + " x " + std::to_string(spec.tile_height) +
+                            " pixels for an image of " + std::to_string(spec.width) + " x " + std::to_string(spec.height) + " in a file of " +
+                            std::to_string(fileBytes) + " bytes: it is corrupt");
+        }
+        // So does a TIFF's strip: OpenImageIO allocates RowsPerStrip rows, even past the image's
+        // height (a 6-row image claiming strips of 12064 rows of 45320 pixels asks for 4 GB).
+        if (spec.tile_width <= 0) {
+            const double rows = spec.get_int_attribute("tiff:RowsPerStrip", spec.height);
+            const double stripBytes = (rows > 0 ? rows : 4294967295.0) * double(spec.scanline_bytes(true));
+            if (rows > spec.height &&
+                (stripBytes > std::max(claimed, double(1 << 26)) || (!ec && stripBytes > maxCompression * double(std::max<uintmax_t>(fileBytes, 1)))))
+                throw Error(path + ": the header claims strips of " + std::to_string((long long)rows) + " rows (RowsPerStrip) for an image of " +
+                            std::to_string(spec.height) + " rows of " + std::to_string(spec.width) + " pixels in a file of " + std::to_string(fileBytes) +
+                            " bytes: it is corrupt");
+        }
     }
 }
 
@@ -459,45 +483,52 @@ ImageHeader readImageHeader(const std::string& path, const std::string& layer)
 
 namespace {
 
-// A file's pixels as read, in bands of rows.
-struct RawBands {
+// How a file's pixels come out of its decoder: in its own pixel type when it has one
+// (OpenImageIO otherwise converts through a scratch buffer of tens of megabytes a call), the
+// channels [m.begin, m.end).
+struct BandFormat {
     OIIO::TypeDesc type;
     int channels = 0;
     size_t pixelBytes = 0;
-    std::vector<ByteVector> bands;
 };
+
+BandFormat bandFormat(const OIIO::ImageSpec& spec, const ChannelMap& m)
+{
+    BandFormat f;
+    f.type = spec.channelformats.empty() ? spec.format : OIIO::TypeDesc::FLOAT;
+    f.channels = m.end - m.begin;
+    f.pixelBytes = f.type.size() * size_t(f.channels);
+    return f;
+}
 
 int ceilDiv(int a, int b) { return (a + b - 1) / b; }
 
 // The pixels of `window` (in the file's pixel coordinates, inside its data window), decoded a band
-// of whole blocks at a time and cut to the window: so that a header claiming more pixels than the
-// file holds fails at the first missing band instead of after allocating the whole claimed image,
-// and a region's read decodes only the blocks covering it. Bands are read in the file's own pixel
-// type when it has one (OpenImageIO otherwise converts through a scratch buffer of tens of
-// megabytes a call) and converted to float afterwards.
-RawBands readBands(OIIO::ImageInput& in, int subimage, const OIIO::ImageSpec& spec, const std::string& path, const ChannelMap& m, const Box2i& window)
+// of whole blocks at a time, cut to the window and handed to `take` (the band's first row, counted
+// from the window's top, its row count and its pixels) before the next band is decoded. So a
+// header claiming more pixels than the file holds fails at the first missing band instead of
+// after allocating the whole claimed image, a region's read decodes only the blocks covering it,
+// and memory holds one band of the file's pixels, never the whole file.
+void readBands(OIIO::ImageInput& in, int subimage, const OIIO::ImageSpec& spec, const std::string& path, const ChannelMap& m, const Box2i& window,
+               const BandFormat& format, const std::function<void(int row, int rows, const unsigned char* pixels)>& take)
 {
-    const bool native = spec.channelformats.empty();
-    RawBands out;
-    out.type = native ? spec.format : OIIO::TypeDesc::FLOAT;
-    out.channels = m.end - m.begin;
-    out.pixelBytes = out.type.size() * size_t(out.channels);
     const Blocks blocks = blocksOf(in, spec);
     // The rows and columns decoded: whole blocks, whole scanlines or the tiles covering the window.
     const int x0 = blocks.width ? spec.x + (window.x0 - spec.x) / blocks.width * blocks.width : spec.x;
     const int x1 = blocks.width ? std::min(spec.x + spec.width, spec.x + ceilDiv(window.x1 - spec.x, blocks.width) * blocks.width) : spec.x + spec.width;
     const int y0 = spec.y + (window.y0 - spec.y) / blocks.rows * blocks.rows;
     const int y1 = std::min(spec.y + spec.height, spec.y + ceilDiv(window.y1 - spec.y, blocks.rows) * blocks.rows);
-    const size_t rowBytes = size_t(x1 - x0) * out.pixelBytes, windowRowBytes = size_t(window.width()) * out.pixelBytes;
+    const size_t rowBytes = size_t(x1 - x0) * format.pixelBytes, windowRowBytes = size_t(window.width()) * format.pixelBytes;
     // A band of about 4 MB: whole blocks where a block is smaller, never more (a TIFF of one
     // strip claims its whole image in that strip).
     int band = blocks.width ? blocks.rows : int(std::clamp<size_t>((size_t(1) << 22) / std::max<size_t>(rowBytes, 1), 1, size_t(spec.height)));
     if (!blocks.width && band >= blocks.rows) band -= band % blocks.rows;
+    ByteVector buf, cut;
     for (int y = y0; y < y1; y += band) {
         const int rows = std::min(band, y1 - y);
-        ByteVector buf(rowBytes * size_t(rows));
-        const bool ok = blocks.width ? in.read_tiles(subimage, 0, x0, x1, y, y + rows, spec.z, spec.z + 1, m.begin, m.end, out.type, buf.data())
-                                     : in.read_scanlines(subimage, 0, y, y + rows, spec.z, m.begin, m.end, out.type, buf.data());
+        buf.resize(rowBytes * size_t(rows));
+        const bool ok = blocks.width ? in.read_tiles(subimage, 0, x0, x1, y, y + rows, spec.z, spec.z + 1, m.begin, m.end, format.type, buf.data())
+                                     : in.read_scanlines(subimage, 0, y, y + rows, spec.z, m.begin, m.end, format.type, buf.data());
         if (!ok) {
             std::string err = in.geterror();
             (void)OIIO::geterror();
@@ -506,16 +537,16 @@ RawBands readBands(OIIO::ImageInput& in, int subimage, const OIIO::ImageSpec& sp
         decodedRows += rows;
         decodedPixels += (long long)rows * (x1 - x0);
         const int r0 = std::max(y, window.y0), r1 = std::min(y + rows, window.y1);
-        if (x0 == window.x0 && x1 == window.x1 && r0 == y && r1 == y + rows) {
-            out.bands.push_back(std::move(buf));
+        if (r0 >= r1) continue;
+        if (x0 == window.x0 && x1 == window.x1) {
+            take(r0 - window.y0, r1 - r0, buf.data() + rowBytes * size_t(r0 - y));
             continue;
         }
-        ByteVector cut(windowRowBytes * size_t(r1 - r0));
+        cut.resize(windowRowBytes * size_t(r1 - r0));
         for (int r = r0; r < r1; ++r)
-            std::memcpy(cut.data() + windowRowBytes * size_t(r - r0), buf.data() + rowBytes * size_t(r - y) + size_t(window.x0 - x0) * out.pixelBytes, windowRowBytes);
-        out.bands.push_back(std::move(cut));
+            std::memcpy(cut.data() + windowRowBytes * size_t(r - r0), buf.data() + rowBytes * size_t(r - y) + size_t(window.x0 - x0) * format.pixelBytes, windowRowBytes);
+        take(r0 - window.y0, r1 - r0, cut.data());
     }
-    return out;
 }
 
 // The colour space the file's values are in: the one asked for, else its tag, else sRGB for
@@ -532,29 +563,66 @@ std::string sourceSpace(const std::string& path, const OIIO::ImageSpec& spec, co
     return colour::hasSpace(guess) ? guess : colour::sceneLinear();
 }
 
-// The bands into RGBA float (converted from the integers to `to` already when `fromIntegers`),
-// each band freed once it is converted.
-void bandsToRgba(RawBands& raw, const ChannelMap& m, bool fromIntegers, const std::string& from, const std::string& to, const std::string& path, float* dst)
+// A band's pixels into premultiplied scene-linear RGBA float at `dst`: from its integers straight
+// to `to` when `fromIntegers` (OpenColorIO does that with a table over them), else through float.
+struct Conversion {
+    BandFormat format;
+    ChannelMap channels;
+    bool fromIntegers = false, unassociated = false;
+    std::string from, to, path;
+};
+
+void bandToRgba(const Conversion& c, const unsigned char* band, size_t count, PixelVector& values, float* dst)
 {
-    const int bits = raw.type == OIIO::TypeDesc::UINT8 ? 8 : raw.type == OIIO::TypeDesc::UINT16 ? 16 : 0;
-    size_t i = 0;
-    PixelVector values;
-    for (ByteVector& band : raw.bands) {
-        const size_t count = band.size() / raw.pixelBytes;
-        values.resize(count * size_t(raw.channels));
-        if (fromIntegers)
-            colour::convert(band.data(), bits, raw.channels, values.data(), count, from, to);
-        else if (!OIIO::convert_pixel_values(raw.type, band.data(), OIIO::TypeDesc::FLOAT, values.data(), int(values.size())))
-            throw Error(path + ": cannot read image: cannot convert its " + std::string(raw.type.c_str()) + " pixels");
-        for (size_t k = 0; k < count; ++k, ++i) {
-            const float* px = values.data() + k * size_t(raw.channels);
-            dst[4 * i + 0] = m.r >= 0 ? px[m.r] : 0;
-            dst[4 * i + 1] = m.g >= 0 ? px[m.g] : 0;
-            dst[4 * i + 2] = m.b >= 0 ? px[m.b] : 0;
-            dst[4 * i + 3] = m.a >= 0 ? px[m.a] : 1;
-        }
-        ByteVector().swap(band);
+    const BandFormat& f = c.format;
+    const ChannelMap& m = c.channels;
+    const int bits = f.type == OIIO::TypeDesc::UINT8 ? 8 : f.type == OIIO::TypeDesc::UINT16 ? 16 : 0;
+    values.resize(count * size_t(f.channels));
+    if (c.fromIntegers)
+        colour::convert(band, bits, f.channels, values.data(), count, c.from, c.to);
+    else if (!OIIO::convert_pixel_values(f.type, band, OIIO::TypeDesc::FLOAT, values.data(), int(values.size())))
+        throw Error(c.path + ": cannot read image: cannot convert its " + std::string(f.type.c_str()) + " pixels");
+    for (size_t k = 0; k < count; ++k) {
+        const float* px = values.data() + k * size_t(f.channels);
+        dst[4 * k + 0] = m.r >= 0 ? px[m.r] : 0;
+        dst[4 * k + 1] = m.g >= 0 ? px[m.g] : 0;
+        dst[4 * k + 2] = m.b >= 0 ? px[m.b] : 0;
+        dst[4 * k + 3] = m.a >= 0 ? px[m.a] : 1;
     }
+    // Non-finite values (a corrupt float file) would poison every filter downstream.
+    if (isFloat(f.type))
+        for (size_t k = 0; k < 4 * count; ++k)
+            if (!std::isfinite(dst[k])) dst[k] = 0;
+    if (c.fromIntegers) {
+        premultiply(dst, count);
+    } else if (c.from != c.to) {
+        if (!c.unassociated) unpremultiply(dst, count);
+        colour::convert(dst, count, c.from, c.to);
+        premultiply(dst, count);
+    } else if (c.unassociated) {
+        premultiply(dst, count);
+    }
+}
+
+// Adds a band of RGBA rows (frame rows [y0, y0 + rows), the columns of `window`) into the proxy
+// image's sums: each proxy pixel gathers its factor x factor pixels in the order downsample()
+// adds them, so once every band is in and the sums are scaled, the image is downsample()'s to the
+// bit, without the full-resolution image ever being held.
+void accumulate(Image& out, int factor, const Box2i& window, int y0, int rows, const float* band)
+{
+    const auto down = [&](int v) { return v >= 0 ? v / factor : -((-v + factor - 1) / factor); };  // floor
+    const int oy0 = down(y0), oy1 = down(y0 + rows - 1) + 1;
+    const size_t stride = size_t(window.width()) * Image::channels;
+    parallelFor(oy0, oy1, [&](int oy) {
+        float* o = out.row(oy);
+        for (int sy = std::max(oy * factor, y0); sy < std::min((oy + 1) * factor, y0 + rows); ++sy) {
+            const float* p = band + size_t(sy - y0) * stride;
+            for (int x = window.x0; x < window.x1; ++x, p += Image::channels) {
+                float* q = o + size_t(down(x) - out.dataWindow().x0) * Image::channels;
+                for (int c = 0; c < Image::channels; ++c) q[c] += p[c];
+            }
+        }
+    });
 }
 
 } // namespace
@@ -568,47 +636,65 @@ Image readImage(const std::string& path, const std::string& colourSpace, ReadInf
 
 Image readImage(const std::string& path, const ReadRequest& request, ReadInfo* info)
 {
+    const int factor = request.proxy;
+    if (factor < 1 || factor > 64) throw Error(path + ": a proxy factor of " + std::to_string(factor) + " (1 to 64)");
     auto in = openChecked(path);
     const Selection sel = selectLayer(*in, path, request.layer);
     const OIIO::ImageSpec spec = in->spec(sel.subimage, 0);
     if (sel.subimage != 0) checkSpec(path, spec);
-    const ChannelMap& m = sel.channels;
     // A region beyond the data window holds zeros: nothing is decoded there.
     const Box2i data = dataWindowOf(spec);
     const Box2i window = request.region && readsRegions(*in) ? intersect(data, *request.region) : data;
     const Box2i frame = frameOf(spec);
-    const bool unassoc = spec.get_int_attribute("oiio:UnassociatedAlpha", 0) != 0;
-    const std::string from = sourceSpace(path, spec, request.colourSpace);
-    const std::string to = colour::sceneLinear();
-    const Box2i file{window.x0 + spec.full_x, window.y0 + spec.full_y, window.x1 + spec.full_x, window.y1 + spec.full_y};
-    RawBands raw = window.empty() ? RawBands{} : readBands(*in, sel.subimage, spec, path, m, file);
+    Conversion c;
+    c.format = bandFormat(spec, sel.channels);
+    c.channels = sel.channels;
+    c.unassociated = spec.get_int_attribute("oiio:UnassociatedAlpha", 0) != 0;
+    c.from = sourceSpace(path, spec, request.colourSpace);
+    c.to = colour::sceneLinear();
+    c.path = path;
     // 8- and 16-bit RGB or RGBA with straight colour (PNG's) is converted straight from its
-    // integers, which OpenColorIO does with a table over them; the rest is converted in float.
-    const bool integers = raw.type == OIIO::TypeDesc::UINT8 || raw.type == OIIO::TypeDesc::UINT16;
-    const bool fromIntegers = integers && from != to && m.r == 0 && m.g == 1 && m.b == 2 &&
-                              ((raw.channels == 4 && m.a == 3 && unassoc) || (raw.channels == 3 && m.a < 0));
+    // integers; the rest is converted in float.
+    const ChannelMap& m = sel.channels;
+    const bool integers = c.format.type == OIIO::TypeDesc::UINT8 || c.format.type == OIIO::TypeDesc::UINT16;
+    c.fromIntegers = integers && c.from != c.to && m.r == 0 && m.g == 1 && m.b == 2 &&
+                     ((c.format.channels == 4 && m.a == 3 && c.unassociated) || (c.format.channels == 3 && m.a < 0));
+    if (info) *info = {c.from, c.unassociated, window == data};
+    const Box2i file{window.x0 + spec.full_x, window.y0 + spec.full_y, window.x1 + spec.full_x, window.y1 + spec.full_y};
+    PixelVector values;
 
-    Image img = Image::uninitialized(frame, window);  // every pixel is written below
-    if (info) *info = {from, unassoc, window == data};
-    if (window.empty()) return img;
-    const size_t n = size_t(window.width()) * size_t(window.height());
-    float* dst = img.data();
-    bandsToRgba(raw, m, fromIntegers, from, to, path, dst);
-    // Non-finite values (a corrupt float file) would poison every filter downstream.
-    if (isFloat(raw.type))
-        for (size_t k = 0; k < 4 * n; ++k)
-            if (!std::isfinite(dst[k])) dst[k] = 0;
-
-    if (fromIntegers) {
-        premultiply(dst, n);
-    } else if (from != to) {
-        if (!unassoc) unpremultiply(dst, n);
-        colour::convert(dst, n, from, to);
-        premultiply(dst, n);
-    } else if (unassoc) {
-        premultiply(dst, n);
+    if (factor == 1) {
+        Image img = Image::uninitialized(frame, window);  // every pixel is written below
+        if (window.empty()) return img;
+        const size_t rowPixels = size_t(window.width());
+        readBands(*in, sel.subimage, spec, path, m, file, c.format, [&](int row, int rows, const unsigned char* pixels) {
+            bandToRgba(c, pixels, rowPixels * size_t(rows), values, img.data() + rowPixels * size_t(row) * Image::channels);
+        });
+        // Keep only the part that can be non-zero, so work downstream follows the drawing.
+        const Box2i bounds = img.nonZeroBounds();
+        return bounds == img.dataWindow() ? img : img.windowed(bounds);
     }
-    // Keep only the part that can be non-zero, so work downstream follows the drawing.
+
+    // A proxy: each band is converted, then added into the smaller image, so that memory holds
+    // the proxy image and one band, never the file's full resolution (README, "Memory").
+    const auto down = [&](int v) { return v >= 0 ? v / factor : -((-v + factor - 1) / factor); };
+    const auto up = [&](int v) { return -down(-v); };
+    const Box2i small{down(frame.x0), down(frame.y0), up(frame.x1), up(frame.y1)};
+    Image img(small, window.empty() ? Box2i{} : Box2i{down(window.x0), down(window.y0), up(window.x1), up(window.y1)});
+    if (window.empty()) return img;
+    PixelVector rgba;
+    const size_t rowPixels = size_t(window.width());
+    readBands(*in, sel.subimage, spec, path, m, file, c.format, [&](int row, int rows, const unsigned char* pixels) {
+        rgba.resize(rowPixels * size_t(rows) * Image::channels);
+        bandToRgba(c, pixels, rowPixels * size_t(rows), values, rgba.data());
+        accumulate(img, factor, window, window.y0 + row, rows, rgba.data());
+    });
+    const float norm = 1.0f / float(factor * factor);
+    const Box2i w = img.dataWindow();
+    parallelFor(w.y0, w.y1, [&](int y) {
+        float* o = img.row(y);
+        for (size_t k = 0; k < size_t(w.width()) * Image::channels; ++k) o[k] *= norm;
+    });
     const Box2i bounds = img.nonZeroBounds();
     return bounds == img.dataWindow() ? img : img.windowed(bounds);
 }

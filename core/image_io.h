@@ -36,6 +36,11 @@ struct ReadRequest {
     // and TIFF decode only the scanline blocks, strips or tiles covering it (the image then holds
     // that part only, and is zero elsewhere: ReadInfo::whole false); other formats decode whole.
     std::optional<Box2i> region;
+    // A proxy: the image `proxy` times smaller (1 to 64), exactly as downsample() makes it, but
+    // made band by band as the file decodes, so that memory holds the smaller image and one band
+    // of about 4 MB of the file's rows, never the full resolution. `region` stays in the file's
+    // full-resolution pixels.
+    int proxy = 1;
 };
 
 // `colourSpace` "auto": the file's own tag when the config knows it, else scene-linear for float
@@ -43,8 +48,11 @@ struct ReadRequest {
 // Hardened against malformed files: PNG, TIFF, OpenEXR and JPEG are recognised by their first
 // bytes and any other file is decoded only by the plugin its extension names; volume and deep
 // images, more than maxImagePixels, a header claiming 50000 times more pixel bytes than the file
-// has, or a data window far outside the frame are refused before any pixel is read; pixels are read a band of rows at a time, so a truncated file fails before
-// the whole claimed image is allocated; non-finite pixel values are read as 0.
+// has (in its image, in a tile, or in a TIFF strip running past the image), or a data window far
+// outside the frame are refused before any pixel is read; pixels are read, converted (and at a
+// proxy box-filtered) a band of rows at a time, so a truncated file fails before the whole
+// claimed image is allocated and memory holds the result and one band; non-finite pixel values
+// are read as 0.
 Image readImage(const std::string& path, const std::string& colourSpace = "auto", ReadInfo* info = nullptr);
 Image readImage(const std::string& path, const ReadRequest& request, ReadInfo* info = nullptr);
 

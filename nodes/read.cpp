@@ -153,9 +153,9 @@ public:
             request.layer = ctx.get(layer_);
             const auto full = [f](int v) { return int(std::clamp<long long>((long long)v * f, -(1ll << 30), 1ll << 30)); };
             request.region = Box2i{full(region.x0), full(region.y0), full(region.x1), full(region.y1)};
+            request.proxy = f;  // box-filtered as the file decodes: never held at full size
             ReadInfo info;
             Image img = readImage(r.path, request, &info);
-            if (f != 1) img = downsample(img, f);
             Result result = Result::image(std::move(img));
             // Right only over the region, unless the whole data window was decoded.
             return info.whole ? result.validEverywhere() : result;

@@ -14,6 +14,10 @@
 #include <tbb/global_control.h>
 
 #include <atomic>
+#include <chrono>
+#include <cstring>
+#include <semaphore.h>
+#include <thread>
 #include <cmath>
 #include <csignal>
 #include <filesystem>
@@ -28,10 +32,21 @@ using json = nlohmann::json;
 
 namespace {
 
-// Set by the first SIGINT or SIGTERM; the render polls it between frames. The handler does
-// nothing else, except on a second signal, when the user insists: it deletes the temporary file
-// of the frame being written (unlink is async-signal-safe) and dies of the signal.
+// Set by the first SIGINT or SIGTERM: the render stops planning, abandons the frame it is
+// evaluating at the next node (Evaluator::setCancel) and lets the writes in progress finish. The
+// handler does nothing else, except on a second signal, when the user insists: it deletes the
+// temporary file of the frame being written (unlink is async-signal-safe) and dies of the signal.
 std::atomic<int> stopSignal{0};
+std::atomic<bool> cancelFlag{false};
+static_assert(std::atomic<int>::is_always_lock_free && std::atomic<bool>::is_always_lock_free, "stored from a signal handler");
+
+// A second after the first signal kage has stopped, wherever it was: a node computing for longer
+// than that (a huge file decoding), a write still encoding, an open that blocks (a stalled network
+// share) or a long plan. The watchdog thread waits for the handler's sem_post (async-signal-safe),
+// gives the orderly stop that long, then removes the temporary files and exits with 128 + the
+// signal: every file left is then a complete one, renamed into place before.
+sem_t signalled;
+constexpr auto orderlyStop = std::chrono::milliseconds(800);
 
 // The largest --cache-mb: 1 TiB, past any machine kage renders on; and --threads: past any core
 // count, so that a typo is not taken for "every core".
@@ -41,18 +56,39 @@ constexpr int maxThreads = 1024;
 extern "C" void onStopSignal(int sig)
 {
     int expected = 0;
-    if (stopSignal.compare_exchange_strong(expected, sig)) return;
+    if (stopSignal.compare_exchange_strong(expected, sig)) {
+        cancelFlag.store(true);
+        sem_post(&signalled);
+        return;
+    }
     kage::removeTemporaryImages();
     std::signal(sig, SIG_DFL);
     std::raise(sig);
 }
 
+void startWatchdog()
+{
+    std::thread([] {
+        while (sem_wait(&signalled) != 0) {
+        }
+        std::this_thread::sleep_for(orderlyStop);
+        kage::removeTemporaryImages();
+        const int sig = stopSignal.load();
+        const char* msg = sig == SIGTERM ? "kage render: interrupted by SIGTERM: stopped at once (the work in flight did not finish within a second)\n"
+                                         : "kage render: interrupted by SIGINT: stopped at once (the work in flight did not finish within a second)\n";
+        (void)!::write(STDERR_FILENO, msg, std::strlen(msg));
+        ::_exit(128 + sig);
+    }).detach();
+}
+
 void installSignalHandlers()
 {
+    sem_init(&signalled, 0, 0);
+    startWatchdog();
     struct sigaction sa {};
     sa.sa_handler = onStopSignal;
     sigemptyset(&sa.sa_mask);
-    sa.sa_flags = SA_RESTART;  // system calls in flight carry on: the frame in flight completes
+    sa.sa_flags = SA_RESTART;  // system calls in flight carry on: the writes in flight complete
     sigaction(SIGINT, &sa, nullptr);
     sigaction(SIGTERM, &sa, nullptr);
     // Past the file-size limit a write must fail with EFBIG, reported as an error, rather than
@@ -259,6 +295,7 @@ int cmdRender(RenderOptions options, int threads, bool jsonProgress)
 {
     installSignalHandlers();
     options.stop = &stopSignal;
+    options.cancel = &cancelFlag;
     std::unique_ptr<tbb::global_control> control;
     if (threads > 0) control = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(threads));
     // One thread means one: no encoding beside the evaluation either.

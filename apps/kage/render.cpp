@@ -36,6 +36,9 @@ int RenderSummary::skipped() const
 }
 
 namespace {
+
+// Whether RenderOptions::stop has been set (by a signal handler).
+bool stopped(const std::atomic<int>* stop) { return stop && stop->load(std::memory_order_relaxed) != 0; }
 using clock_type = std::chrono::steady_clock;
 double since(clock_type::time_point t) { return std::chrono::duration<double>(clock_type::now() - t).count(); }
 
@@ -48,13 +51,14 @@ std::string canonical(const std::string& path)
 
 // Refuses, before anything is written, a Write that at some frame would replace a file a Read
 // reads at that frame: the atomic rename would destroy the input mid-shot.
-void checkOutputsAreNotInputs(const ExecGraph& exec, const Evaluator& eval, const std::vector<int>& frames)
+void checkOutputsAreNotInputs(const ExecGraph& exec, const Evaluator& eval, const std::vector<int>& frames, const std::atomic<int>* stop)
 {
     std::vector<int> readers;
     for (size_t i = 0; i < exec.nodes.size(); ++i)
         if (!exec.nodes[i].type->isOutput()) readers.push_back(int(i));
     std::string lastIn;
     for (int f : frames) {
+        if (stopped(stop)) return;  // the frame loop reports it
         std::map<std::string, std::string> inputs;  // canonical path -> the node reading it
         for (int r : readers) {
             std::vector<std::string> files;
@@ -84,11 +88,12 @@ void checkOutputsAreNotInputs(const ExecGraph& exec, const Evaluator& eval, cons
 // Refuses, before anything is written, two writes onto one file anywhere in the render: two
 // Write nodes whose files are one path at a frame would write into it at once (a corrupt file),
 // and a Write whose file has no frame token would overwrite it every frame of a range.
-void checkOutputsAreDistinct(const ExecGraph& exec, const Evaluator& eval, const std::vector<int>& frames)
+void checkOutputsAreDistinct(const ExecGraph& exec, const Evaluator& eval, const std::vector<int>& frames, const std::atomic<int>* stop)
 {
     std::map<std::string, std::pair<int, int>> written;  // canonical path -> the node and frame writing it
     for (int f : frames)
         for (int w : exec.outputs) {
+            if (stopped(stop)) return;  // the frame loop reports it
             std::vector<std::string> files;
             try {
                 files = eval.outputFiles(w, f);
@@ -173,11 +178,14 @@ std::vector<int> frameList(const RenderOptions& options, const Graph& graph, con
 // The cache plan (RenderOptions::planCache): the last frame (by its place in the list) that needs
 // each result.
 using CachePlan = std::unordered_map<Hash, size_t, HashHasher>;
-CachePlan planCache(const ExecGraph& exec, const Evaluator& eval, const std::vector<int>& frames)
+// Hashing a long range takes minutes: a stop (RenderOptions::stop) ends it, and the frame loop
+// then stops before its first frame.
+CachePlan planCache(const ExecGraph& exec, const Evaluator& eval, const std::vector<int>& frames, const std::atomic<int>* stop)
 {
     CachePlan lastNeed;
     for (size_t i = 0; i < frames.size(); ++i)
         for (int w : exec.outputs) {
+            if (stopped(stop)) return lastNeed;
             try {
                 for (const Hash& h : eval.hashesAt(w, frames[i])) lastNeed[h] = i;
             } catch (const Error&) {
@@ -195,7 +203,7 @@ public:
               const std::function<void(const FrameReport&, size_t, size_t)>& onFrame, RenderSummary& summary)
         : options_(options), exec_(exec), eval_(eval), cache_(cache), frames_(frames), onFrame_(onFrame), summary_(summary)
     {
-        if (options.planCache) lastNeed_ = planCache(exec, eval, frames);
+        if (options.planCache) lastNeed_ = planCache(exec, eval, frames, options.stop);
     }
 
     void run()
@@ -207,6 +215,16 @@ public:
                 break;
             }
             Pending p = prepare(index, generation);
+            if (p.cancelled) {
+                // Stopped within the frame: it is dropped, the previous frame's writes finish.
+                summary_.interruptedBy = options_.stop ? options_.stop->load() : 0;
+                if (!summary_.interruptedBy) {
+                    p.report.ok = false;
+                    p.report.error = "cancelled";
+                    finish(p);
+                }
+                break;
+            }
             if (inFlight_) {
                 finish(*inFlight_);
                 inFlight_.reset();
@@ -232,6 +250,7 @@ private:
         clock_type::time_point t0;
         std::vector<std::function<void()>> writes;
         std::vector<std::future<void>> running;
+        bool cancelled = false;  // RenderOptions::cancel came while the frame evaluated
     };
 
     // Evaluates the frame's graph and returns its writes, not yet started; then drops from the
@@ -255,6 +274,10 @@ private:
                         const std::lock_guard lock(writeSecondsMutex_);
                         summary_.writeSeconds[path] += since(t0);
                     });
+        } catch (const Cancelled&) {
+            p.cancelled = true;
+            p.writes.clear();
+            return p;
         } catch (const Error& e) {
             p.report.ok = false;
             p.report.error = e.what();
@@ -318,6 +341,7 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
     Cache cache(budget - pool);
     Evaluator eval(exec, cache);
     eval.setProxy(options.proxy);
+    if (options.cancel) eval.setCancel(options.cancel);
     if (!options.outputDir.empty()) {
         std::error_code ec;
         std::filesystem::create_directories(options.outputDir, ec);
@@ -326,8 +350,9 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
         eval.setOutputDirectory(options.outputDir);
     }
     const std::vector<int> frames = frameList(options, graph, eval);
-    checkOutputsAreNotInputs(exec, eval, frames);
-    checkOutputsAreDistinct(exec, eval, frames);
+    // Both checks and the cache plan take seconds over a million frames: each stops when asked.
+    checkOutputsAreNotInputs(exec, eval, frames, options.stop);
+    checkOutputsAreDistinct(exec, eval, frames, options.stop);
 
     RenderSummary summary;
     summary.total = frames.size();

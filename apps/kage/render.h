@@ -19,9 +19,13 @@ struct RenderOptions {
     // Skip a frame when every file its Write nodes would write already exists (writes are
     // atomic, so an existing file is a complete one): resumes an interrupted render.
     bool skipExisting = false;
-    // Polled before each frame: once non-zero (a signal number, set by a signal handler), the
-    // render stops after the frame in flight and reports it in RenderSummary::interruptedBy.
+    // Polled before each frame and while the cache is planned: once non-zero (a signal number,
+    // set by a signal handler), the render stops, lets the writes in flight finish and reports the
+    // signal in RenderSummary::interruptedBy.
     const std::atomic<int>* stop = nullptr;
+    // Set together with `stop` (a signal handler sets both): the cache plan stops at once and the
+    // frame being evaluated is abandoned at its next node (Evaluator::setCancel), not written.
+    const std::atomic<bool>* cancel = nullptr;
     // Encode and write a frame on another thread while the next frame's graph evaluates. The
     // next frame's writes start only once the previous frame's have succeeded, so a failed frame
     // still stops the render before anything later is written.

@@ -68,18 +68,26 @@ std::string exrWithHugeAttribute()
 
 // A little-endian TIFF whose one directory claims width x height 8-bit grey pixels in one
 // uncompressed strip of 16 bytes.
-std::string craftedTiff(uint32_t width, uint32_t height)
+// An 8-bit grey TIFF of `width` x `height` pixels over 16 bytes of data: one strip of
+// `rowsPerStrip` rows (0: the height), or with `tile`, one tile of tile x tile pixels; TIFF
+// compression 1 (none: libtiff then cuts the strip into rows itself) or 8 (deflate).
+std::string craftedTiff(uint32_t width, uint32_t height, uint32_t rowsPerStrip = 0, uint32_t tile = 0, uint16_t compression = 1)
 {
     struct Entry {
         uint16_t tag, type;
         uint32_t value;
     };
-    const std::vector<Entry> entries{{256, 4, width}, {257, 4, height}, {258, 3, 8}, {259, 3, 1}, {262, 3, 1},
-                                     {273, 4, 0}, {277, 3, 1}, {278, 4, height}, {279, 4, 16}};
+    const uint32_t rows = rowsPerStrip ? rowsPerStrip : height;
+    std::vector<Entry> entries{{256, 4, width}, {257, 4, height}, {258, 3, 8}, {259, 3, 1}, {262, 3, 1}};
+    entries[3].value = compression;
+    if (tile)
+        entries.insert(entries.end(), {{277, 3, 1}, {322, 4, tile}, {323, 4, tile}, {324, 4, 0}, {325, 4, 16}});
+    else
+        entries.insert(entries.end(), {{273, 4, 0}, {277, 3, 1}, {278, 4, rows}, {279, 4, 16}});
     const uint32_t ifd = 8, data = ifd + 2 + 12 * uint32_t(entries.size()) + 4;
     std::string t = "II" + le16(42) + le32(ifd) + le16(uint16_t(entries.size()));
     for (Entry e : entries) {
-        if (e.tag == 273) e.value = data;
+        if (e.tag == 273 || e.tag == 324) e.value = data;
         t += le16(e.tag) + le16(e.type) + le32(1) + (e.type == 3 ? le16(uint16_t(e.value)) + le16(0) : le32(e.value));
     }
     return t + le32(0) + std::string(16, '\x80');
@@ -436,6 +444,13 @@ std::vector<Case> catalogue()
     c.push_back({"image-huge-tiff", "a TIFF header claiming 100000 x 100000 pixels", render1, 1,
                  {"node 'plate' at frame 1:", "bad.tif: image of 100000 x 100000 pixels is larger than kage reads"},
                  {{"g.kage", readTif}, {"bad.tif", craftedTiff(100000, 100000)}}});
+    // Found by fuzz_read_image: OpenImageIO allocates a whole tile, or RowsPerStrip rows, whatever the image's size.
+    c.push_back({"image-tiff-huge-tiles", "an 8 x 8 TIFF claiming tiles of 32768 x 32768 pixels", render1, 1,
+                 {"node 'plate' at frame 1:", "bad.tif: the header claims tiles of 32768 x 32768 pixels for an image of 8 x 8"},
+                 {{"g.kage", readTif}, {"bad.tif", craftedTiff(8, 8, 0, 32768)}}});
+    c.push_back({"image-tiff-huge-strips", "a 45320 x 6 deflated TIFF claiming strips of 12064 rows", render1, 1,
+                 {"node 'plate' at frame 1:", "bad.tif: the header claims strips of 12064 rows (RowsPerStrip) for an image of 6 rows"},
+                 {{"g.kage", readTif}, {"bad.tif", craftedTiff(45320, 6, 12064, 0, 8)}}});
     c.push_back({"image-lying-header", "a PNG header claiming 16000 x 16000 pixels over a few bytes of data", render1, 1, {"node 'plate' at frame 1:", "bad.png: the header claims 16000 x 16000 pixels of 4 channels, but the file holds only 67 bytes: it is truncated or corrupt"},
                  {{"g.kage", readBad}, {"bad.png", craftedPng(16000, 16000)}}});
     c.push_back({"image-png-huge-chunk", "a PNG chunk whose length claims 2 GB", render1, 1,

@@ -1,6 +1,7 @@
 // Interrupted and resumed renders, end to end: SIGTERM or SIGINT part-way through a render stops
-// it after the frame in flight with exit code 143 or 130, every file left behind is a complete
-// image, and --skip-existing (--resume) then renders only the frames that are missing.
+// it within a second (the frame being evaluated is abandoned, the writes in flight finish) with
+// exit code 143 or 130, every file left behind is a complete image, and --skip-existing
+// (--resume) then renders only the frames that are missing.
 #include "tests/apps/kage_process.h"
 
 #include <OpenImageIO/imageio.h>
@@ -209,5 +210,119 @@ TEST(InterruptTwice, ASecondSignalKillsAtOnceAndLeavesNoTemporaryFile)
     EXPECT_EQ(r.signal, SIGTERM) << "exit code " << r.code << ": " << slurp(dir / "err");
     EXPECT_FALSE(tempExists());
     for (const auto& e : fs::directory_iterator(out)) ADD_FAILURE() << "left behind: " << e.path();
+    fs::remove_all(dir);
+}
+
+namespace {
+
+// Seconds from a SIGINT sent `after` the start of `kage render args` to its exit, with the outcome.
+struct Timed {
+    Outcome outcome;
+    double seconds = 0;
+    std::string err;
+};
+// Whether process `pid` has a handler for `sig` (its SigCgt mask in /proc): a signal sent
+// before kage installs its handlers would meet the default action instead.
+bool catches(pid_t pid, int sig)
+{
+    std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+    std::string line;
+    while (std::getline(status, line))
+        if (line.rfind("SigCgt:", 0) == 0) return (std::stoull(line.substr(7), nullptr, 16) >> (sig - 1)) & 1;
+    return false;
+}
+
+Timed interruptAfter(const std::vector<std::string>& args, const fs::path& dir, std::chrono::milliseconds after)
+{
+    Spawned kage(args, dir / "err");
+    EXPECT_TRUE(kage.started());
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (!catches(kage.pid(), SIGINT) && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    EXPECT_TRUE(catches(kage.pid(), SIGINT)) << "kage installed no SIGINT handler";
+    std::this_thread::sleep_for(after);
+    const auto t0 = std::chrono::steady_clock::now();
+    kage.signal(SIGINT);
+    Timed t;
+    t.outcome = kage.wait();
+    t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    t.err = slurp(dir / "err");
+    return t;
+}
+
+void expectNothingHalfWritten(const fs::path& out)
+{
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(out, ec)) {
+        const std::string name = e.path().filename().string();
+        EXPECT_FALSE(contains(name, "kage-tmp")) << name;
+        auto in = OIIO::ImageInput::open(e.path().string());
+        EXPECT_TRUE(in) << name << " is not a complete image";
+    }
+}
+
+} // namespace
+
+// Planning the cache of a million frames takes long before the first frame: a Ctrl-C there
+// stops kage within a second (1.5 s allowed for a loaded machine), with 130 and its message.
+TEST(InterruptPrompt, ACtrlCWhileTheRenderPlansItsCacheStopsItWithinASecond)
+{
+    const fs::path dir = scratch("kage_interrupt_plan");
+    std::ofstream(dir / "long.kage") << R"({"kage": 1, "nodes": {
+ "c": {"type": "Constant", "params": {"width": 16, "height": 16}},
+ "w": {"type": "Write", "inputs": {"in": "c"}, "params": {"file": "f.#######.png"}}
+}})";
+    const fs::path out = dir / "out";
+    const Timed t = interruptAfter({"render", (dir / "long.kage").string(), "--frames", "1-1000000", "--output-dir", out.string()}, dir,
+                                   std::chrono::milliseconds(300));
+    EXPECT_EQ(t.outcome.code, 130) << t.err;
+    EXPECT_TRUE(contains(t.err, "interrupted by SIGINT after 0 of 1000000 frames")) << t.err;
+    EXPECT_LT(t.seconds, 1.5) << t.err;
+    expectNothingHalfWritten(out);
+    fs::remove_all(dir);
+}
+
+// A frame of several seconds (300 small blurs in a chain) is abandoned at its next node: kage
+// stops in an orderly way within a second, writes nothing of it, and says how far it got.
+TEST(InterruptPrompt, ACtrlCWithinALongFrameStopsItAtTheNextNodeAndWritesNothingOfIt)
+{
+    const fs::path dir = scratch("kage_interrupt_frame");
+    std::string nodes = R"("c": {"type": "Checker", "params": {"width": 400, "height": 400, "size": 7}})";
+    std::string last = "c";
+    for (int i = 0; i < 300; ++i) {
+        const std::string name = "b" + std::to_string(i);
+        nodes += ", \"" + name + R"(": {"type": "Blur", "inputs": {"in": ")" + last + R"("}, "params": {"sigma": 1.5}})";
+        last = name;
+    }
+    std::ofstream(dir / "slow.kage") << R"({"kage": 1, "nodes": {)" << nodes << R"(, "w": {"type": "Write", "inputs": {"in": ")" << last
+                                     << R"("}, "params": {"file": "f.####.exr"}}}})";
+    const fs::path out = dir / "out";
+    const Timed t = interruptAfter({"render", (dir / "slow.kage").string(), "--frames", "1", "--output-dir", out.string()}, dir,
+                                   std::chrono::milliseconds(700));
+    EXPECT_EQ(t.outcome.code, 130) << t.err;
+    EXPECT_TRUE(contains(t.err, "interrupted by SIGINT after 0 of 1 frames")) << t.err;
+    EXPECT_LT(t.seconds, 1.5) << t.err;
+    EXPECT_FALSE(fs::exists(out / "f.0001.exr"));
+    expectNothingHalfWritten(out);
+    fs::remove_all(dir);
+}
+
+// One node computing for seconds (a rotation of 64 motion samples through lanczos3) is not
+// waited for: a second after the signal kage removes its temporary files and exits with 130.
+TEST(InterruptPrompt, ACtrlCWithinALongNodeStopsKageAtOnceAfterASecond)
+{
+    const fs::path dir = scratch("kage_interrupt_node");
+    std::ofstream(dir / "slow.kage") << R"({"kage": 1, "nodes": {
+ "c": {"type": "Checker", "params": {"width": 1000, "height": 1000, "size": 7}},
+ "t": {"type": "Transform", "inputs": {"in": "c"}, "params": {"rotate": {"keys": [[1, 0], [2, 90]]}, "filter": "lanczos3", "motion_samples": 64, "shutter": 360}},
+ "w": {"type": "Write", "inputs": {"in": "t"}, "params": {"file": "m.####.exr"}}
+}})";
+    const fs::path out = dir / "out";
+    const Timed t = interruptAfter({"render", (dir / "slow.kage").string(), "--frames", "1", "--output-dir", out.string()}, dir,
+                                   std::chrono::milliseconds(500));
+    EXPECT_EQ(t.outcome.code, 130) << t.err;
+    EXPECT_TRUE(contains(t.err, "interrupted by SIGINT: stopped at once")) << t.err;
+    EXPECT_LT(t.seconds, 1.5) << t.err;
+    EXPECT_FALSE(fs::exists(out / "m.0001.exr"));
+    expectNothingHalfWritten(out);
     fs::remove_all(dir);
 }

@@ -140,3 +140,46 @@ TEST_F(Memory, ThePlannedCacheKeepsWhatALaterFrameNeedsAndDropsTheRest)
     EXPECT_TRUE(sameImages(dir / "planned" / "preview.0007.png", dir / "kept" / "preview.0007.png", why)) << why;
     EXPECT_TRUE(sameImages(dir / "planned" / "preview.0001.png", dir / "planned" / "preview.0007.png", why)) << why;
 }
+
+// The memory one frame takes (README, "Memory"): a Read holds its image at the render's
+// resolution (16 bytes a pixel) and one band of the file's rows, never the file at full size. A
+// 16384 x 16384 PNG (4 GiB as float RGBA) at --proxy 4 --cache-mb 64 is a 4096 x 4096 image of
+// 256 MiB: the whole render stays under 1 GiB (it took 9 GB when the file was read whole first).
+TEST_F(Memory, AHugeFileAtAProxyIsReadAtTheProxysSize)
+{
+    const int size = 16384;
+    {
+        // Written a row at a time at zlib level 1: a disc of colour on transparent black.
+        const std::string path = (dir / "huge.png").string();
+        auto out = OIIO::ImageOutput::create(path);
+        OIIO::ImageSpec spec(size, size, 4, OIIO::TypeDesc::UINT8);
+        spec.attribute("png:compressionLevel", 1);
+        ASSERT_TRUE(out && out->open(path, spec));
+        std::vector<unsigned char> row(size_t(size) * 4);
+        for (int y = 0; y < size; ++y) {
+            const double dy = y - size / 2.0;
+            for (int x = 0; x < size; ++x) {
+                const double dx = x - size / 2.0;
+                const bool in = dx * dx + dy * dy < 0.16 * size * size;
+                for (int c = 0; c < 4; ++c) row[size_t(x) * 4 + size_t(c)] = in ? (c == 3 ? 255 : 60 * (c + 1)) : 0;
+            }
+            ASSERT_TRUE(out->write_scanline(y, 0, OIIO::TypeDesc::UINT8, row.data()));
+        }
+        ASSERT_TRUE(out->close());
+    }
+    std::ofstream(dir / "huge.kage") << R"({"kage": 1, "nodes": {
+ "plate": {"type": "Read", "params": {"file": "huge.png"}},
+ "w": {"type": "Write", "inputs": {"in": "plate"}, "params": {"file": "small.####.exr"}}
+}})";
+    const json run = render("--frames 1 --proxy 4 --cache-mb 64", "huge", "huge.kage");
+    ASSERT_FALSE(run.is_null());
+    EXPECT_EQ(run["frames"].get<int>(), 1);
+    const size_t peak = run["peak_rss_bytes"].get<size_t>();
+    EXPECT_LT(peak, size_t(1) << 30) << "peak RSS " << (peak >> 20) << " MiB";
+    RecordProperty("peak_rss_16k_png_proxy4", std::to_string(peak));
+    auto in = OIIO::ImageInput::open((dir / "huge" / "small.0001.exr").string());
+    ASSERT_TRUE(in);
+    EXPECT_EQ(in->spec().full_width, size / 4);
+    EXPECT_EQ(in->spec().full_height, size / 4);
+    fs::remove(dir / "huge.png");
+}

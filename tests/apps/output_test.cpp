@@ -171,3 +171,61 @@ TEST(Output, AFileWithoutAFrameTokenIsWrittenOverOneFrame)
     EXPECT_NE(r.err.find("no frame token"), std::string::npos) << r.err;
     fs::remove_all(d);
 }
+
+// A link at an output's own name is replaced by the frame, never followed: the rename that puts
+// the checked file in place replaces the link itself, and its target is left alone (README,
+// "Using the command line").
+TEST(Output, ALinkAtTheOutputsNameIsReplacedNotFollowed)
+{
+    for (const Format& f : formats) {
+        SCOPED_TRACE(f.ext + f.params);
+        const fs::path d = scratch("kage_output_final_link");
+        fs::create_directories(d / "out");
+        std::ofstream(d / "victim.txt") << "precious";
+        fs::create_symlink(d / "victim.txt", d / "out" / ("out.0001" + f.ext));
+        std::ofstream(d / "g.kage") << graph(checker + ", " + writeNode(f));
+        const Outcome r = runKage("render " + (d / "g.kage").string() + " --frames 1 --output-dir " + (d / "out").string(), d);
+        EXPECT_EQ(r.code, 0) << r.err;
+        EXPECT_EQ(slurp(d / "victim.txt"), "precious") << "the link's target was overwritten";
+        EXPECT_FALSE(fs::is_symlink(d / "out" / ("out.0001" + f.ext)));
+        EXPECT_TRUE(readsWhole(d / "out" / ("out.0001" + f.ext), f.parts));
+        fs::remove_all(d);
+    }
+}
+
+// Paths as the README gives them: a Read's file may be absolute or leave the graph's folder
+// ("../plates/..."); a Write's relative file goes under --output-dir, an absolute one is
+// written where it says whatever --output-dir is, and at --proxy too, under the same name (a
+// proxy render through an absolute Write replaces the full frames with smaller ones).
+TEST(Output, ReadsMayLeaveTheGraphsFolderAndAnAbsoluteWriteIgnoresTheOutputFolder)
+{
+    const fs::path d = scratch("kage_output_paths");
+    fs::create_directories(d / "shot" / "graphs");
+    fs::create_directories(d / "plates");
+    {
+        const std::string path = (d / "plates" / "p.png").string();
+        auto out = OIIO::ImageOutput::create(path);
+        OIIO::ImageSpec spec(64, 48, 4, OIIO::TypeDesc::UINT8);
+        std::vector<unsigned char> px(size_t(64) * 48 * 4, 200);
+        ASSERT_TRUE(out && out->open(path, spec) && out->write_image(OIIO::TypeDesc::UINT8, px.data()) && out->close());
+    }
+    const fs::path absolute = d / "abs" / "f.####.png";
+    fs::create_directories(d / "abs");
+    std::ofstream(d / "shot" / "graphs" / "g.kage") << graph(R"("up": {"type": "Read", "params": {"file": "../../plates/p.png"}},
+ "abs": {"type": "Read", "params": {"file": ")" + (d / "plates" / "p.png").string() + R"("}},
+ "m": {"type": "Merge", "inputs": {"A": "up", "B": "abs"}},
+ "rel": {"type": "Write", "inputs": {"in": "m"}, "params": {"file": "r.####.png"}},
+ "there": {"type": "Write", "inputs": {"in": "m"}, "params": {"file": ")" + absolute.string() + R"("}})");
+    const Outcome r = runKage("render " + (d / "shot" / "graphs" / "g.kage").string() + " --frames 1 --output-dir " + (d / "od").string(), d);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(fs::exists(d / "od" / "r.0001.png"));
+    EXPECT_FALSE(fs::exists(d / "od" / "f.0001.png"));
+    EXPECT_TRUE(readsWhole(d / "abs" / "f.0001.png"));
+    const Outcome proxy = runKage("render " + (d / "shot" / "graphs" / "g.kage").string() + " --frames 1 --proxy 2 --output-dir " + (d / "od2").string(), d);
+    ASSERT_EQ(proxy.code, 0) << proxy.err;
+    auto in = OIIO::ImageInput::open((d / "abs" / "f.0001.png").string());
+    ASSERT_TRUE(in);
+    EXPECT_EQ(in->spec().width, 32) << "the proxy frame replaced the full one at the absolute path";
+    EXPECT_TRUE(fs::exists(d / "od2" / "r.0001.png"));
+    fs::remove_all(d);
+}

@@ -1,6 +1,6 @@
 // libFuzzer target: the Read path on malformed image files. The first byte picks the file's
-// extension (.png, .tif, .exr, .jpg), the rest is its content, written to a temporary file and
-// read with kage::readImage as Read does. A file may be refused with a kage::Error; nothing may
+// extension (.png, .tif, .exr, .jpg) and the proxy factor (1 to 4), the rest is its content,
+// written to a temporary file and read with kage::readImage as Read does. A file may be refused with a kage::Error; nothing may
 // crash, leak, hang or allocate far more than the file could hold.
 #include "core/error.h"
 #include "core/image_io.h"
@@ -27,7 +27,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
         out.write(reinterpret_cast<const char*>(data + 1), std::streamsize(size - 1));
     }
     try {
-        const kage::Image img = kage::readImage(path);
+        kage::ReadRequest request;
+        request.proxy = 1 + data[0] / 4 % 4;
+        const kage::Image img = kage::readImage(path, request);
         if (img.frameWidth() <= 0 || img.frameHeight() <= 0) {
             std::fprintf(stderr, "readImage returned an image of zero size\n");
             std::abort();

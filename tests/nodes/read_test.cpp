@@ -594,3 +594,28 @@ TEST_F(ReadTest, ARegionOfATruncatedFileFailsAsTheWholeReadDoes)
     const std::string m = errorMessage([&] { n.evaluateRegion({0, 900, 16, 950}); });
     EXPECT_NE(m.find("cut.exr: cannot read image"), std::string::npos) << m;
 }
+
+// A proxy read box-filters each band as the file decodes, never holding the full resolution: the
+// result is downsample() of the full read to the bit, for every format and layout, odd sizes and a
+// data window reaching outside the frame included.
+TEST_F(ReadTest, AProxyReadIsTheFullReadDownsampledToTheBit)
+{
+    png("odd.png", 37, 23, {200, 100, 50, 128}, Box2i{3, 2, 31, 21});
+    writeExr(file("scan.exr"), 61, 45, {"R", "G", "B", "A"});
+    writeExr(file("tiled.exr"), 70, 50, {"R", "G", "B", "A"}, 16);
+    writeExr(file("over.exr"), 40, 30, {"R", "G", "B", "A"}, 0, {-5, -3, 43, 29});
+    writeTiff(file("strips.tif"), 33, 70, 16);
+    for (const std::string name : {"odd.png", "scan.exr", "tiled.exr", "over.exr", "strips.tif"})
+        for (int f : {2, 3, 4}) {
+            ReadRequest request;
+            request.proxy = f;
+            const Image small = readImage(file(name), request);
+            const Image expected = downsample(readImage(file(name)), f);
+            EXPECT_EQ(small.frame(), expected.frame()) << name << " at " << f;
+            EXPECT_EQ(small.dataWindow(), expected.dataWindow()) << name << " at " << f;
+            EXPECT_EQ(compare(small, expected).maxAbs, 0.0) << name << " at " << f;
+        }
+    ReadRequest bad;
+    bad.proxy = 0;
+    EXPECT_NE(errorMessage([&] { readImage(file("odd.png"), bad); }).find("a proxy factor of 0 (1 to 64)"), std::string::npos);
+}
