@@ -249,43 +249,40 @@ Timed interruptAfter(const std::vector<std::string>& args, const fs::path& dir, 
     return t;
 }
 
-void expectNothingHalfWritten(const fs::path& out)
+// Renders `graph` (written into `dir`) over `frames`, sends SIGINT `after` kage is ready, and
+// expects it to exit with 130 within 1.5 s (a second, with room for a loaded machine), saying
+// `message`, with nothing written: no frame, no temporary file.
+void expectStopsPromptly(const fs::path& dir, const std::string& graph, const std::string& frames, std::chrono::milliseconds after,
+                         const std::string& message)
 {
+    std::ofstream(dir / "g.kage") << graph;
+    const fs::path out = dir / "out";
+    const Timed t = interruptAfter({"render", (dir / "g.kage").string(), "--frames", frames, "--output-dir", out.string()}, dir, after);
+    EXPECT_EQ(t.outcome.code, 130) << t.err;
+    EXPECT_TRUE(contains(t.err, message)) << t.err;
+    EXPECT_LT(t.seconds, 1.5) << t.err;
     std::error_code ec;
-    for (const auto& e : fs::directory_iterator(out, ec)) {
-        const std::string name = e.path().filename().string();
-        EXPECT_FALSE(contains(name, "kage-tmp")) << name;
-        auto in = OIIO::ImageInput::open(e.path().string());
-        EXPECT_TRUE(in) << name << " is not a complete image";
-    }
+    for (const auto& e : fs::directory_iterator(out, ec)) ADD_FAILURE() << "written: " << e.path().filename();
+    fs::remove_all(dir);
 }
 
 } // namespace
 
-// Planning the cache of a million frames takes long before the first frame: a Ctrl-C there
-// stops kage within a second (1.5 s allowed for a loaded machine), with 130 and its message.
+// Planning the cache of a million frames (and checking their output paths) takes long before the
+// first frame: a Ctrl-C there stops kage in order, within a second.
 TEST(InterruptPrompt, ACtrlCWhileTheRenderPlansItsCacheStopsItWithinASecond)
 {
-    const fs::path dir = scratch("kage_interrupt_plan");
-    std::ofstream(dir / "long.kage") << R"({"kage": 1, "nodes": {
+    expectStopsPromptly(scratch("kage_interrupt_plan"), R"({"kage": 1, "nodes": {
  "c": {"type": "Constant", "params": {"width": 16, "height": 16}},
  "w": {"type": "Write", "inputs": {"in": "c"}, "params": {"file": "f.#######.png"}}
-}})";
-    const fs::path out = dir / "out";
-    const Timed t = interruptAfter({"render", (dir / "long.kage").string(), "--frames", "1-1000000", "--output-dir", out.string()}, dir,
-                                   std::chrono::milliseconds(300));
-    EXPECT_EQ(t.outcome.code, 130) << t.err;
-    EXPECT_TRUE(contains(t.err, "interrupted by SIGINT after 0 of 1000000 frames")) << t.err;
-    EXPECT_LT(t.seconds, 1.5) << t.err;
-    expectNothingHalfWritten(out);
-    fs::remove_all(dir);
+}})",
+                        "1-1000000", std::chrono::milliseconds(300), "interrupted by SIGINT after 0 of 1000000 frames");
 }
 
 // A frame of several seconds (300 small blurs in a chain) is abandoned at its next node: kage
-// stops in an orderly way within a second, writes nothing of it, and says how far it got.
+// stops in order within a second, writes nothing of it, and says how far it got.
 TEST(InterruptPrompt, ACtrlCWithinALongFrameStopsItAtTheNextNodeAndWritesNothingOfIt)
 {
-    const fs::path dir = scratch("kage_interrupt_frame");
     std::string nodes = R"("c": {"type": "Checker", "params": {"width": 400, "height": 400, "size": 7}})";
     std::string last = "c";
     for (int i = 0; i < 300; ++i) {
@@ -293,36 +290,19 @@ TEST(InterruptPrompt, ACtrlCWithinALongFrameStopsItAtTheNextNodeAndWritesNothing
         nodes += ", \"" + name + R"(": {"type": "Blur", "inputs": {"in": ")" + last + R"("}, "params": {"sigma": 1.5}})";
         last = name;
     }
-    std::ofstream(dir / "slow.kage") << R"({"kage": 1, "nodes": {)" << nodes << R"(, "w": {"type": "Write", "inputs": {"in": ")" << last
-                                     << R"("}, "params": {"file": "f.####.exr"}}}})";
-    const fs::path out = dir / "out";
-    const Timed t = interruptAfter({"render", (dir / "slow.kage").string(), "--frames", "1", "--output-dir", out.string()}, dir,
-                                   std::chrono::milliseconds(700));
-    EXPECT_EQ(t.outcome.code, 130) << t.err;
-    EXPECT_TRUE(contains(t.err, "interrupted by SIGINT after 0 of 1 frames")) << t.err;
-    EXPECT_LT(t.seconds, 1.5) << t.err;
-    EXPECT_FALSE(fs::exists(out / "f.0001.exr"));
-    expectNothingHalfWritten(out);
-    fs::remove_all(dir);
+    expectStopsPromptly(scratch("kage_interrupt_frame"),
+                        R"({"kage": 1, "nodes": {)" + nodes + R"(, "w": {"type": "Write", "inputs": {"in": ")" + last + R"("}, "params": {"file": "f.####.exr"}}}})",
+                        "1", std::chrono::milliseconds(700), "interrupted by SIGINT after 0 of 1 frames");
 }
 
 // One node computing for seconds (a rotation of 64 motion samples through lanczos3) is not
 // waited for: a second after the signal kage removes its temporary files and exits with 130.
 TEST(InterruptPrompt, ACtrlCWithinALongNodeStopsKageAtOnceAfterASecond)
 {
-    const fs::path dir = scratch("kage_interrupt_node");
-    std::ofstream(dir / "slow.kage") << R"({"kage": 1, "nodes": {
+    expectStopsPromptly(scratch("kage_interrupt_node"), R"({"kage": 1, "nodes": {
  "c": {"type": "Checker", "params": {"width": 1000, "height": 1000, "size": 7}},
  "t": {"type": "Transform", "inputs": {"in": "c"}, "params": {"rotate": {"keys": [[1, 0], [2, 90]]}, "filter": "lanczos3", "motion_samples": 64, "shutter": 360}},
  "w": {"type": "Write", "inputs": {"in": "t"}, "params": {"file": "m.####.exr"}}
-}})";
-    const fs::path out = dir / "out";
-    const Timed t = interruptAfter({"render", (dir / "slow.kage").string(), "--frames", "1", "--output-dir", out.string()}, dir,
-                                   std::chrono::milliseconds(500));
-    EXPECT_EQ(t.outcome.code, 130) << t.err;
-    EXPECT_TRUE(contains(t.err, "interrupted by SIGINT: stopped at once")) << t.err;
-    EXPECT_LT(t.seconds, 1.5) << t.err;
-    EXPECT_FALSE(fs::exists(out / "m.0001.exr"));
-    expectNothingHalfWritten(out);
-    fs::remove_all(dir);
+}})",
+                        "1", std::chrono::milliseconds(500), "interrupted by SIGINT: stopped at once");
 }
