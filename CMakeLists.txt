@@ -58,9 +58,42 @@ if(KAGE_BUILD_TESTS)
   find_package(GTest CONFIG REQUIRED)
 endif()
 
+# Installed layout (GNUInstallDirs: bin/, lib/, include/kage/, share/kage/); the binaries find
+# the library, and the library its shadow group files, relative to where they are installed.
+include(GNUInstallDirs)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+
 add_subdirectory(core)
 add_subdirectory(graph)
 add_subdirectory(nodes)
+
+# The engine (core, graph and the built-in nodes) is one shared library, libkage.so, that kage,
+# kage-view, the tests and every plugin link: a plugin's node types must register into the very
+# Registry::global() the host reads, so the engine's code and state must be in the process once.
+# core/, graph/ and nodes/ stay separate object libraries with their own settings.
+foreach(part kage_core kage_graph kage_nodes)
+  # Position-independent for the shared library; no semantic interposition, so that calls within
+  # the library are still inlined and bound directly as they were in the static libraries.
+  set_target_properties(${part} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(${part} PRIVATE -fno-semantic-interposition)
+endforeach()
+add_library(kage_engine SHARED)
+set_target_properties(kage_engine PROPERTIES OUTPUT_NAME kage EXPORT_NAME kage
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+target_link_libraries(kage_engine
+  PRIVATE $<BUILD_INTERFACE:kage_core> $<BUILD_INTERFACE:kage_graph> $<BUILD_INTERFACE:kage_nodes>
+          PkgConfig::OpenImageIO PkgConfig::OpenColorIO nlohmann_json::nlohmann_json TBB::tbbmalloc ${CMAKE_DL_LIBS}
+  # core/parallel.h, a public header, is oneTBB's parallel_for underneath.
+  PUBLIC TBB::tbb
+  # In the tree, kage's own apps and tests also include the nodes' private headers (glm).
+  INTERFACE $<BUILD_INTERFACE:glm::glm>)
+# The public headers are C++20: a project that links kage compiles as C++20 at least.
+target_compile_features(kage_engine PUBLIC cxx_std_20)
+target_include_directories(kage_engine PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  # Users write <kage/graph/node_type.h>; the public headers include one another as "core/...".
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/kage>)
+include(cmake/sdk.cmake)
 add_subdirectory(apps)
 add_subdirectory(examples)
 
@@ -75,3 +108,5 @@ endif()
 if(KAGE_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
+
+include(cmake/install.cmake)

@@ -1,4 +1,4 @@
-add_library(kage_core STATIC
+add_library(kage_core OBJECT
   cache.cpp
   colour.cpp
   curve.cpp

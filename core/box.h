@@ -1,4 +1,7 @@
 #pragma once
+// Public (SDK), installed as <kage/core/box.h>: it stays as it is within a plugin API
+// version (KAGE_PLUGIN_API_VERSION, <kage/plugin.h>). What it promises:
+//
 // Integer pixel rectangles. Coordinates follow the shadow model: column i from the left, row j
 // from the top; a box is half-open, [x0, x1) x [y0, y1), so an empty box has x0 >= x1 or y0 >= y1.
 #include <algorithm>

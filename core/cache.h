@@ -1,4 +1,7 @@
 #pragma once
+// Public (SDK), installed as <kage/core/cache.h>: it stays as it is within a plugin API
+// version (KAGE_PLUGIN_API_VERSION, <kage/plugin.h>). What it promises:
+//
 // A least-recently-used cache of computed results, keyed by content hash, bounded by bytes.
 // Values are type-erased shared pointers: the key says what was computed, so the caller knows the
 // type it stored. A result larger than the whole budget is handed back but not kept. Thread-safe.

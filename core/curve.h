@@ -1,4 +1,7 @@
 #pragma once
+// Public (SDK), installed as <kage/core/curve.h>: it stays as it is within a plugin API
+// version (KAGE_PLUGIN_API_VERSION, <kage/plugin.h>). What it promises:
+//
 // Keyframe curves, as the shadow model's "Keyframes" section defines them. A key's interpolation
 // governs the segment from it to the next key; before the first key and after the last the value
 // holds. Vectors interpolate per component, so a curve evaluates one component at a time.

@@ -1,4 +1,7 @@
 #pragma once
+// Public (SDK), installed as <kage/core/error.h>: it stays as it is within a plugin API
+// version (KAGE_PLUGIN_API_VERSION, <kage/plugin.h>). What it promises:
+//
 // One exception type for every user-facing failure. The message already names what is wrong and
 // where (file:line:column, node, parameter, frame); callers add context as it unwinds.
 #include <stdexcept>

@@ -1,4 +1,7 @@
 #pragma once
+// Public (SDK), installed as <kage/core/hash.h>: it stays as it is within a plugin API
+// version (KAGE_PLUGIN_API_VERSION, <kage/plugin.h>). What it promises:
+//
 // Content hashes for cache keys. A Hasher accumulates the bytes of everything a result depends on
 // and finishes them into a 128-bit fingerprint (OpenImageIO's farmhash), so that two results
 // computed from the same inputs and parameters share one key wherever and whenever they occur.

@@ -1,4 +1,7 @@
 #pragma once
+// Public (SDK), installed as <kage/core/image.h>: it stays as it is within a plugin API
+// version (KAGE_PLUGIN_API_VERSION, <kage/plugin.h>). What it promises:
+//
 // The image every node passes on.
 //
 // Conventions, once for the whole engine:

@@ -1,4 +1,7 @@
 #pragma once
+// Public (SDK), installed as <kage/core/parallel.h>: it stays as it is within a plugin API
+// version (KAGE_PLUGIN_API_VERSION, <kage/plugin.h>). What it promises:
+//
 // Row loops run in parallel: kage::parallelFor(y0, y1, [&](int y) { ... }) runs the body once for
 // every y in [y0, y1), on oneTBB's threads, and returns when all are done. Every kernel goes
 // through it, so that one place decides how the engine runs in parallel.

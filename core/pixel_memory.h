@@ -1,4 +1,7 @@
 #pragma once
+// Public (SDK), installed as <kage/core/pixel_memory.h>: it stays as it is within a plugin API
+// version (KAGE_PLUGIN_API_VERSION, <kage/plugin.h>). What it promises:
+//
 // Where pixel blocks come from.
 //
 // Large blocks (a layer's pixels, a shadow map, a blur's intermediate rows) are taken from the

@@ -7,10 +7,9 @@ add_executable(make_stairs make_stairs.cpp)
 target_link_libraries(make_stairs PRIVATE PkgConfig::OpenImageIO)
 target_compile_options(make_stairs PRIVATE -Wall -Wextra)
 
-# A user's own node type, tested with the public node-testing helper.
-if(KAGE_BUILD_TESTS)
-  add_executable(example_exposure_test custom_node/exposure.cpp custom_node/exposure_test.cpp)
-  target_link_libraries(example_exposure_test PRIVATE kage_testing GTest::gtest_main)
-  include(GoogleTest)
-  gtest_discover_tests(example_exposure_test TEST_PREFIX "examples." DISCOVERY_TIMEOUT 30)
-endif()
+# A user's own node type as a plugin, tested with the public node-testing helper: the project
+# in custom_node/ builds against the installed SDK (tests/sdk/ checks that), and here against the
+# tree, so that kage's own tests can load it.
+set(EXPOSURE_TESTS ${KAGE_BUILD_TESTS})
+set(EXPOSURE_TEST_PREFIX "examples.")
+add_subdirectory(custom_node)

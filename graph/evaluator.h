@@ -1,4 +1,7 @@
 #pragma once
+// Public (SDK), installed as <kage/graph/evaluator.h>: it stays as it is within a plugin API
+// version (KAGE_PLUGIN_API_VERSION, <kage/plugin.h>). What it promises:
+//
 // Pull-based, lazy, cached evaluation of an ExecGraph.
 //
 // A request names an output, a frame and a region of interest (in the pixels of the output's

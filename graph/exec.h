@@ -1,4 +1,7 @@
 #pragma once
+// Public (SDK), installed as <kage/graph/exec.h>: it stays as it is within a plugin API
+// version (KAGE_PLUGIN_API_VERSION, <kage/plugin.h>). What it promises:
+//
 // The evaluable form of a document: groups flattened into their leaf nodes, every parameter bound
 // to the value that governs it (the outermost promoted value the user set, else the value inside
 // the group, else the type's default) and every input bound to the leaf output that feeds it.

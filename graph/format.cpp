@@ -4,6 +4,7 @@
 #include "core/files.h"
 #include "graph/frames.h"
 #include "graph/limits.h"
+#include "graph/plugins.h"
 #include "graph/registry.h"
 
 #include <nlohmann/json.hpp>
@@ -13,6 +14,7 @@
 #include <cmath>
 #include <cstring>
 #include <cstdlib>
+#include <dlfcn.h>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -22,6 +24,9 @@
 
 #ifndef KAGE_LIBRARY_DIR
 #define KAGE_LIBRARY_DIR ""
+#endif
+#ifndef KAGE_INSTALLED_LIBRARY_DIR
+#define KAGE_INSTALLED_LIBRARY_DIR ""
 #endif
 
 namespace kage {
@@ -492,6 +497,7 @@ public:
         Graph g;
         g.path = path;
         if (doc.contains("settings")) parseSettings(doc["settings"], g, fail);
+        if (options_.plugins) loadGraphPlugins(g, *options_.plugins, fail);
         if (!doc.contains("nodes")) fail({}, "missing \"nodes\": an object of nodes by name");
         if (!doc["nodes"].is_object()) fail({"nodes"}, "\"nodes\" is an object of nodes by name, not " + describe(doc["nodes"]));
         for (const auto& [name, nj] : doc["nodes"].items()) g.nodes[name] = parseNode(name, nj, g, fail);
@@ -558,6 +564,10 @@ public:
     {
         if (!s.is_object()) fail({"settings"}, "\"settings\" is an object");
         for (const auto& [key, value] : s.items()) {
+            if (key == "plugins") {
+                parsePluginList(value, g, fail);
+                continue;
+            }
             if (!value.is_string()) fail({"settings", key}, "setting '" + key + "' is a string");
             if (hasNul(value.get<std::string>())) fail({"settings", key}, "setting '" + key + "' " + nulMessage);
             if (key == "frames") {
@@ -570,7 +580,32 @@ public:
             } else if (key == "ocio_config") {
                 g.settings.ocioConfig = value.get<std::string>();
             } else {
-                fail({"settings", key}, "unknown setting '" + key + "'" + suggest(key, {"frames", "ocio_config"}));
+                fail({"settings", key}, "unknown setting '" + key + "'" + suggest(key, {"frames", "ocio_config", "plugins"}));
+            }
+        }
+    }
+
+    static void parsePluginList(const json& list, Graph& g, const FailFn& fail)
+    {
+        const std::vector<std::string> at{"settings", "plugins"};
+        if (!list.is_array()) fail(at, "setting 'plugins' is a list of plugin files (relative to the graph's folder)");
+        for (const json& p : list) {
+            if (!p.is_string() || p.get<std::string>().empty()) fail(at, "setting 'plugins': each entry is a plugin file's path, not " + describe(p));
+            if (hasNul(p.get<std::string>())) fail(at, "setting 'plugins': an entry " + nulMessage);
+            g.settings.plugins.push_back(p.get<std::string>());
+        }
+    }
+
+    // Before the nodes are read, so that their types are known; a plugin already loaded (from
+    // KAGE_PLUGIN_PATH, or by another graph) is not loaded again.
+    static void loadGraphPlugins(const Graph& g, Registry& registry, const FailFn& fail)
+    {
+        for (const std::string& p : g.settings.plugins) {
+            const fs::path file = fs::path(p).is_absolute() ? fs::path(p) : fs::path(g.directory()) / p;
+            try {
+                loadPlugin(file.string(), registry);
+            } catch (const Error& e) {
+                fail({"settings", "plugins"}, "setting 'plugins': " + std::string(e.what()));
             }
         }
     }
@@ -603,7 +638,10 @@ public:
             }
         } else {
             type = registry_.find(n.type);
-            if (!type) fail({"nodes", name, "type"}, "node '" + name + "': unknown node type '" + n.type + "'" + suggest(n.type, registry_.names()));
+            if (!type)
+                fail({"nodes", name, "type"}, "node '" + name + "': unknown node type '" + n.type + "'" + suggest(n.type, registry_.names()) +
+                                                  "; types beyond the built-ins come from plugins, on KAGE_PLUGIN_PATH "
+                                                  "or in the graph's settings.plugins");
             if (nj.contains("file")) fail({"nodes", name, "file"}, "node '" + name + "': only a Group has a \"file\"");
         }
         if (nj.contains("params")) parseParams(nj["params"], n, type, fail);
@@ -894,6 +932,7 @@ json toJson(const Graph& g, const Registry& registry)
     json settings = json::object();
     if (!g.settings.frames.empty()) settings["frames"] = g.settings.frames;
     if (!g.settings.ocioConfig.empty()) settings["ocio_config"] = g.settings.ocioConfig;
+    if (!g.settings.plugins.empty()) settings["plugins"] = g.settings.plugins;
     if (!settings.empty()) doc["settings"] = settings;
     json nodes = json::object();
     for (const auto& [name, n] : g.nodes) {
@@ -953,6 +992,22 @@ json toJson(const Graph& g, const Registry& registry)
 
 } // namespace
 
+namespace {
+// kage's own group library. Installed, it lies at a fixed place relative to libkage itself
+// (P/share/kage/nodes beside P/lib), found from where this library was loaded so that a prefix
+// can be moved; in the build tree, where no installed copy lies beside the library, the sources'.
+std::string groupLibraryDir()
+{
+    Dl_info info{};
+    if (*KAGE_INSTALLED_LIBRARY_DIR && dladdr(reinterpret_cast<void*>(&groupLibraryDir), &info) && info.dli_fname) {
+        std::error_code ec;
+        const fs::path installed = fs::path(info.dli_fname).parent_path() / KAGE_INSTALLED_LIBRARY_DIR;
+        if (fs::is_directory(installed, ec)) return fs::weakly_canonical(installed, ec).string();
+    }
+    return KAGE_LIBRARY_DIR;
+}
+} // namespace
+
 std::vector<std::string> LoadOptions::defaultSearchPath()
 {
     std::vector<std::string> out;
@@ -967,7 +1022,7 @@ std::vector<std::string> LoadOptions::defaultSearchPath()
             start = colon + 1;
         }
     }
-    if (*KAGE_LIBRARY_DIR) out.push_back(KAGE_LIBRARY_DIR);
+    if (const std::string library = groupLibraryDir(); !library.empty()) out.push_back(library);
     return out;
 }
 

@@ -1,11 +1,14 @@
 #pragma once
+// Public (SDK), installed as <kage/graph/format.h>: it stays as it is within a plugin API
+// version (KAGE_PLUGIN_API_VERSION, <kage/plugin.h>). What it promises:
+//
 // The text format: graphs saved as JSON, one object per node, parameters by name, only values that
 // differ from their defaults, keys in a stable (sorted) order, and no runtime state. A file kage
 // wrote reloads and saves byte-identically. Errors name the file, line and column.
 //
 //   {
 //     "kage": 1,
-//     "settings": {"frames": "1-24"},
+//     "settings": {"frames": "1-24", "plugins": ["plugins/libexposure.so"]},
 //     "nodes": {
 //       "character": {"type": "Read", "params": {"file": "frames/walk.####.png"}},
 //       "shadow": {"type": "Group", "file": "shadow.kage", "inputs": {"source": "character"},
@@ -29,6 +32,11 @@ struct LoadOptions {
     // (colon-separated), then kage's own library of groups.
     std::vector<std::string> searchPath = defaultSearchPath();
     static std::vector<std::string> defaultSearchPath();
+    // Where the plugins a graph's `settings.plugins` lists are loaded (graph/plugins.h), before its
+    // nodes are read; the registry the graph is read with must find its types (be it, or its
+    // child). Null: they are kept in the document but not loaded (tests, fuzzers; a program that
+    // loads code only when it says so).
+    Registry* plugins = nullptr;
 };
 
 Graph loadGraph(const std::string& path, const Registry& registry, const LoadOptions& options = {});

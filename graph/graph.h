@@ -1,4 +1,7 @@
 #pragma once
+// Public (SDK), installed as <kage/graph/graph.h>: it stays as it is within a plugin API
+// version (KAGE_PLUGIN_API_VERSION, <kage/plugin.h>). What it promises:
+//
 // The document: a graph as the user edits and saves it. Nodes by name, each with its type, the
 // parameters that differ from their defaults, its input connections and free-form UI metadata.
 // A group node refers to a group definition (another graph file with an interface); evaluation
@@ -73,6 +76,8 @@ struct GroupDef {
 struct GraphSettings {
     std::string frames;      // the shot's frame list, "" for Evaluator::graphFrameRange()
     std::string ocioConfig;  // "" for $OCIO or the built-in config
+    // Plugin files the graph's node types come from, as written (relative to the graph's folder).
+    std::vector<std::string> plugins;
     bool operator==(const GraphSettings&) const = default;
 };
 

@@ -1,4 +1,7 @@
 #pragma once
+// Public (SDK), installed as <kage/graph/node_type.h>: it stays as it is within a plugin API
+// version (KAGE_PLUGIN_API_VERSION, <kage/plugin.h>). What it promises:
+//
 // A node type: what the registry knows of a kind of node, and how it hashes and computes.
 //
 // As in Gaffer, every output has a matched pair of steps: hash() says what the result depends on,

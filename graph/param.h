@@ -1,4 +1,7 @@
 #pragma once
+// Public (SDK), installed as <kage/graph/param.h>: it stays as it is within a plugin API
+// version (KAGE_PLUGIN_API_VERSION, <kage/plugin.h>). What it promises:
+//
 // Typed node parameters: their specification in the registry and their values in a graph.
 //
 // Every value is held as up to three doubles plus a string, read according to its type, so that

@@ -4,11 +4,44 @@
 
 namespace kage {
 
+namespace {
+std::string describeOrigin(const std::string& origin)
+{
+    return origin.empty() ? "a built-in type" : "a type of the plugin " + origin;
+}
+} // namespace
+
 void Registry::add(std::unique_ptr<NodeType> type)
 {
     const std::string name = type->name();
-    if (types_.count(name) || (parent_ && parent_->find(name))) throw Error("node type '" + name + "' is registered twice");
+    if (find(name)) throw Error("node type '" + name + "' is registered twice: it is already " + describeOrigin(origin(name)));
     types_[name] = std::move(type);
+}
+
+void Registry::merge(Registry&& from, const std::string& origin)
+{
+    for (const auto& [name, type] : from.types_)
+        if (find(name))
+            throw Error("node type '" + name + "' is already " + describeOrigin(this->origin(name)));
+    for (auto& [name, type] : from.types_) {
+        types_[name] = std::move(type);
+        if (!origin.empty()) origins_[name] = origin;
+    }
+    merged_.insert(origin);
+    from.types_.clear();
+    from.origins_.clear();
+}
+
+bool Registry::hasMerged(const std::string& origin) const
+{
+    return merged_.count(origin) || (parent_ && parent_->hasMerged(origin));
+}
+
+std::string Registry::origin(const std::string& name) const
+{
+    if (auto it = origins_.find(name); it != origins_.end()) return it->second;
+    if (types_.count(name)) return "";
+    return parent_ ? parent_->origin(name) : "";
 }
 
 const NodeType* Registry::find(const std::string& name) const

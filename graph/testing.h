@@ -1,4 +1,7 @@
 #pragma once
+// Public (SDK), installed as <kage/graph/testing.h>: it stays as it is within a plugin API
+// version (KAGE_PLUGIN_API_VERSION, <kage/plugin.h>). What it promises:
+//
 // Node-level testing, for kage's own nodes and for users' nodes alike: make a node from its type
 // name and parameters, feed its inputs with images (constant or per frame), evaluate it at a frame,
 // and compare the result with tolerances. It drives the real engine (hashing, caching,

@@ -1,4 +1,4 @@
-add_library(kage_nodes STATIC
+add_library(kage_nodes OBJECT
   alpha_simplify.cpp
   occluder_shape.cpp
   blur.cpp

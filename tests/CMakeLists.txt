@@ -6,6 +6,15 @@ include(GoogleTest)
 # shares its set-up and runs its kage processes a few at a time.
 set(KAGE_ONE_PROCESS_TESTS apps_errors_test)
 
+# Plugins for the plugin loader's tests and the catalogue: each is bad in one way (tests/plugins/).
+set(KAGE_TEST_PLUGINS no_register future_api throws duplicate_builtin exposure_again)
+foreach(plugin ${KAGE_TEST_PLUGINS})
+  add_library(kage_test_${plugin} MODULE plugins/${plugin}.cpp)
+  target_link_libraries(kage_test_${plugin} PRIVATE kage_engine)
+  set_target_properties(kage_test_${plugin} PROPERTIES OUTPUT_NAME ${plugin} PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/plugins)
+  list(APPEND KAGE_TEST_PLUGIN_TARGETS kage_test_${plugin})
+endforeach()
+
 file(GLOB_RECURSE KAGE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(source ${KAGE_TEST_SOURCES})
   get_filename_component(name ${source} NAME_WE)
@@ -18,16 +27,27 @@ foreach(source ${KAGE_TEST_SOURCES})
   target_compile_definitions(${target} PRIVATE
     KAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     KAGE_BINARY="$<TARGET_FILE:kage>"
-    KAGE_MAKE_CHARACTER="$<TARGET_FILE:make_character>")
+    KAGE_MAKE_CHARACTER="$<TARGET_FILE:make_character>"
+    KAGE_TEST_PLUGINS="${CMAKE_CURRENT_BINARY_DIR}/plugins"
+    KAGE_EXPOSURE_PLUGIN="$<TARGET_FILE:exposure>")
   target_compile_options(${target} PRIVATE -Wall -Wextra)
-  add_dependencies(${target} kage make_character)
+  add_dependencies(${target} kage make_character exposure ${KAGE_TEST_PLUGIN_TARGETS})
   # The viewer's tests: its view-model, and the app itself for the tests that run it under Xvfb.
   if(area STREQUAL "view")
     target_link_libraries(${target} PRIVATE kage_viewmodel)
     target_compile_definitions(${target} PRIVATE KAGE_VIEW_BINARY="$<TARGET_FILE:kage-view>")
     add_dependencies(${target} kage-view)
   endif()
-  if(target IN_LIST KAGE_ONE_PROCESS_TESTS)
+  if(area STREQUAL "sdk")
+    # The SDK from outside: installs this build into a temporary prefix and builds the example
+    # plugin against it, some minutes of work. Labelled, so that the sanitizer presets leave it out
+    # (it tests the installation, not memory); the optimised run is the one that counts.
+    target_compile_definitions(${target} PRIVATE KAGE_BUILD_DIR="${CMAKE_BINARY_DIR}" KAGE_VIEW_BINARY="$<TARGET_FILE:kage-view>")
+    add_dependencies(${target} kage-view kage_testing)
+    add_test(NAME ${area}.${name} COMMAND ${target})
+    set_tests_properties(${area}.${name} PROPERTIES LABELS sdk RESOURCE_LOCK xvfb TIMEOUT 1200
+      ENVIRONMENT "KAGE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  elseif(target IN_LIST KAGE_ONE_PROCESS_TESTS)
     add_test(NAME ${area}.${name} COMMAND ${target})
     set_tests_properties(${area}.${name} PROPERTIES ENVIRONMENT "KAGE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp" TIMEOUT 600)
   elseif(target STREQUAL "view_gui_test")
@@ -45,7 +65,7 @@ endforeach()
 # must be reported (tests/tsan/race_canary.cpp).
 if(KAGE_SANITIZE_THREAD)
   add_executable(tsan_race_canary tsan/race_canary.cpp)
-  target_link_libraries(tsan_race_canary PRIVATE kage_core)
+  target_link_libraries(tsan_race_canary PRIVATE kage_engine)
   add_test(NAME core.ThreadSanitizerReportsARaceInAParallelForBody COMMAND tsan_race_canary)
   set_tests_properties(core.ThreadSanitizerReportsARaceInAParallelForBody PROPERTIES
     PASS_REGULAR_EXPRESSION "WARNING: ThreadSanitizer: data race")

@@ -10,7 +10,7 @@ add_library(kage_viewmodel STATIC
   model/view_region.cpp
 )
 target_include_directories(kage_viewmodel PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(kage_viewmodel PUBLIC kage_nodes glm::glm Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(kage_viewmodel PUBLIC kage_engine glm::glm Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
 target_compile_options(kage_viewmodel PRIVATE -Wall -Wextra)
 
 # Debian's libimgui-dev is a static library (pkg-config imgui) with its platform and renderer

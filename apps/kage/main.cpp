@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "graph/exec.h"
 #include "graph/format.h"
+#include "graph/plugins.h"
 #include "graph/registry.h"
 
 #include <CLI/CLI.hpp>
@@ -171,6 +172,14 @@ std::vector<std::pair<std::string, std::shared_ptr<const GroupDef>>> libraryGrou
     return out;
 }
 
+// A graph's settings.plugins are loaded with it (into the registry every command reads).
+LoadOptions withPlugins()
+{
+    LoadOptions options;
+    options.plugins = &Registry::global();
+    return options;
+}
+
 int cmdNodes(const std::string& type, bool markdown)
 {
     const Registry& registry = Registry::global();
@@ -200,7 +209,7 @@ int cmdValidate(const std::string& path)
 {
     const Registry& registry = Registry::global();
     checkGraphFile(path);
-    Graph g = loadGraph(path, registry);
+    Graph g = loadGraph(path, registry, withPlugins());
     if (g.interface) {
         // A group definition is checked as it loads; its "@port" links are bound only where a
         // Group node instantiates it.
@@ -218,7 +227,7 @@ int cmdInfo(const std::string& path)
 {
     const Registry& registry = Registry::global();
     checkGraphFile(path);
-    Graph g = loadGraph(path, registry);
+    Graph g = loadGraph(path, registry, withPlugins());
     const ExecGraph exec = compile(g, registry);
     std::cout << path << "\n  format version " << formatVersion << (g.settings.frames.empty() ? "" : ", frames " + g.settings.frames) << "\n  nodes:\n";
     for (const auto& [name, n] : g.nodes)
@@ -373,6 +382,9 @@ int main(int argc, char** argv)
     }
 
     try {
+        // Before any command: a plugin's types are then everywhere a built-in's are (the listing,
+        // graph files, --set).
+        loadPluginsFromEnvironment();
         if (*render) {
             // An empty --frames is a mistake, not "the graph's frames" (which is no --frames).
             if (render->count("--frames") > 0 && ro.frames.empty()) throw Error("--frames '': the frame list is empty");

@@ -140,7 +140,11 @@ namespace {
 Graph loadForRender(const RenderOptions& options, const Registry& registry)
 {
     checkGraphFile(options.graphPath);
-    Graph graph = loadGraph(options.graphPath, registry);
+    // The graph's settings.plugins go where every type is looked up, Registry::global(); the
+    // registry read here must find them (it is global, or its child).
+    LoadOptions load;
+    load.plugins = &Registry::global();
+    Graph graph = loadGraph(options.graphPath, registry, load);
     for (const std::string& s : options.sets) {
         // JSON text is UTF-8; the parameter parser cannot even quote anything else back.
         if (!isValidUtf8(s)) throw Error("--set: the argument is not valid UTF-8 text");

@@ -1,7 +1,7 @@
-#include "examples/custom_node/exposure.h"
+#include "exposure.h"
 
-#include "graph/evaluator.h"
-#include "graph/registry.h"
+#include <kage/graph/evaluator.h>
+#include <kage/graph/node_type.h>
 
 #include <cmath>
 

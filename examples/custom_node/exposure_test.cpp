@@ -1,8 +1,10 @@
-// Testing a user's node with the public helper: register it, feed it, evaluate, compare.
-#include "examples/custom_node/exposure.h"
+// Testing a user's node with the public helper: register it, feed it, evaluate, compare; and
+// that the plugin built beside it registers it.
+#include "exposure.h"
 
-#include "graph/registry.h"
-#include "graph/testing.h"
+#include <kage/graph/plugins.h>
+#include <kage/graph/registry.h>
+#include <kage/graph/testing.h>
 
 #include <gtest/gtest.h>
 
@@ -40,4 +42,14 @@ TEST(Exposure, RejectsOutOfRangeStops)
 {
     NodeHarness n("Exposure", registryWithExposure());
     EXPECT_THROW(n.set("stops", 99.0), Error);
+}
+
+// The plugin file, loaded as kage loads it, registers Exposure and nothing else.
+TEST(ExposurePlugin, RegistersExposure)
+{
+    Registry r;
+    loadPlugin(EXPOSURE_PLUGIN, r);
+    EXPECT_EQ(r.names(), std::vector<std::string>{"Exposure"});
+    ASSERT_NE(r.find("Exposure"), nullptr);
+    EXPECT_EQ(r.find("Exposure")->params().at(0).name, "stops");
 }

@@ -5,6 +5,7 @@
 #include "apps/kage-view/app/view_app.h"
 #include "core/colour.h"
 #include "core/error.h"
+#include "graph/plugins.h"
 #include "graph/registry.h"
 
 #include <CLI/CLI.hpp>
@@ -109,6 +110,8 @@ int main(int argc, char** argv)
 
     std::vector<ScriptAction> script;
     try {
+        // Before the graph opens: a plugin's types are then in the add-node list and panels.
+        loadPluginsFromEnvironment();
         if (!scriptPath.empty()) script = loadScript(scriptPath);
         if (!std::filesystem::is_regular_file(graphPath)) throw Error(graphPath + ": cannot open graph file: no such file");
     } catch (const Error& e) {

@@ -27,7 +27,11 @@ Document::Document(const Registry& registry) : registry_(registry) {}
 
 void Document::open(const std::string& path)
 {
-    Graph g = loadGraph(path, registry_);
+    // A graph's settings.plugins are loaded where its types are then found: into the process-wide
+    // registry when the document reads that one (the app); a registry of a test's own loads none.
+    LoadOptions options;
+    if (&registry_ == &Registry::global()) options.plugins = &Registry::global();
+    Graph g = loadGraph(path, registry_, options);
     if (g.interface)
         throw Error(path + ": a group definition ('" + g.interface->name + "'); open a graph that instantiates it");
     graph_ = std::move(g);
