@@ -594,6 +594,38 @@ std::vector<Case> catalogue()
                  [](const fs::path& d) { ::mkfifo((d / "pipe.ocio").c_str(), 0644); }});
     c.push_back({"ocio-env-fifo", "a named pipe as $OCIO (it would block)", render1, 2, {"pipe.ocio: $OCIO: cannot load OpenColorIO config: not a regular file"},
                  {{"g.kage", good}}, "export OCIO=$D/pipe.ocio;", 0, [](const fs::path& d) { ::mkfifo((d / "pipe.ocio").c_str(), 0644); }});
+    // -- Plugins (KAGE_PLUGIN_PATH, a graph's settings.plugins): one error naming the file, and
+    // nothing of a bad plugin registered
+    c.push_back({"plugin-not-a-library", "a plugin on KAGE_PLUGIN_PATH that is not a shared library", "nodes", 2,
+                 {"notes.so: not a plugin: not a shared library"}, {{"notes.so", "a text file named like a library\n"}},
+                 "export KAGE_PLUGIN_PATH=$D/notes.so;"});
+    c.push_back({"plugin-no-register", "a shared library without kage's registration function", "nodes", 2,
+                 {"no_register.so: not a kage plugin: it exports no kage_plugin_register function"}, {},
+                 "export KAGE_PLUGIN_PATH=$PLUGINS/no_register.so;"});
+    c.push_back({"plugin-api-version", "a plugin built against another plugin API version", "nodes", 2,
+                 {"future_api.so: built against kage plugin API version 2, but this kage speaks version 1"}, {},
+                 "export KAGE_PLUGIN_PATH=$PLUGINS/future_api.so;"});
+    c.push_back({"plugin-register-throws", "a plugin whose registration throws", "nodes", 2,
+                 {"throws.so: the plugin's registration failed: the licence server is unreachable"}, {},
+                 "export KAGE_PLUGIN_PATH=$PLUGINS/throws.so;"});
+    c.push_back({"plugin-duplicate-builtin", "a plugin type named as a built-in (Blur)", "nodes", 2,
+                 {"duplicate_builtin.so: node type 'Blur' is already a built-in type: none of the plugin's types is registered"}, {},
+                 "export KAGE_PLUGIN_PATH=$PLUGINS/duplicate_builtin.so;"});
+    c.push_back({"plugin-duplicate-plugin", "two plugins with a type of the same name (Exposure)", "nodes", 2,
+                 {"exposure_again.so: node type 'Exposure' is already a type of the plugin ", "libexposure.so"}, {},
+                 "export KAGE_PLUGIN_PATH=$EXPOSURE:$PLUGINS/exposure_again.so;"});
+    c.push_back({"plugin-path-missing", "a KAGE_PLUGIN_PATH entry that does not exist", "nodes", 2,
+                 {"KAGE_PLUGIN_PATH: $D/nosuch: no such file or folder"}, {}, "export KAGE_PLUGIN_PATH=$D/nosuch;"});
+    c.push_back({"plugin-missing-type", "a graph using a node type that no loaded plugin provides", render1, 2,
+                 {"g.kage:1:", "node 'bright': unknown node type 'Exposure'", "KAGE_PLUGIN_PATH"},
+                 {{"g.kage", graph(plate + R"(, "bright": {"type": "Exposure", "inputs": {"in": "plate"}}, )" + writeFrom("bright"))}},
+                 "unset KAGE_PLUGIN_PATH;"});
+    c.push_back({"plugin-settings-missing", "a graph's settings.plugins naming a file that does not exist", render1, 2,
+                 {"g.kage:1:", "setting 'plugins': $D/nosuch.so: cannot load plugin: no such file"},
+                 {{"g.kage", R"({"kage": 1, "settings": {"plugins": ["nosuch.so"]}, "nodes": {}})"}}});
+    c.push_back({"plugin-settings-not-a-list", "a graph's settings.plugins that is not a list", render1, 2,
+                 {"g.kage:1:", "setting 'plugins' is a list of plugin files"},
+                 {{"g.kage", R"({"kage": 1, "settings": {"plugins": "libexposure.so"}, "nodes": {}})"}}});
     return c;
 }
 
@@ -605,6 +637,11 @@ std::string normalise(std::string s, const fs::path& d)
     };
     replaceAll(d.string(), "$D");
     replaceAll(shared().string(), "$S");
+    // Before $SRC: the build folder (whose name differs between builds) may lie in the source's.
+    replaceAll(fs::weakly_canonical(KAGE_EXPOSURE_PLUGIN).string(), "$EXPOSURE");
+    replaceAll(fs::path(KAGE_EXPOSURE_PLUGIN).string(), "$EXPOSURE");
+    replaceAll(fs::weakly_canonical(KAGE_TEST_PLUGINS).string(), "$PLUGINS");
+    replaceAll(fs::path(KAGE_TEST_PLUGINS).string(), "$PLUGINS");
     replaceAll(fs::weakly_canonical(KAGE_SOURCE_DIR).string(), "$SRC");
     replaceAll(fs::path(KAGE_SOURCE_DIR).string(), "$SRC");
     s = std::regex_replace(s, std::regex("kage-tmp-[0-9a-f]{8}-[0-9]+-[a-z0-9]{12}"), "kage-tmp-HOST-PID-RANDOM");
@@ -627,6 +664,8 @@ std::string substitute(std::string s, const fs::path& d)
     };
     replaceAll("$D", d.string());
     replaceAll("$SRC", KAGE_SOURCE_DIR);
+    replaceAll("$PLUGINS", KAGE_TEST_PLUGINS);
+    replaceAll("$EXPOSURE", KAGE_EXPOSURE_PLUGIN);
     replaceAll("$S", shared().string());
     return s;
 }
@@ -643,7 +682,9 @@ Every entry is a test in `tests/apps/errors_test.cpp`: kage is run on one bad gr
 or argument and must exit with the code shown (2 a graph or usage error, found before any frame is
 rendered; 1 a frame that failed), print the message shown on stderr, never crash, and leave no
 partial or temporary file behind. `$D` stands for the test's folder, `$S` for a folder of shared
-inputs (three 64 x 48 frames `frames/walk.####.png`), `$SRC` for kage's source folder.
+inputs (three 64 x 48 frames `frames/walk.####.png`), `$SRC` for kage's source folder, `$PLUGINS`
+for the folder of the test's bad plugins (`tests/plugins/`) and `$EXPOSURE` for the example plugin
+(`examples/custom_node/`).
 
 Generated by `KAGE_UPDATE_ERRORS_DOC=1 build/release/tests/apps_errors_test`; a test checks it is
 current.
