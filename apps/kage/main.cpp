@@ -132,10 +132,15 @@ void printPorts(std::ostream& os, const char* what, const std::vector<PortSpec>&
 }
 
 void printType(std::ostream& os, const std::string& name, int version, const std::string& doc, const std::vector<PortSpec>& in,
-               const std::vector<PortSpec>& out, const std::vector<ParamSpec>& params, bool markdown, const std::string& file = "")
+               const std::vector<PortSpec>& out, const std::vector<ParamSpec>& params, bool markdown, const std::string& file = "",
+               const std::string& plugin = "")
 {
-    if (markdown) os << "## " << name << "\n\n" << doc << (file.empty() ? "" : " Group file: `" + file + "`.") << " (version " << version << ")\n";
-    else os << name << " (version " << version << (file.empty() ? "" : ", group " + file) << ")\n  " << doc << "\n";
+    if (markdown)
+        os << "## " << name << "\n\n" << doc << (file.empty() ? "" : " Group file: `" + file + "`.") << (plugin.empty() ? "" : " Plugin: `" + plugin + "`.")
+           << " (version " << version << ")\n";
+    else
+        os << name << " (version " << version << (file.empty() ? "" : ", group " + file) << (plugin.empty() ? "" : ", plugin " + plugin) << ")\n  " << doc
+           << "\n";
     printPorts(os, "inputs", in, markdown);
     printPorts(os, "outputs", out, markdown);
     if (params.empty()) {
@@ -189,7 +194,7 @@ int cmdNodes(const std::string& type, bool markdown)
     for (const NodeType* t : registry.all()) {
         if (!type.empty() && t->name() != type) continue;
         found = true;
-        printType(os, t->name(), t->version(), t->doc(), t->inputs(), t->outputs(), t->params(), markdown);
+        printType(os, t->name(), t->version(), t->doc(), t->inputs(), t->outputs(), t->params(), markdown, "", registry.origin(t->name()));
     }
     for (const auto& [file, def] : libraryGroups(registry)) {
         if (!type.empty() && def->name != type && file != type) continue;

@@ -153,7 +153,7 @@ TEST_F(Sdk, TheInstalledKageListsAndRendersThePluginsNode)
     const std::string env = "KAGE_PLUGIN_PATH='" + example().string() + "' ";  // a folder: its every *.so
     Step r = sh(env + kage() + " nodes Exposure", dir() / "nodes.log");
     ASSERT_EQ(r.code, 0) << r.log;
-    EXPECT_NE(r.log.find("Exposure (version 1)"), std::string::npos) << r.log;
+    EXPECT_NE(r.log.find("Exposure (version 1, plugin " + fs::canonical(plugin()).string() + ")"), std::string::npos) << r.log;
     EXPECT_NE(r.log.find("stops (float, default 0, [-20, 20])"), std::string::npos) << r.log;
 
     std::ofstream(dir() / "exposure.kage") << exposureGraph("");
