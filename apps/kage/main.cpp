@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "graph/exec.h"
 #include "graph/format.h"
+#include "graph/plugins.h"
 #include "graph/registry.h"
 
 #include <CLI/CLI.hpp>
@@ -167,10 +168,15 @@ void printPorts(std::ostream& os, const char* what, const std::vector<PortSpec>&
 }
 
 void printType(std::ostream& os, const std::string& name, int version, const std::string& doc, const std::vector<PortSpec>& in,
-               const std::vector<PortSpec>& out, const std::vector<ParamSpec>& params, bool markdown, const std::string& file = "")
+               const std::vector<PortSpec>& out, const std::vector<ParamSpec>& params, bool markdown, const std::string& file = "",
+               const std::string& plugin = "")
 {
-    if (markdown) os << "## " << name << "\n\n" << doc << (file.empty() ? "" : " Group file: `" + file + "`.") << " (version " << version << ")\n";
-    else os << name << " (version " << version << (file.empty() ? "" : ", group " + file) << ")\n  " << doc << "\n";
+    if (markdown)
+        os << "## " << name << "\n\n" << doc << (file.empty() ? "" : " Group file: `" + file + "`.") << (plugin.empty() ? "" : " Plugin: `" + plugin + "`.")
+           << " (version " << version << ")\n";
+    else
+        os << name << " (version " << version << (file.empty() ? "" : ", group " + file) << (plugin.empty() ? "" : ", plugin " + plugin) << ")\n  " << doc
+           << "\n";
     printPorts(os, "inputs", in, markdown);
     printPorts(os, "outputs", out, markdown);
     if (params.empty()) {
@@ -207,6 +213,14 @@ std::vector<std::pair<std::string, std::shared_ptr<const GroupDef>>> libraryGrou
     return out;
 }
 
+// A graph's settings.plugins are loaded with it (into the registry every command reads).
+LoadOptions withPlugins()
+{
+    LoadOptions options;
+    options.plugins = &Registry::global();
+    return options;
+}
+
 int cmdNodes(const std::string& type, bool markdown)
 {
     const Registry& registry = Registry::global();
@@ -216,7 +230,7 @@ int cmdNodes(const std::string& type, bool markdown)
     for (const NodeType* t : registry.all()) {
         if (!type.empty() && t->name() != type) continue;
         found = true;
-        printType(os, t->name(), t->version(), t->doc(), t->inputs(), t->outputs(), t->params(), markdown);
+        printType(os, t->name(), t->version(), t->doc(), t->inputs(), t->outputs(), t->params(), markdown, "", registry.origin(t->name()));
     }
     for (const auto& [file, def] : libraryGroups(registry)) {
         if (!type.empty() && def->name != type && file != type) continue;
@@ -236,7 +250,7 @@ int cmdValidate(const std::string& path)
 {
     const Registry& registry = Registry::global();
     checkGraphFile(path);
-    Graph g = loadGraph(path, registry);
+    Graph g = loadGraph(path, registry, withPlugins());
     if (g.interface) {
         // A group definition is checked as it loads; its "@port" links are bound only where a
         // Group node instantiates it.
@@ -254,7 +268,7 @@ int cmdInfo(const std::string& path)
 {
     const Registry& registry = Registry::global();
     checkGraphFile(path);
-    Graph g = loadGraph(path, registry);
+    Graph g = loadGraph(path, registry, withPlugins());
     const ExecGraph exec = compile(g, registry);
     std::cout << path << "\n  format version " << formatVersion << (g.settings.frames.empty() ? "" : ", frames " + g.settings.frames) << "\n  nodes:\n";
     for (const auto& [name, n] : g.nodes)
@@ -410,6 +424,9 @@ int main(int argc, char** argv)
     }
 
     try {
+        // Before any command: a plugin's types are then everywhere a built-in's are (the listing,
+        // graph files, --set).
+        loadPluginsFromEnvironment();
         if (*render) {
             // An empty --frames is a mistake, not "the graph's frames" (which is no --frames).
             if (render->count("--frames") > 0 && ro.frames.empty()) throw Error("--frames '': the frame list is empty");
