@@ -535,7 +535,9 @@ TEST(Limits, GroupsThatExpandPastTheNodeLimitAreRefusedNamingTheChain)
 
 // A row of 30,000 group nodes that each hand their input through: resolving a link through them
 // recursed (a stack overflow at 150,000) and was walked again from every node (20,000 took 77 s).
-// Each link is now followed once.
+// Each link is now followed once. The bound tells the two apart with room for any load: the
+// quadratic walk would take some 170 s here; the linear one takes well under a second optimised
+// and 5 s under AddressSanitizer on a loaded 2-core machine (5 s was the bound once, and failed).
 TEST(Limits, ARowOf30000PassThroughGroupsResolvesOnce)
 {
     TempDir dir;
@@ -549,7 +551,7 @@ TEST(Limits, ARowOf30000PassThroughGroupsResolvesOnce)
     const Graph g = parse(R"({"kage": 1, "nodes": {)" + nodes + "}}", dir.file("g.kage"));
     const auto start = std::chrono::steady_clock::now();
     const ExecGraph exec = compile(g, Registry::global());
-    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 60.0);
     ASSERT_EQ(exec.nodes.size(), 1u);
     const auto src = exec.resolve("p29999");
     ASSERT_TRUE(src);
