@@ -194,6 +194,10 @@ void checkPngChunks(const std::string& path)
         if (type == "IEND") return;
         at += 12 + length;
     }
+    // A PNG ends with its IEND chunk. Without one libpng reads past the end and longjmps out of
+    // OpenImageIO's reader, which leaks (tests/lsan.supp) and says only "hit end of file".
+    throw Error(path + ": cannot read image: corrupt or truncated PNG: the file ends at byte " + std::to_string(fileBytes) +
+                (at < fileBytes ? ", inside the header of the chunk at byte " + std::to_string(at) : "") + ", before its IEND chunk");
 }
 
 // OpenImageIO 2.4's JPEG reader decodes a Photoshop APP13 segment's IPTC records trusting the

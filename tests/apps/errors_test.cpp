@@ -422,6 +422,13 @@ std::vector<Case> catalogue()
     c.push_back({"image-empty", "an empty .png file", render1, 1, {"node 'plate' at frame 1:", "bad.png: cannot read image"}, {{"g.kage", readBad}, {"bad.png", ""}}});
     c.push_back({"image-truncated-png", "a PNG cut off after 200 bytes", render1, 1, {"node 'plate' at frame 1:", "bad.png: cannot read image"},
                  {{"g.kage", readBad}}, "", 0, [](const fs::path& d) { std::ofstream(d / "bad.png", std::ios::binary) << slurp(shared() / "real.png").substr(0, 200); }});
+    // Found by fuzz_read_image: without its IEND chunk libpng reads past the end, and OpenImageIO's reader leaks.
+    c.push_back({"image-png-no-iend", "a PNG cut off 7 bytes before its end, inside its IEND chunk's header", render1, 1,
+                 {"node 'plate' at frame 1:", "bad.png: cannot read image: corrupt or truncated PNG: the file ends at byte", "before its IEND chunk"},
+                 {{"g.kage", readBad}}, "", 0, [](const fs::path& d) {
+                     const std::string t = slurp(shared() / "real.png");
+                     std::ofstream(d / "bad.png", std::ios::binary) << t.substr(0, t.size() - 7);
+                 }});
     const std::string readTif = graph(R"("plate": {"type": "Read", "params": {"file": "bad.tif"}}, )" + writeFrom("plate"));
     c.push_back({"image-truncated-tiff", "a TIFF cut off half-way", render1, 1, {"node 'plate' at frame 1:", "bad.tif: cannot read image"},
                  {{"g.kage", readTif}}, "", 0, [](const fs::path& d) {
