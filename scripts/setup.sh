@@ -23,6 +23,10 @@ packages=(
   # The multiplane example's drawn art (scripts/extract-example-art.sh, examples/ART.md): SuperTux's
   # game data, GPL-3+.
   supertux-data
+  # The Python module (issue 13): pybind11, Python's headers, NumPy, pytest.
+  python3-pybind11 python3-dev python3-numpy python3-pytest
+  # Farm rendering: a real one-node Slurm cluster started by the tests (scripts/slurm-cluster.sh).
+  slurm-wlm munge
 )
 
 # Extra packages a caller needs beside kage's own (bench/peers.sh passes the peer tools).
