@@ -1076,6 +1076,11 @@ ParamValue parseParamValue(const std::string& text, const ParamSpec& spec, const
     }
 }
 
+std::string paramValueText(const ParamValue& value, const ParamSpec& spec)
+{
+    return paramToJson(value, spec).dump();
+}
+
 void applySet(Graph& graph, const Registry& registry, const std::string& assignment)
 {
     const size_t eq = assignment.find('=');

@@ -51,6 +51,9 @@ void writeGraph(const Graph& graph, const Registry& registry, const std::string&
 // Parses one parameter value written as in the text format, or as a bare word for strings and
 // enums ("auto", "point", a path). Checks it against the spec; `where` prefixes any error.
 ParamValue parseParamValue(const std::string& text, const ParamSpec& spec, const std::string& where);
+// The value as the text format writes it (compact JSON: a constant, or {"keys": [[frame, value,
+// interpolation], ...]}), which parseParamValue reads back to the same value.
+std::string paramValueText(const ParamValue& value, const ParamSpec& spec);
 
 // Applies `NODE.PARAM=VALUE` to a top-level node (a group node takes its promoted parameters).
 // Throws kage::Error naming the node or parameter that is wrong.
