@@ -70,3 +70,19 @@ if(KAGE_SANITIZE_THREAD)
   set_tests_properties(core.ThreadSanitizerReportsARaceInAParallelForBody PROPERTIES
     PASS_REGULAR_EXPRESSION "WARNING: ThreadSanitizer: data race")
 endif()
+
+# The Python module's tests (tests/python/test_*.py), with Debian's pytest on the real module from
+# this build: a CTest test per file, so they run side by side. Not in the sanitizer builds, which
+# do not build the module (apps/CMakeLists.txt).
+if(TARGET kage_python)
+  add_executable(kage_test_resave python/resave.cpp)
+  target_link_libraries(kage_test_resave PRIVATE kage_engine)
+  file(GLOB KAGE_PYTHON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(test ${KAGE_PYTHON_TESTS})
+    get_filename_component(name ${test} NAME_WE)
+    add_test(NAME python.${name}
+      COMMAND ${KAGE_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test})
+    set_tests_properties(python.${name} PROPERTIES LABELS python TIMEOUT 600 ENVIRONMENT
+      "PYTHONPATH=${CMAKE_BINARY_DIR}/python;KAGE_SOURCE_DIR=${PROJECT_SOURCE_DIR};KAGE_BINARY=$<TARGET_FILE:kage>;KAGE_RESAVE=$<TARGET_FILE:kage_test_resave>;KAGE_MAKE_CHARACTER=$<TARGET_FILE:make_character>;KAGE_EXPOSURE_PLUGIN=$<TARGET_FILE:exposure>;KAGE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()

@@ -19,3 +19,5 @@ target_compile_definitions(kage_python PRIVATE KAGE_VERSION="${PROJECT_VERSION}"
 target_compile_options(kage_python PRIVATE -Wall -Wextra)
 
 install(TARGETS kage_python LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages)
+# The interpreter the tests (tests/CMakeLists.txt) run the module in.
+set(KAGE_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} CACHE INTERNAL "")

@@ -695,13 +695,13 @@ private:
         if (dot != std::string::npos) link.output = source.substr(dot + 1);
         const NodeDesc* src = g.find(link.node);
         if (!src) raise("node '" + node + "': input '" + port + "': no node '" + link.node + "' to connect");
-        if (link.node == node) raise("node '" + node + "': input '" + port + "': a node cannot feed itself");
         // The ports as the loader checks them: a type's, or a group's interface.
         auto hasPort = [](const std::vector<PortSpec>& ports, const std::string& p) {
             return std::any_of(ports.begin(), ports.end(), [&](const PortSpec& s) { return s.name == p; });
         };
         const auto& inPorts = n.type == groupTypeName ? n.group->inputs : registry().find(n.type)->inputs();
         if (!hasPort(inPorts, port)) raise("node '" + node + "' (" + n.type + ") has no input '" + port + "'");
+        if (link.node == node) raise("node '" + node + "': input '" + port + "': a node cannot feed itself");
         if (!link.output.empty()) {
             const auto& outPorts = src->type == groupTypeName ? src->group->outputs : registry().find(src->type)->outputs();
             if (!hasPort(outPorts, link.output)) raise("node '" + src->name + "' (" + src->type + ") has no output '" + link.output + "'");
@@ -833,11 +833,14 @@ public:
     std::map<std::string, int> computeCounts()
     {
         std::lock_guard lock(mutex_);
-        return eval_->computeCounts();
+        auto counts = countsBefore_;
+        for (const auto& [node, n] : eval_->computeCounts()) counts[node] += n;
+        return counts;
     }
     void resetCounts()
     {
         std::lock_guard lock(mutex_);
+        countsBefore_.clear();
         eval_->resetCounts();
     }
     py::dict cacheStats()
@@ -878,7 +881,9 @@ private:
     void compileLocked()
     {
         auto exec = std::make_unique<ExecGraph>(compile(s_->graph, registry()));
-        auto counts = eval_ ? eval_->computeCounts() : std::map<std::string, int>{};
+        // The counts so far are kept across compiles, as NodeHarness keeps them.
+        if (eval_)
+            for (const auto& [node, n] : eval_->computeCounts()) countsBefore_[node] += n;
         eval_ = std::make_unique<Evaluator>(*exec, cache_);
         eval_->setProxy(proxy_);
         eval_->setOutputDirectory(outputDir_);
@@ -903,6 +908,7 @@ private:
     std::unique_ptr<ExecGraph> exec_;
     std::unique_ptr<Evaluator> eval_;
     std::unique_ptr<tbb::global_control> control_;
+    std::map<std::string, int> countsBefore_;
     unsigned long long revision_ = 0;
 };
 
@@ -1163,8 +1169,8 @@ class Error(Exception):
         .def_property_readonly("data_window", [](const PyImage& i) { return boxTuple(i.image->dataWindow()); },
                                "The data window (x0, y0, x1, y1) in the frame's pixels: where the array's pixels are. It may be smaller than\n"
                                "the frame, or reach past it (overscan).")
-        .def_property_readonly("width", [](const PyImage& i) { return i.image->frameWidth(); })
-        .def_property_readonly("height", [](const PyImage& i) { return i.image->frameHeight(); })
+        .def_property_readonly("width", [](const PyImage& i) { return i.image->frameWidth(); }, "The frame's width.")
+        .def_property_readonly("height", [](const PyImage& i) { return i.image->frameHeight(); }, "The frame's height.")
         .def_property_readonly(
             "array", [](py::object self) { return py::module_::import("numpy").attr("asarray")(self); },
             "numpy.asarray(image): the data window's pixels, (height, width, 4) float32, read-only, not copied.")
@@ -1252,9 +1258,9 @@ class Error(Exception):
              "(first, last) frames a node has material for, or the graph's range for node=''; None when unbounded.")
         .def("execute", &PyEvaluator::execute, py::arg("node"), py::arg("frame") = 1.0, "Runs an output node (a Write) at a frame: writes its files.")
         .def("compute_counts", &PyEvaluator::computeCounts, "How often each node (by path) was computed.")
-        .def("reset_counts", &PyEvaluator::resetCounts)
+        .def("reset_counts", &PyEvaluator::resetCounts, "Sets every node's compute count to 0.")
         .def("cache_stats", &PyEvaluator::cacheStats, "The cache's hits, misses, evictions, bytes, peak_bytes and budget_bytes.")
-        .def_property_readonly("proxy", &PyEvaluator::proxy);
+        .def_property_readonly("proxy", &PyEvaluator::proxy, "The proxy factor it evaluates at (1, 2 or 4).");
 
     m.def("render", &renderFrames, py::arg("graph"), py::arg("frames") = "", py::arg("sets") = std::vector<std::string>{},
           py::arg("output_dir") = "", py::arg("proxy") = 1, py::arg("cache_mb") = 0.0, py::arg("threads") = 0,
@@ -1278,13 +1284,13 @@ class Error(Exception):
              "A parameter as a graph file writes it (a str is read as the file's bare word: 'over', 'auto', '{\"keys\": ...}').")
         .def("input", &PyHarness::input, py::arg("port"), py::arg("image"), py::arg("origin") = py::none(), py::arg("frame") = py::none(),
              py::return_value_policy::reference_internal, "Feeds an input with an array (as Graph.add_array takes it) or a kage.Image.")
-        .def("disconnect", &PyHarness::disconnect, py::arg("port"), py::return_value_policy::reference_internal)
+        .def("disconnect", &PyHarness::disconnect, py::arg("port"), py::return_value_policy::reference_internal, "Leaves an input unfed.")
         .def("proxy", &PyHarness::proxy, py::arg("factor"), py::return_value_policy::reference_internal, "Proxy rendering: 1, 2 or 4.")
         .def("evaluate", &PyHarness::evaluate, py::arg("frame") = 1.0, py::arg("overscan") = 0, py::arg("output") = "",
              py::arg("region") = py::none(), "The node's output (the whole picture, a named output or a region) as a kage.Image.")
         .def("execute", &PyHarness::execute, py::arg("frame") = 1.0, py::arg("output_dir") = "", "Runs an output node (a Write).")
-        .def("hash", &PyHarness::hash, py::arg("frame") = 1.0)
-        .def("input_hash", &PyHarness::inputHash, py::arg("port"), py::arg("frame") = 1.0)
+        .def("hash", &PyHarness::hash, py::arg("frame") = 1.0, "The hash of the node's output at a frame (hex).")
+        .def("input_hash", &PyHarness::inputHash, py::arg("port"), py::arg("frame") = 1.0, "The hash of what feeds an input, as the engine sees it.")
         .def_property_readonly("compute_count", &PyHarness::computeCount, "How many times the node computed so far.");
 
     m.def(
