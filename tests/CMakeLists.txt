@@ -42,8 +42,12 @@ foreach(source ${KAGE_TEST_SOURCES})
     # The SDK from outside: installs this build into a temporary prefix and builds the example
     # plugin against it, some minutes of work. Labelled, so that the sanitizer presets leave it out
     # (it tests the installation, not memory); the optimised run is the one that counts.
-    target_compile_definitions(${target} PRIVATE KAGE_BUILD_DIR="${CMAKE_BINARY_DIR}" KAGE_VIEW_BINARY="$<TARGET_FILE:kage-view>")
+    target_compile_definitions(${target} PRIVATE KAGE_BUILD_DIR="${CMAKE_BINARY_DIR}" KAGE_VIEW_BINARY="$<TARGET_FILE:kage-view>"
+      KAGE_PYTHON="${KAGE_PYTHON_EXECUTABLE}")
     add_dependencies(${target} kage-view kage_testing)
+    if(TARGET kage_python)
+      add_dependencies(${target} kage_python)
+    endif()
     add_test(NAME ${area}.${name} COMMAND ${target})
     set_tests_properties(${area}.${name} PROPERTIES LABELS sdk RESOURCE_LOCK xvfb TIMEOUT 1200
       ENVIRONMENT "KAGE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")

@@ -175,6 +175,28 @@ TEST_F(Sdk, TheInstalledKageListsAndRendersThePluginsNode)
     EXPECT_NE(r.log.find("KAGE_PLUGIN_PATH"), std::string::npos) << r.log;
 }
 
+// The installed Python module, in Debian's interpreter, away from the build tree: it runs on the
+// installed libkage.so, finds the out-of-tree plugin on KAGE_PLUGIN_PATH and renders its node.
+TEST_F(Sdk, TheInstalledPythonModuleRendersThePluginsNode)
+{
+    requireExample();
+    const fs::path module = prefix() / "lib/python3/dist-packages";
+    ASSERT_FALSE(fs::is_empty(module)) << module;
+    std::ofstream(dir() / "py.kage") << exposureGraph("");
+    std::ofstream(dir() / "render.py") << "import kage, os\n"
+                                          "print('module', kage.__file__)\n"
+                                          "s = kage.render('py.kage', frames='1', sets=['bright.stops=2'], output_dir='pyout')\n"
+                                          "print('frames', s['total'], s['failed'])\n";
+    const Step r = sh("(cd '" + dir().string() + "' && env PYTHONPATH='" + module.string() + "' KAGE_PLUGIN_PATH='" + plugin().string() +
+                          "' " KAGE_PYTHON " render.py && ldd '" + module.string() + "'/kage*.so)",
+                      dir() / "python.log");
+    ASSERT_EQ(r.code, 0) << r.log;
+    EXPECT_NE(r.log.find("module " + module.string()), std::string::npos) << r.log;
+    EXPECT_NE(r.log.find("frames 1 0"), std::string::npos) << r.log;
+    EXPECT_NE(r.log.find((module / "../../libkage.so").string()), std::string::npos) << r.log;
+    EXPECT_FLOAT_EQ(firstRed(dir() / "pyout" / "out.0001.exr"), 1.0f);
+}
+
 TEST_F(Sdk, AGraphsSettingsPluginsAreFoundBesideTheGraph)
 {
     requireExample();
