@@ -9,3 +9,8 @@ add_dependencies(kage_bench make_character)
 add_executable(kage_iofloor io_floor.cpp)
 target_link_libraries(kage_iofloor PRIVATE kage_engine)
 target_compile_options(kage_iofloor PRIVATE -Wall -Wextra)
+
+# The C++ side of bench/python_overhead.py.
+add_executable(kage_edit_loop edit_loop.cpp)
+target_link_libraries(kage_edit_loop PRIVATE kage_engine)
+target_compile_options(kage_edit_loop PRIVATE -Wall -Wextra)
