@@ -16,6 +16,7 @@ void registerDepthComposite(Registry&);
 void registerBoundaryLine(Registry&);
 void registerDilate(Registry&);
 void registerEdgeBlur(Registry&);
+void registerLocalBlur(Registry&);
 void registerFrameHold(Registry&);
 void registerFrameRange(Registry&);
 void registerRamp(Registry&);
@@ -53,6 +54,7 @@ void registerBuiltinNodes(Registry& r)
     registerBoundaryLine(r);
     registerDilate(r);
     registerEdgeBlur(r);
+    registerLocalBlur(r);
     registerFrameHold(r);
     registerFrameRange(r);
     registerRamp(r);
