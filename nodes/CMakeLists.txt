@@ -14,6 +14,7 @@ add_library(kage_nodes OBJECT
   depth_composite.cpp
   dilate.cpp
   edge_blur.cpp
+  lattice.cpp
   local_blur.cpp
   frame_hold.cpp
   frame_range.cpp

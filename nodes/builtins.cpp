@@ -17,6 +17,7 @@ void registerBoundaryLine(Registry&);
 void registerDilate(Registry&);
 void registerEdgeBlur(Registry&);
 void registerLocalBlur(Registry&);
+void registerLattice(Registry&);
 void registerFrameHold(Registry&);
 void registerFrameRange(Registry&);
 void registerRamp(Registry&);
@@ -55,6 +56,7 @@ void registerBuiltinNodes(Registry& r)
     registerDilate(r);
     registerEdgeBlur(r);
     registerLocalBlur(r);
+    registerLattice(r);
     registerFrameHold(r);
     registerFrameRange(r);
     registerRamp(r);
