@@ -170,9 +170,11 @@ TEST(Compile, GroupsFlattenToLeafPaths)
     std::vector<std::string> paths;
     for (const ExecNode& n : eg.nodes) paths.push_back(n.path);
     // (shadow/light_blur and shadow/light make the group's second output, the light let through;
-    // shadow/boundary draws the boundary line, and hands on shadow/color while it has no width.)
-    EXPECT_THAT(paths, ::testing::UnorderedElementsAre("bg", "character", "comp", "shadow/blur", "shadow/boundary", "shadow/color", "shadow/light",
-                                                       "shadow/light_blur", "shadow/project", "shadow/simplify", "write"));
+    // shadow/boundary draws the boundary line, and hands on shadow/color while it has no width;
+    // shadow/deform and shadow/local_blur, with their light_ twins, pass through until used.)
+    EXPECT_THAT(paths, ::testing::UnorderedElementsAre("bg", "character", "comp", "shadow/blur", "shadow/boundary", "shadow/color",
+                                                       "shadow/deform", "shadow/light", "shadow/light_blur", "shadow/light_deform",
+                                                       "shadow/light_local_blur", "shadow/local_blur", "shadow/project", "shadow/simplify", "write"));
     EXPECT_EQ(eg.find("shadow"), -1);  // the group itself is not a node
     EXPECT_EQ(eg.nodes[size_t(eg.find("shadow/project"))].type->name(), "ShadowMapProject");
 
