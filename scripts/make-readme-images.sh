@@ -29,6 +29,9 @@ oiiotool render/example/character.0016.png --ch A,A,A,A=1 render/example/shadow.
 oiiotool "$out"/fig6_default.png "$out"/fig6_light.png "$out"/fig6_ground.png "$out"/fig6_declination.png \
   --mosaic:pad=4 2x2 --resize 960x0 -o docs/images/fig6.png
 oiiotool "$out"/fig11_detailed.png "$out"/fig11_simplified.png --mosaic:pad=4 2x1 --resize 960x0 -o docs/images/fig11.png
+"$kage" render examples/shaping.kage --frames 1 --output-dir "$out" > /dev/null
+oiiotool "$out"/shaping_plain.0001.png "$out"/shaping_local_blur.0001.png "$out"/shaping_lattice.0001.png "$out"/shaping_all.0001.png \
+  --mosaic:pad=4 2x2 --resize 960x0 -o docs/images/shaping.png
 for kind in overhead wall; do
   oiiotool "$out"/fig9_$kind.0001.png "$out"/fig9_$kind.0008.png "$out"/fig9_$kind.0018.png "$out"/fig9_$kind.0021.png \
     --mosaic:pad=4 4x1 --resize 960x0 -o docs/images/fig9_$kind.png
