@@ -140,6 +140,13 @@ void interactive(benchmark::State& state, const std::string& param)
     if (param == "wall_distance") applySet(graph, Registry::global(), "shadow.wall=true");
     // The boundary line (BoundaryLine in the group), its width dragged.
     if (param == "boundary_width") applySet(graph, Registry::global(), "shadow.boundary_width=2");
+    // A local blur: 6 pixels everywhere but an ellipse about the feet, whose sigma is dragged.
+    if (param == "local_blur_region1_sigma") {
+        for (const std::string& a : {std::string("shadow.local_blur_sigma=6"), std::string("shadow.local_blur_region1=true"), "shadow.local_blur_region1_falloff=" + std::to_string(w / 8)})
+            applySet(graph, Registry::global(), a);
+        applySet(graph, Registry::global(), "shadow.local_blur_region1_center=[" + std::to_string(w / 2) + ", " + std::to_string(h * 0.85) + "]");
+        applySet(graph, Registry::global(), "shadow.local_blur_region1_radius=[" + std::to_string(w / 10) + ", " + std::to_string(h / 20) + "]");
+    }
     double value = 0;
     auto edit = [&]() {
         value += 1;
@@ -148,6 +155,9 @@ void interactive(benchmark::State& state, const std::string& param)
         else if (param == "ground_row") v = std::to_string(h * 0.85 + std::fmod(value, 20.0) + value * 1e-6);
         else if (param == "wall_distance") v = std::to_string(20 + std::fmod(value, 40.0) + value * 1e-6);
         else if (param == "boundary_width") v = std::to_string(1 + std::fmod(value, 8.0) + value * 1e-6);
+        else if (param == "local_blur_region1_sigma") v = std::to_string(std::fmod(value, 4.0) + value * 1e-6);
+        // The lattice's top-right point dragged out and up: the tip stretched.
+        else if (param == "lattice_point_0_3") v = "[" + std::to_string(10 + std::fmod(value, 30.0) + value * 1e-6) + ", " + std::to_string(-std::fmod(value, 20.0)) + "]";
         else v = std::to_string(1 + std::fmod(value, 4.0) + value * 1e-6);
         applySet(graph, Registry::global(), "shadow." + param + "=" + v);
     };
@@ -316,6 +326,8 @@ BENCHMARK_CAPTURE(interactive, ground_row, std::string("ground_row"))->Apply(siz
 BENCHMARK_CAPTURE(interactive, blur_sigma, std::string("blur_sigma"))->Apply(sizes);
 BENCHMARK_CAPTURE(interactive, wall_distance, std::string("wall_distance"))->Apply(sizes);
 BENCHMARK_CAPTURE(interactive, boundary_width, std::string("boundary_width"))->Apply(sizes);
+BENCHMARK_CAPTURE(interactive, local_blur_region1_sigma, std::string("local_blur_region1_sigma"))->Apply(sizes);
+BENCHMARK_CAPTURE(interactive, lattice_point_0_3, std::string("lattice_point_0_3"))->Apply(sizes);
 BENCHMARK_CAPTURE(interactive, light_azimuth_proxy, std::string("light_azimuth"))->Apply(proxies);
 BENCHMARK_CAPTURE(interactive, light_azimuth_threads, std::string("light_azimuth"))->Apply(threads);
 BENCHMARK(viewer)

@@ -119,19 +119,22 @@ public:
                 if (s == at) return 1;
                 return s < at ? float((s - below) / (at - below)) : float((above - s) / (above - at));
             };
-            bool used = false;
-            for (double s : field)
-                if (weight(s) > 0) {
-                    used = true;
-                    break;
-                }
-            if (!used) continue;
-            Image blurred = at == 0 ? Image() : gaussianBlur(*in, at, win);
+            // The pixels that take this rung: only their box is blurred at its sigma (a rung between
+            // two others is needed only where the sigma passes through it, a soft edge's band).
+            Box2i used{win.x1, win.y1, win.x0, win.y0};
+            for (int y = win.y0; y < win.y1; ++y) {
+                const double* s = field.data() + size_t(y - win.y0) * w;
+                for (int x = win.x0; x < win.x1; ++x)
+                    if (weight(s[x - win.x0]) > 0)
+                        used = {std::min(used.x0, x), std::min(used.y0, y), std::max(used.x1, x + 1), std::max(used.y1, y + 1)};
+            }
+            if (used.empty()) continue;
+            Image blurred = at == 0 ? Image() : gaussianBlur(*in, at, used);
             const Image& b = at == 0 ? *in : blurred;
-            kage::parallelFor(win.y0, win.y1, [&](int y) {
+            kage::parallelFor(used.y0, used.y1, [&](int y) {
                 const double* s = field.data() + size_t(y - win.y0) * w;
                 float* o = out.row(y);
-                for (int x = win.x0; x < win.x1; ++x) {
+                for (int x = used.x0; x < used.x1; ++x) {
                     const float wt = weight(s[x - win.x0]);
                     if (wt == 0) continue;
                     float* p = o + size_t(x - win.x0) * 4;
