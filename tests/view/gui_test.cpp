@@ -324,3 +324,69 @@ TEST_F(ViewerGui, DeleteMoveFrameAndEnterAGroupInTheNodeEditor)
     EXPECT_EQ(missing.code, 2);
     EXPECT_TRUE(contains(missing.err, "editor_missing.txt:2: click-node: no node 'project' in the node editor")) << missing.err;
 }
+
+// The paper's future work shaped in the viewer (issue 17): a local blur ellipse moved and sized,
+// lattice points dragged (on the shadow's own bound, and on a box), the boundary line's width
+// dragged where it is keyed; each drag one undo step; the saved graph renders the shaped shadow.
+TEST_F(ViewerGui, ShapingTheShadowWithLocalBlurLatticeAndBoundaryHandles)
+{
+    ASSERT_TRUE(haveXvfb()) << "xvfb-run is missing: scripts/setup.sh installs xvfb";
+    const ViewRun r = view("shaping",
+                           "select shadow\nwait-render\n"
+                           "set shadow.local_blur_sigma 4\nset shadow.local_blur_region1 true\nwait-render\n"
+                           "drag blur-region1 250 400\nwait-render\n"
+                           "drag blur-region1 300 470\nwait-render\n"
+                           "undo\nwait-render\n"  // back to (250, 400): one drag, one step
+                           "drag blur-region1-radius 330 440\nwait-render\n"
+                           "drag lattice-3-0 420 520\nwait-render\n"  // on the cast's own bound
+                           "key shadow.boundary_width\nframe 12\nwait-render\n"
+                           "drag boundary-width 3\nwait-render\n"
+                           "set shadow.lattice_placement box\nset shadow.lattice_box_center [480, 470]\n"
+                           "set shadow.lattice_box_size [300, 120]\nwait-render\n"
+                           "drag lattice-0-3 660 390\nwait-render\n");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Graph g = loadGraph((dir() / "shaping.kage").string(), Registry::global());
+    const NodeDesc& s = shadowIn(g);
+    const auto vec = [&](const std::string& p) {
+        EXPECT_TRUE(s.params.count(p)) << p << " was not set";
+        return s.params.count(p) ? s.params.at(p).constant() : Value{};
+    };
+    // The viewer shows the 960-pixel frame at under one screen pixel a pixel: within 1.5 pixels.
+    const Value centre = vec("local_blur_region1_center");
+    EXPECT_NEAR(centre.v[0], 250, 1.5);
+    EXPECT_NEAR(centre.v[1], 400, 1.5);
+    const Value radius = vec("local_blur_region1_radius");
+    EXPECT_NEAR(radius.v[0], 80, 1.5);
+    EXPECT_NEAR(radius.v[1], 40, 1.5);
+    const Value bottomLeft = vec("lattice_point_3_0");
+    EXPECT_GT(std::abs(bottomLeft.v[0]) + std::abs(bottomLeft.v[1]), 1) << "the point on the cast's bound moved";
+    // On the box [330, 410] - [630, 530] the top-right point rests at (630, 410): moved (30, -20).
+    const Value topRight = vec("lattice_point_0_3");
+    EXPECT_NEAR(topRight.v[0], 30, 1.5);
+    EXPECT_NEAR(topRight.v[1], -20, 1.5);
+    // The width was keyed at frame 1 (0) and dragged at frame 12: a key there.
+    ASSERT_TRUE(s.params.count("boundary_width"));
+    const ParamValue& width = s.params.at("boundary_width");
+    ASSERT_TRUE(width.animated());
+    EXPECT_DOUBLE_EQ(width.at(1).x(), 0);
+    EXPECT_NEAR(width.at(12).x(), 3, 0.3);
+
+    // The saved graph renders the shaped shadow: not the plain one (the shadow layer's colour is
+    // black: its alpha is compared).
+    const auto alphaAt12 = [&](const std::string& graph, const std::string& out) {
+        const kage_test::Outcome o = kage_test::runKage("render '" + (dir() / graph).string() + "' --frames 12 --output-dir '" + (dir() / out).string() + "'", dir());
+        EXPECT_EQ(o.code, 0) << o.err;
+        std::vector<unsigned char> alpha;
+        auto in = OIIO::ImageInput::open((dir() / out / "shadow.0012.png").string());
+        if (!in) return alpha;
+        alpha.resize(size_t(in->spec().image_pixels()));
+        in->read_image(0, 0, 3, 4, OIIO::TypeDesc::UINT8, alpha.data());
+        return alpha;
+    };
+    const std::vector<unsigned char> plain = alphaAt12("shot.kage", "plain_out"), shaped = alphaAt12("shaping.kage", "shaped_out");
+    ASSERT_FALSE(plain.empty());
+    ASSERT_EQ(plain.size(), shaped.size());
+    long differ = 0;
+    for (size_t i = 0; i < plain.size(); ++i) differ += std::abs(int(plain[i]) - int(shaped[i])) > 2;
+    EXPECT_GT(differ, 1000);
+}

@@ -73,12 +73,16 @@ void ViewApp::updateRender()
     }
     const std::string shadow = shadowNode();
     if (!shadow.empty()) w.measure = shadowSourceLink(doc_, shadow);
+    // The lattice's handles lie on the shadow's cast (the Shadow group's `project`, what its
+    // Lattice deforms) when the group has them.
+    if (!shadow.empty() && doc_.paramSpec(shadow, "lattice_point_0_0")) w.bound = shadow + "/project";
     if (!w.node.empty() && !(w == posted_)) {
         RenderRequest r;
         r.graph = doc_.snapshot();
         r.node = w.node;
         r.frame = w.frame;
         r.measure = w.measure;
+        r.bound = w.bound;
         r.revision = w.revision;
         r.proxy = w.proxy;
         r.region = w.region;
@@ -99,6 +103,10 @@ void ViewApp::updateRender()
             viewer_.textureStale = true;
         } else {
             viewer_.error = res->error;
+        }
+        if (res->image) {
+            viewer_.shadowBound = res->bound;
+            viewer_.shadowBoundFor = res->request.bound;
         }
         if (res->stats) {
             viewer_.stats = res->stats;
@@ -335,6 +343,10 @@ void ViewApp::startDrag(const ScriptAction& a)
         drag_.to = {discCentre.x + float(a.numbers[0]) * discRadius, discCentre.y + float(a.numbers[1]) * discRadius};
     } else if (control == "ground-line") {
         drag_.to = {drag_.from.x, image(0, a.numbers[0]).y};
+        next = 1;
+    } else if (control == "boundary-width") {
+        const ImVec2 tick = anchors.at("boundary-width-tick");
+        drag_.to = {tick.x + boundaryHandleOffset(a.numbers[0]), tick.y};
         next = 1;
     } else {
         drag_.to = image(a.numbers[0], a.numbers[1]);

@@ -71,7 +71,14 @@ struct ViewerState {
     std::optional<AlphaStats> nowStats;  // and at the frame shown (a tracking light follows it)
     Box2i statsFrame;
     std::string statsFor;  // the link they were measured on
+    // The selected shadow node's cast, its non-zero bound at the frame shown (the lattice lies on
+    // it), in the frame's pixels, and the node it was measured for.
+    std::optional<Box2i> shadowBound;
+    std::string shadowBoundFor;
 };
+
+// The boundary line's width handle sits this many screen pixels right of its tick.
+inline float boundaryHandleOffset(double width) { return 16.0f + 6.0f * float(width); }
 
 class ViewApp {
 public:
@@ -161,7 +168,7 @@ private:
     // The render last posted, to post again only when what is shown should change.
     struct Wanted {
         uint64_t revision = ~uint64_t(0);
-        std::string node, measure;
+        std::string node, measure, bound;
         double frame = 0;
         int proxy = 1;
         std::optional<Box2i> region;

@@ -74,6 +74,108 @@ bool handle(const char* id, ImVec2 at, float radius, ImU32 colour, ImDrawList* d
     return ImGui::IsItemActive();
 }
 
+// The paper's future work, shaped where the shadow falls (docs/shadow-extensions.md): each enabled
+// local blur ellipse, drawn, with a handle at its centre and one at its radius corner; the
+// lattice's 16 points on the shadow's cast; and the boundary line's width, a handle on a short
+// ruler under the feet. Each drag is one undo step and keys a parameter that is animated
+// (Document::setParam).
+template <class ToScreen, class ToImage>
+void drawShapingControls(ViewApp& app, const std::string& node, std::optional<glm::dvec2> foot, ToScreen toScreen, ToImage toImage, ImDrawList* dl)
+{
+    Document& doc = app.doc();
+    const ViewerState& v = app.viewer();
+    const ImGuiIO& io = ImGui::GetIO();
+    const auto has = [&](const std::string& p) { return doc.paramSpec(node, p) != nullptr; };
+    const auto vec = [&](const std::string& p) {
+        const Value x = doc.paramAt(node, p);
+        return glm::dvec2(x.v[0], x.v[1]);
+    };
+    const auto mouse = [&] { return toImage(io.MousePos); };
+
+    for (int n = 1; n <= 4; ++n) {
+        const std::string r = "local_blur_region" + std::to_string(n);
+        if (!has(r) || doc.paramAt(node, r).v[0] == 0) continue;
+        const glm::dvec2 c = vec(r + "_center"), rad = vec(r + "_radius");
+        std::vector<ImVec2> outline;
+        for (int k = 0; k < 64; ++k) {
+            const double t = 2 * M_PI * k / 64;
+            outline.push_back(toScreen(c + glm::dvec2(rad.x * std::cos(t), rad.y * std::sin(t))));
+        }
+        dl->AddPolyline(outline.data(), int(outline.size()), IM_COL32(230, 120, 255, 200), ImDrawFlags_Closed, 1.5f);
+        const std::string id = "blur-region" + std::to_string(n);
+        app.anchors[id] = toScreen(c);
+        if (handle(("##" + id).c_str(), toScreen(c), 7, IM_COL32(230, 120, 255, 255), dl, doc, "drag " + node + " local blur region " + std::to_string(n)))
+            app.tryEdit([&] {
+                const glm::dvec2 m = mouse();
+                doc.setParam(node, r + "_center", numberValue(m.x, m.y));
+            });
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("local blur region %d: drag to move it (%s_center)", n, r.c_str());
+        const ImVec2 corner = toScreen(c + rad);
+        app.anchors[id + "-radius"] = corner;
+        if (handle(("##" + id + "r").c_str(), corner, 6, IM_COL32(230, 120, 255, 255), dl, doc, "drag " + node + " local blur region " + std::to_string(n) + " radius"))
+            app.tryEdit([&] {
+                const glm::dvec2 m = mouse();
+                doc.setParam(node, r + "_radius", numberValue(std::max(1.0, std::abs(m.x - c.x)), std::max(1.0, std::abs(m.y - c.y))));
+            });
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("local blur region %d: drag to size it (%s_radius)", n, r.c_str());
+    }
+
+    // The lattice, on the cast's bound at this frame (placement bound) or its box.
+    if (has("lattice_point_0_0")) {
+        std::optional<Box2i> box;
+        if (doc.paramAt(node, "lattice_placement").s == "box") {
+            const glm::dvec2 c = vec("lattice_box_center"), sz = vec("lattice_box_size");
+            box = Box2i{int(std::floor(c.x - sz.x / 2)), int(std::floor(c.y - sz.y / 2)), int(std::ceil(c.x + sz.x / 2)), int(std::ceil(c.y + sz.y / 2))};
+        } else if (v.shadowBound && v.shadowBoundFor == node + "/project") {
+            box = v.shadowBound->grown(int(std::ceil(doc.paramAt(node, "lattice_margin").v[0])));
+        }
+        if (box && !box->empty()) {
+            ImVec2 at[4][4];
+            glm::dvec2 rest[4][4];
+            for (int i = 0; i < 4; ++i)
+                for (int j = 0; j < 4; ++j) {
+                    rest[i][j] = {box->x0 + box->width() * j / 3.0, box->y0 + box->height() * i / 3.0};
+                    at[i][j] = toScreen(rest[i][j] + vec("lattice_point_" + std::to_string(i) + "_" + std::to_string(j)));
+                }
+            for (int i = 0; i < 4; ++i)
+                for (int j = 0; j < 4; ++j) {
+                    if (j < 3) dl->AddLine(at[i][j], at[i][j + 1], IM_COL32(255, 200, 80, 120), 1);
+                    if (i < 3) dl->AddLine(at[i][j], at[i + 1][j], IM_COL32(255, 200, 80, 120), 1);
+                }
+            for (int i = 0; i < 4; ++i)
+                for (int j = 0; j < 4; ++j) {
+                    const std::string p = "lattice_point_" + std::to_string(i) + "_" + std::to_string(j);
+                    const std::string id = "lattice-" + std::to_string(i) + "-" + std::to_string(j);
+                    app.anchors[id] = at[i][j];
+                    if (handle(("##" + id).c_str(), at[i][j], 5, IM_COL32(255, 200, 80, 255), dl, doc, "drag " + node + " " + p))
+                        app.tryEdit([&] {
+                            const glm::dvec2 m = mouse() - rest[i][j];
+                            doc.setParam(node, p, numberValue(m.x, m.y));
+                        });
+                    if (ImGui::IsItemHovered()) ImGui::SetTooltip("lattice point: drag to deform the shadow (%s)", p.c_str());
+                }
+        }
+    }
+
+    // The boundary line's width: a handle 16 + 6 x width screen pixels right of a tick under the feet.
+    if (has("boundary_width") && foot) {
+        const ImVec2 f = toScreen(*foot);
+        const ImVec2 tick{f.x - 40, f.y + 30};
+        app.anchors["boundary-width-tick"] = tick;
+        const double width = doc.paramAt(node, "boundary_width").v[0];
+        const ImVec2 h{tick.x + boundaryHandleOffset(width), tick.y};
+        dl->AddLine({tick.x, tick.y - 5}, {tick.x, tick.y + 5}, IM_COL32(120, 200, 255, 220), 2);
+        dl->AddLine(tick, h, IM_COL32(120, 200, 255, 160), 1);
+        app.anchors["boundary-width"] = h;
+        if (handle("##boundary", h, 6, IM_COL32(120, 200, 255, 255), dl, doc, "drag " + node + " boundary width"))
+            app.tryEdit([&] {
+                const double w = std::max(0.0, (io.MousePos.x - tick.x - 16.0) / 6.0);
+                doc.setParam(node, "boundary_width", numberValue(std::round(w * 4) / 4));
+            });
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("boundary_width %.2f: drag right to widen the shadow's boundary line", width);
+    }
+}
+
 void drawShadowControls(ViewApp& app, const std::string& node, ImVec2 canvasPos, ImVec2 canvasSize, ImDrawList* dl)
 {
     Document& doc = app.doc();
@@ -191,6 +293,8 @@ void drawShadowControls(ViewApp& app, const std::string& node, ImVec2 canvasPos,
         const double row = std::clamp(toImage(io.MousePos).y, 0.0, H);
         app.tryEdit([&] { doc.setParam(node, "ground_row", numberValue(std::round(row * 2) / 2)); });
     }
+
+    drawShapingControls(app, node, footPoint(rig), toScreen, toImage, dl);
 }
 
 } // namespace

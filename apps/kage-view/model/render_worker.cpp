@@ -122,6 +122,14 @@ RenderResult RenderWorker::render(uint64_t id, const RenderRequest& r, bool& can
             return *src;
         };
         out.image = r.region ? eval.pullImage(resolve(r.node), r.frame, atProxy(*r.region, r.proxy)) : eval.pullImage(resolve(r.node), r.frame, 0);
+        if (!r.bound.empty()) {
+            // Through the same evaluator, at the proxy: the shadow's cast is cached from the
+            // picture (or costs what the picture did); its bound scaled back to the frame's pixels.
+            if (const int i = exec.find(r.bound); i >= 0) {
+                const Box2i b = eval.pullImage(Source{i, 0}, r.frame, 0)->nonZeroBounds();
+                if (!b.empty()) out.bound = Box2i{b.x0 * r.proxy, b.y0 * r.proxy, b.x1 * r.proxy, b.y1 * r.proxy};
+            }
+        }
         if (!r.measure.empty()) {
             const Source s = resolve(r.measure);
             int ref = 1;

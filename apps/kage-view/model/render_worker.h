@@ -47,6 +47,9 @@ struct RenderRequest {
     // The part of the picture wanted, in the frame's own pixels (view_region.h); none: all of it.
     // The image then holds that region (at the proxy: every proxy pixel it touches).
     std::optional<Box2i> region;
+    // An inner node's path ("shadow/project") whose non-zero bound at the frame comes back in
+    // RenderResult::bound, in the frame's own pixels: where the shadow's lattice lies. "" for none.
+    std::string bound;
 };
 
 struct RenderResult {
@@ -57,6 +60,8 @@ struct RenderResult {
     std::optional<AlphaStats> stats;  // of `measure`, when asked and it rendered
     std::optional<AlphaStats> nowStats;  // of `measure` at the request's frame (for tracking)
     Box2i statsFrame;
+    // The bound asked for (at the request's proxy, scaled to the frame's pixels), when it rendered.
+    std::optional<Box2i> bound;
     double seconds = 0;
 };
 

@@ -34,7 +34,8 @@ const std::map<std::string, Verb>& verbs()
         {"redo", {0, 0, false, "redo"}},
         {"enter", {1, 1, false, "enter GROUPNODE"}},
         {"leave", {0, 0, false, "leave"}},
-        {"drag", {2, 4, false, "drag light-handle X Y | ground-line ROW | shadow-tip U V | shift-handle U V [STEPS]"}},
+        {"drag", {2, 4, false, "drag light-handle X Y | ground-line ROW | shadow-tip U V | shift-handle U V | blur-regionN U V | "
+                          "blur-regionN-radius U V | lattice-R-C U V | boundary-width WIDTH [STEPS]"}},
         {"drag-link", {2, 3, false, "drag-link NODE[.OUTPUT] NODE.INPUT [STEPS]"}},
         {"mouse-drag", {4, 5, true, "mouse-drag X0 Y0 X1 Y1 [STEPS]"}},
         {"click", {2, 2, true, "click X Y"}},
@@ -56,7 +57,23 @@ const std::map<std::string, Verb>& verbs()
     return v;
 }
 
-const std::map<std::string, int> dragTargets{{"light-handle", 2}, {"ground-line", 1}, {"shadow-tip", 2}, {"shift-handle", 2}};
+// The shadow's controls a drag can take, with the coordinates each takes: the paper's four, and the
+// shaping ones (a local blur ellipse's centre and radius corner, a lattice point, the boundary
+// line's width).
+const std::map<std::string, int>& dragTargets()
+{
+    static const std::map<std::string, int> t = [] {
+        std::map<std::string, int> m{{"light-handle", 2}, {"ground-line", 1}, {"shadow-tip", 2}, {"shift-handle", 2}, {"boundary-width", 1}};
+        for (int n = 1; n <= 4; ++n) {
+            m["blur-region" + std::to_string(n)] = 2;
+            m["blur-region" + std::to_string(n) + "-radius"] = 2;
+        }
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) m["lattice-" + std::to_string(r) + "-" + std::to_string(c)] = 2;
+        return m;
+    }();
+    return t;
+}
 
 bool toNumber(const std::string& s, double& out)
 {
@@ -117,9 +134,10 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::string
             throw Error(a.where() + ": '" + a.verb + "' takes: " + v.usage);
         size_t firstNumber = v.numeric ? 0 : a.args.size();
         if (a.verb == "drag") {
-            const auto t = dragTargets.find(a.args[0]);
-            if (t == dragTargets.end())
-                throw Error(a.where() + ": drag: unknown control '" + a.args[0] + "' (light-handle, ground-line, shadow-tip, shift-handle)");
+            const auto t = dragTargets().find(a.args[0]);
+            if (t == dragTargets().end())
+                throw Error(a.where() + ": drag: unknown control '" + a.args[0] +
+                            "' (light-handle, ground-line, shadow-tip, shift-handle, blur-region1..4[-radius], lattice-R-C, boundary-width)");
             if (count - 1 != t->second && count - 1 != t->second + 1)
                 throw Error(a.where() + ": drag " + a.args[0] + " takes " + std::to_string(t->second) + " coordinates and optionally STEPS");
             firstNumber = 1;

@@ -13,7 +13,11 @@
 //   drag light-handle 0.4 0.3     # drag a control with the mouse, through the widget itself:
 //   drag ground-line 400          #   light-handle to a point of the disc (radius 1, x right,
 //   drag shadow-tip 700 460       #   y toward the viewer), ground-line to an image row,
-//   drag shift-handle 500 470     #   shadow-tip and shift-handle to an image point (u v)
+//   drag shift-handle 500 470     #   shadow-tip and shift-handle to an image point (u v);
+//   drag blur-region1 300 420     #   a local blur ellipse's centre, its radius corner
+//   drag blur-region1-radius 360 450  # (blur-regionN-radius), a lattice point (lattice-R-C) to
+//   drag lattice-0-3 700 380      #   an image point; the boundary line's width, in pixels
+//   drag boundary-width 3         #   (the handle sits 16 + 6 x width screen pixels from its tick)
 //   drag-link background preview.A  # drag in the node editor from an output port to an input
 //   mouse-drag 10 10 200 200      # a raw drag between window pixels (optionally: STEPS)
 //   click 120 40                  # a click at a window pixel
