@@ -59,3 +59,9 @@ except kage.Error as e:
 """, env={"KAGE_PLUGIN_PATH": ""})
     assert r.returncode == 0, r.stderr
     assert "Exposure" in r.stdout and "KAGE_PLUGIN_PATH" in r.stdout
+
+
+def test_a_bad_plugin_path_fails_the_import_naming_it(tmp_path):
+    r = run_python("import kage", env={"KAGE_PLUGIN_PATH": str(tmp_path / "nosuch")})
+    assert r.returncode == 1
+    assert "ImportError: KAGE_PLUGIN_PATH: " + str(tmp_path / "nosuch") + ": no such file or folder" in r.stderr, r.stderr
