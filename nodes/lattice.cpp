@@ -36,6 +36,11 @@ struct BoundsMemo {
     size_t bytes() const { return 0; }
 };
 
+// A coordinate as a whole pixel, held within Box2i::everything(): a point moved a billion pixels
+// away makes a box that large, not an overflow.
+int pixelFloor(double v) { return int(std::clamp(std::floor(v), -double(1 << 29), double(1 << 29))); }
+int pixelCeil(double v) { return int(std::clamp(std::ceil(v), -double(1 << 29), double(1 << 29))); }
+
 // The Bernstein polynomials of degree 3 at t.
 std::array<double, 4> bernstein(double t)
 {
@@ -130,8 +135,8 @@ private:
     {
         if (ctx.get(placement_) == Placement::Box) {
             const Vec2 c = ctx.get(boxCenter_), s = ctx.get(boxSize_);
-            return Box2i{int(std::floor(c[0] - s[0] / 2)), int(std::floor(c[1] - s[1] / 2)), int(std::ceil(c[0] + s[0] / 2)),
-                         int(std::ceil(c[1] + s[1] / 2))};
+            return Box2i{pixelFloor(c[0] - std::abs(s[0]) / 2), pixelFloor(c[1] - std::abs(s[1]) / 2), pixelCeil(c[0] + std::abs(s[0]) / 2),
+                         pixelCeil(c[1] + std::abs(s[1]) / 2)};
         }
         const int from = ctx.connected(1) ? 1 : 0;
         const Hash key = Hasher().append("LatticeBounds").append(ctx.inputHash(from)).finish();
@@ -186,7 +191,7 @@ public:
         {
             double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
             for (const Vec2& p : dest_) x0 = std::min(x0, p[0]), y0 = std::min(y0, p[1]), x1 = std::max(x1, p[0]), y1 = std::max(y1, p[1]);
-            return {int(std::floor(x0)), int(std::floor(y0)), int(std::ceil(x1)), int(std::ceil(y1))};
+            return {pixelFloor(x0), pixelFloor(y0), pixelCeil(x1), pixelCeil(y1)};
         }
 
         // A moved cell's half: its corners after the warp (d) and before (s), and the rows it spans.
@@ -200,8 +205,8 @@ public:
             void drawRow(int y, const Image& in, Image& out) const
             {
                 const Box2i win = out.dataWindow();
-                const int x0 = std::max(win.x0, int(std::floor(std::min({d[0][0], d[1][0], d[2][0]}))));
-                const int x1 = std::min(win.x1, int(std::ceil(std::max({d[0][0], d[1][0], d[2][0]}))) + 1);
+                const int x0 = std::max(win.x0, pixelFloor(std::min({d[0][0], d[1][0], d[2][0]})));
+                const int x1 = std::min(win.x1, pixelCeil(std::max({d[0][0], d[1][0], d[2][0]})) + 1);
                 constexpr double eps = -1e-9;  // a centre on an edge shared by two triangles is drawn (the same value) by both
                 const double py = y + 0.5;
                 for (int x = x0; x < x1; ++x) {
@@ -234,8 +239,8 @@ public:
                         const auto& d = tri.d;
                         tri.area = (d[1][0] - d[0][0]) * (d[2][1] - d[0][1]) - (d[2][0] - d[0][0]) * (d[1][1] - d[0][1]);
                         if (std::abs(tri.area) < 1e-12) continue;
-                        tri.y0 = int(std::floor(std::min({d[0][1], d[1][1], d[2][1]})));
-                        tri.y1 = int(std::ceil(std::max({d[0][1], d[1][1], d[2][1]}))) + 1;
+                        tri.y0 = pixelFloor(std::min({d[0][1], d[1][1], d[2][1]}));
+                        tri.y1 = pixelCeil(std::max({d[0][1], d[1][1], d[2][1]})) + 1;
                         out.push_back(tri);
                     }
             return out;

@@ -187,3 +187,11 @@ TEST(Lattice, AtAProxyItIsTheFullRenderBoxFiltered)
     EXPECT_LT(worst, 0.06);
     std::printf("lattice at proxy 2 against the full render box-filtered: max %.5f\n", worst);
 }
+
+TEST(Lattice, APointMovedFarAwayIsAWarpNotAnOverflow)
+{
+    NodeHarness n("Lattice");
+    n.input("in", drawing()).set("point_0_3", "[1e12, -1e12]").set("placement", "box").set("box_size", "[1e15, 1e15]");
+    const ImagePtr out = n.evaluate();  // the frame: whatever the lattice does, no more is computed
+    EXPECT_TRUE(Box2i({0, 0, W, H}).contains(out->dataWindow()));
+}
