@@ -1,8 +1,8 @@
 // LocalBlur: a Gaussian blur whose sigma varies over the image (the paper's "local blurring", its
 // future work; docs/shadow-extensions.md, "Local blur"). The sigma at a pixel is `sigma`, times the
 // alpha of the optional `map` input where it is connected, then blended, region by region, toward
-// each enabled ellipse's own sigma: fully inside it, fading to nothing over `falloff` pixels beyond
-// it. So a shadow can be soft at the head and crisp under the feet, or softened only where it
+// each enabled region's own sigma (an ellipse, or a polygon of up to 16 corners): fully inside it,
+// fading to nothing over `falloff` pixels beyond it. So a shadow can be soft at the head and crisp under the feet, or softened only where it
 // crosses a prop.
 //
 // How: the image is blurred at a ladder of sigmas (the largest the parameters allow, and each
@@ -21,6 +21,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
 
 namespace kage {
 namespace {
@@ -34,10 +38,50 @@ const double rungRatio = std::pow(2.0, 0.25);
 // ladder ends at 0 (the image itself) there.
 constexpr double smallestRung = 0.3;
 
+enum class Outline { Ellipse, Polygon };
+constexpr int maxCorners = 16;
+
 struct Region {
     Param<bool> enabled;
+    Param<Outline> shape;
     Param<Vec2> center, radius;
+    Param<std::string> points;
     Param<double> sigma, falloff;
+};
+
+// Where a region sets its sigma: 1 inside it, falling by a smoothstep to 0 `falloff` pixels
+// outside (an ellipse's falloff measured along its smaller radius).
+struct RegionShape {
+    Outline outline = Outline::Ellipse;
+    double cx = 0, cy = 0, rx = 1, ry = 1;
+    std::vector<Vec2> corners;
+    double sigma = 0, falloff = 0;
+
+    double weight(double x, double y) const
+    {
+        double outside;  // how far outside, in falloffs
+        if (outline == Outline::Ellipse) {
+            const double dx = (x - cx) / rx, dy = (y - cy) / ry;
+            const double d = std::sqrt(dx * dx + dy * dy);
+            const double soft = falloff / std::min(rx, ry);
+            outside = d <= 1 ? 0 : soft > 0 ? (d - 1) / soft : 1;
+        } else {
+            // The distance to the nearest edge, and the crossing rule for inside.
+            double best = 1e300;
+            bool in = false;
+            for (size_t i = 0, j = corners.size() - 1; i < corners.size(); j = i++) {
+                const Vec2 &a = corners[j], &b = corners[i];
+                const double ex = b[0] - a[0], ey = b[1] - a[1];
+                const double len = ex * ex + ey * ey;
+                const double t = len > 0 ? std::clamp(((x - a[0]) * ex + (y - a[1]) * ey) / len, 0.0, 1.0) : 0;
+                best = std::min(best, std::hypot(x - a[0] - t * ex, y - a[1] - t * ey));
+                if ((a[1] > y) != (b[1] > y) && x < a[0] + (y - a[1]) / (b[1] - a[1]) * ex) in = !in;
+            }
+            outside = in ? 0 : falloff > 0 ? best / falloff : 1;
+        }
+        const double t = std::min(outside, 1.0);
+        return 1 - t * t * (3 - 2 * t);
+    }
 };
 
 class LocalBlur final : public NodeType {
@@ -46,7 +90,7 @@ class LocalBlur final : public NodeType {
     std::array<Region, regionCount> regions_;
 
 public:
-    LocalBlur() : NodeType("LocalBlur", 1, "A Gaussian blur whose sigma varies over the image: from a map's alpha, and ellipses with their own sigma and a soft edge.")
+    LocalBlur() : NodeType("LocalBlur", 1, "A Gaussian blur whose sigma varies over the image: from a map's alpha, and ellipses or polygons with their own sigma and a soft edge.")
     {
         addInput({"in", imagePort, false, "the image to blur"});
         addInput({"map", imagePort, true, "where connected, its alpha scales sigma pixel by pixel (0: sharp, 1: sigma)"});
@@ -54,12 +98,16 @@ public:
         for (int i = 0; i < regionCount; ++i) {
             const std::string n = "region" + std::to_string(i + 1);
             Region& r = regions_[size_t(i)];
-            r.enabled = add("local blur", boolParam(n, false, "whether ellipse " + std::to_string(i + 1) + " sets its own sigma"));
+            r.enabled = add("local blur", boolParam(n, false, "whether region " + std::to_string(i + 1) + " sets its own sigma"));
+            r.shape = add("local blur", enumParam(n + "_shape", {"ellipse", "polygon"}, Outline::Ellipse,
+                                                  "the region's outline: an ellipse (center, radius) or a polygon (points)"));
             r.center = add("local blur", inPixels(vec2Param(n + "_center", {0, 0}, "the ellipse's centre, in the frame's pixels")));
             r.radius = add("local blur", inPixels(vec2Param(n + "_radius", {100, 100}, "the ellipse's radii in x and y, in pixels")));
-            r.sigma = add("local blur", inPixels(floatParam(n + "_sigma", 0, 0, 1000, "the sigma inside the ellipse, in pixels")));
+            r.points = add("local blur", stringParam(n + "_points", "",
+                                                     "the polygon's corners in the frame's pixels, in order: x,y x,y x,y ... (3 to 16 corners)"));
+            r.sigma = add("local blur", inPixels(floatParam(n + "_sigma", 0, 0, 1000, "the sigma inside the region, in pixels")));
             r.falloff = add("local blur", inPixels(floatParam(n + "_falloff", 20, 0, 10000,
-                                                               "pixels beyond the ellipse (along its smaller radius) over which its sigma fades into the one around it")));
+                                                               "pixels beyond the region (an ellipse's along its smaller radius) over which its sigma fades into the one around it")));
         }
     }
 
@@ -84,8 +132,10 @@ public:
                 h.append("off");
                 continue;
             }
-            const Vec2 c = ctx.get(r.center), rad = ctx.get(r.radius);
-            h.append(c[0]).append(c[1]).append(rad[0]).append(rad[1]).append(ctx.get(r.sigma)).append(ctx.get(r.falloff));
+            const RegionShape shape = regionShape(ctx, r);
+            h.append(int(shape.outline)).append(shape.sigma).append(shape.falloff);
+            if (shape.outline == Outline::Ellipse) h.append(shape.cx).append(shape.cy).append(shape.rx).append(shape.ry);
+            for (const Vec2& c : shape.corners) h.append(c[0]).append(c[1]);
         }
     }
 
@@ -146,34 +196,54 @@ public:
     }
 
 private:
+    // A region's outline at this frame, in the pixels of the images (a polygon's corners, written
+    // in the frame's pixels, divided by the proxy factor as the other lengths are).
+    RegionShape regionShape(const Context& ctx, const Region& r) const
+    {
+        RegionShape s;
+        s.outline = ctx.get(r.shape);
+        s.sigma = ctx.get(r.sigma);
+        s.falloff = ctx.get(r.falloff);
+        if (s.outline == Outline::Ellipse) {
+            const Vec2 c = ctx.get(r.center), rad = ctx.get(r.radius);
+            s.cx = c[0], s.cy = c[1], s.rx = std::max(std::abs(rad[0]), 1e-3), s.ry = std::max(std::abs(rad[1]), 1e-3);
+            return s;
+        }
+        const std::string text = ctx.get(r.points);
+        const std::string name = ctx.type().params()[size_t(r.points.index())].name;
+        std::string spaced = text;
+        std::replace(spaced.begin(), spaced.end(), ',', ' ');
+        std::istringstream in(spaced);
+        std::vector<double> v;
+        std::string word;
+        while (in >> word) {
+            char* end = nullptr;
+            const double x = std::strtod(word.c_str(), &end);
+            if (end == word.c_str() || *end != 0 || !std::isfinite(x) || std::abs(x) > 1e9)
+                ctx.fail("parameter '" + name + "': '" + word + "' is not a coordinate (the corners are written x,y x,y x,y ...)");
+            v.push_back(x / ctx.proxy());
+        }
+        if (v.size() % 2 != 0 || v.size() < 6 || v.size() > 2 * maxCorners)
+            ctx.fail("parameter '" + name + "': '" + text + "' holds " + std::to_string(v.size()) +
+                     " numbers: a polygon is 3 to 16 corners, each x,y (\"x,y x,y x,y\")");
+        for (size_t i = 0; i < v.size(); i += 2) s.corners.push_back({v[i], v[i + 1]});
+        return s;
+    }
+
     // The sigma at every pixel of `win`, row by row.
     PooledVector<double> sigmaField(const Context& ctx, const Box2i& win) const
     {
         PooledVector<double> field(size_t(win.area()));
         const double base = ctx.get(sigma_);
         ImagePtr map = ctx.connected(1) ? ctx.inputImage(1) : nullptr;
-        struct Ellipse {
-            double cx, cy, rx, ry, sigma, softness;
-        };
-        std::vector<Ellipse> ellipses;
-        for (const Region& r : regions_) {
-            if (!ctx.get(r.enabled)) continue;
-            const Vec2 c = ctx.get(r.center), rad = ctx.get(r.radius);
-            const double rx = std::max(rad[0], 1e-3), ry = std::max(rad[1], 1e-3);
-            // The falloff as a distance in the ellipse's normalised radius.
-            ellipses.push_back({c[0], c[1], rx, ry, ctx.get(r.sigma), ctx.get(r.falloff) / std::min(rx, ry)});
-        }
+        std::vector<RegionShape> shapes;
+        for (const Region& r : regions_)
+            if (ctx.get(r.enabled)) shapes.push_back(regionShape(ctx, r));
         kage::parallelFor(win.y0, win.y1, [&](int y) {
             double* f = field.data() + size_t(y - win.y0) * size_t(win.width());
             for (int x = win.x0; x < win.x1; ++x) {
                 double s = map ? base * std::clamp(double(map->at(x, y, 3)), 0.0, 1.0) : base;
-                for (const Ellipse& e : ellipses) {
-                    const double dx = (x + 0.5 - e.cx) / e.rx, dy = (y + 0.5 - e.cy) / e.ry;
-                    const double d = std::sqrt(dx * dx + dy * dy);
-                    double t = d <= 1 ? 0 : e.softness > 0 ? std::min((d - 1) / e.softness, 1.0) : 1;
-                    const double inside = 1 - t * t * (3 - 2 * t);  // smoothstep from the edge out
-                    s += inside * (e.sigma - s);
-                }
+                for (const RegionShape& e : shapes) s += e.weight(x + 0.5, y + 0.5) * (e.sigma - s);
                 f[x - win.x0] = s;
             }
         });

@@ -183,3 +183,61 @@ TEST(LocalBlur, AtAProxyItIsTheFullRenderBoxFiltered)
     EXPECT_LT(worst, 0.03);
     std::printf("local blur at proxy 2 against the full render box-filtered: max %.5f\n", worst);
 }
+
+TEST(LocalBlur, APolygonSetsItsOwnSigmaInsideAndFadesOverItsFalloff)
+{
+    // A triangle crisp inside a 4-pixel blur, fading over 5 pixels.
+    NodeHarness n("LocalBlur");
+    n.input("in", drawing()).set("sigma", 4.0).set("region2", "true").set("region2_shape", "polygon");
+    n.set("region2_points", "20,10 70,14 40,50").set("region2_sigma", 0.0).set("region2_falloff", 5.0);
+    NodeHarness blur("Blur");
+    blur.input("in", drawing()).set("sigma", 4.0);
+    const ImagePtr out = n.evaluate(), blurred = blur.evaluate();
+    const Image in = drawing();
+    // Inside (barycentric test) and beyond the falloff (distance to the edges, written out).
+    const auto edgeDistance = [](double x, double y) {
+        const double p[3][2] = {{20, 10}, {70, 14}, {40, 50}};
+        double best = 1e9;
+        for (int i = 0; i < 3; ++i) {
+            const double* a = p[i];
+            const double* b = p[(i + 1) % 3];
+            const double ex = b[0] - a[0], ey = b[1] - a[1];
+            const double t = std::clamp(((x - a[0]) * ex + (y - a[1]) * ey) / (ex * ex + ey * ey), 0.0, 1.0);
+            best = std::min(best, std::hypot(x - a[0] - t * ex, y - a[1] - t * ey));
+        }
+        return best;
+    };
+    const auto inside = [](double x, double y) {
+        const auto side = [&](double ax, double ay, double bx, double by) { return (bx - ax) * (y - ay) - (by - ay) * (x - ax); };
+        const double s1 = side(20, 10, 70, 14), s2 = side(70, 14, 40, 50), s3 = side(40, 50, 20, 10);
+        return (s1 > 0 && s2 > 0 && s3 > 0) || (s1 < 0 && s2 < 0 && s3 < 0);
+    };
+    int in_ = 0, out_ = 0;
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            const double px = x + 0.5, py = y + 0.5;
+            for (int c = 0; c < 4; ++c) {
+                if (inside(px, py) && edgeDistance(px, py) > 1e-6) {
+                    ASSERT_EQ(out->at(x, y, c), in.at(x, y, c)) << x << ", " << y;
+                    ++in_;
+                } else if (!inside(px, py) && edgeDistance(px, py) > 5 + 1e-6) {
+                    ASSERT_EQ(out->at(x, y, c), blurred->at(x, y, c)) << x << ", " << y;
+                    ++out_;
+                }
+            }
+        }
+    EXPECT_GT(in_, 2000);
+    EXPECT_GT(out_, 10000);
+}
+
+TEST(LocalBlur, ABadPolygonNamesItsParameter)
+{
+    NodeHarness n("LocalBlur");
+    n.input("in", drawing()).set("sigma", 2.0).set("region1", "true").set("region1_shape", "polygon");
+    n.set("region1_points", "1,2 3,4");
+    EXPECT_NE(errorMessage([&] { n.evaluate(); }).find("parameter 'region1_points': '1,2 3,4' holds 4 numbers: a polygon is 3 to 16 corners"),
+              std::string::npos)
+        << errorMessage([&] { n.evaluate(); });
+    n.set("region1_points", "1,2 3,x 5,6");
+    EXPECT_NE(errorMessage([&] { n.evaluate(); }).find("'x' is not a coordinate"), std::string::npos);
+}

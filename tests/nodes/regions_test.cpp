@@ -84,7 +84,7 @@ const std::map<std::string, Setup>& setups()
         {"Erode", {{{"size", "2.5"}}, {"in"}}},
         {"EdgeBlur", {{{"size", "2"}, {"edge_width", "3"}, {"falloff", "2"}}, {"in"}}},
         {"Lattice", {{{"point_0_3", "[6, -4]"}, {"point_2_1", "[-3, 2]"}, {"margin", "3"}}, {"in"}}},
-        {"LocalBlur", {{{"sigma", "3"}, {"region1", "true"}, {"region1_center", "[30, 22]"}, {"region1_radius", "[10, 8]"}, {"region1_falloff", "5"}}, {"in"}}},
+        {"LocalBlur", {{{"sigma", "3"}, {"region1", "true"}, {"region1_center", "[30, 22]"}, {"region1_radius", "[10, 8]"}, {"region1_falloff", "5"}, {"region2", "true"}, {"region2_shape", "polygon"}, {"region2_points", "40,4 60,10 50,30"}, {"region2_sigma", "1"}}, {"in"}}},
         {"Merge", {{{"operation", "atop"}, {"mix", "0.8"}}, {"A", "mask"}}},
         {"Multiplane", {{{"pan", "[5.5, -3]"}, {"zoom", "1.1"}, {"camera_distance", "300"}, {"distance_1", "150"}, {"width", "64"}, {"height", "48"}, {"filter", "lanczos3"}}, {"layer0", "layer1"}}},
         {"Reformat", {{{"format", "custom"}, {"width", "40"}, {"height", "36"}, {"resize", "fit"}, {"filter", "lanczos3"}}, {"in"}}},

@@ -343,7 +343,10 @@ TEST_F(ViewerGui, ShapingTheShadowWithLocalBlurLatticeAndBoundaryHandles)
                            "drag boundary-width 3\nwait-render\n"
                            "set shadow.lattice_placement box\nset shadow.lattice_box_center [480, 470]\n"
                            "set shadow.lattice_box_size [300, 120]\nwait-render\n"
-                           "drag lattice-0-3 660 390\nwait-render\n");
+                           "drag lattice-0-3 660 390\nwait-render\n"
+                           "set shadow.local_blur_region2 true\nset shadow.local_blur_region2_shape polygon\n"
+                           "set shadow.local_blur_region2_points \"500,440 600,440 560,500\"\nwait-render\n"
+                           "drag blur-region2-point-1 620 430\nwait-render\n");
     ASSERT_EQ(r.code, 0) << r.err;
     const Graph g = loadGraph((dir() / "shaping.kage").string(), Registry::global());
     const NodeDesc& s = shadowIn(g);
@@ -364,6 +367,15 @@ TEST_F(ViewerGui, ShapingTheShadowWithLocalBlurLatticeAndBoundaryHandles)
     const Value topRight = vec("lattice_point_0_3");
     EXPECT_NEAR(topRight.v[0], 30, 1.5);
     EXPECT_NEAR(topRight.v[1], -20, 1.5);
+    // The polygon's second corner dragged from (600, 440) to (620, 430); the others stay.
+    ASSERT_TRUE(s.params.count("local_blur_region2_points"));
+    double x0, y0, x1, y1, x2, y2;
+    ASSERT_EQ(std::sscanf(s.params.at("local_blur_region2_points").constant().s.c_str(), "%lf,%lf %lf,%lf %lf,%lf", &x0, &y0, &x1, &y1, &x2, &y2), 6)
+        << s.params.at("local_blur_region2_points").constant().s;
+    EXPECT_EQ(x0, 500);
+    EXPECT_EQ(y2, 500);
+    EXPECT_NEAR(x1, 620, 1.5);
+    EXPECT_NEAR(y1, 430, 1.5);
     // The width was keyed at frame 1 (0) and dragged at frame 12: a key there.
     ASSERT_TRUE(s.params.count("boundary_width"));
     const ParamValue& width = s.params.at("boundary_width");

@@ -12,6 +12,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
 
 namespace kage::view {
 
@@ -74,8 +77,36 @@ bool handle(const char* id, ImVec2 at, float radius, ImU32 colour, ImDrawList* d
     return ImGui::IsItemActive();
 }
 
+// A local blur polygon's corners as LocalBlur reads them ("x,y x,y ..."); none when malformed
+// (the node says why in the render's error).
+std::vector<glm::dvec2> polygonCorners(const std::string& text)
+{
+    std::string spaced = text;
+    std::replace(spaced.begin(), spaced.end(), ',', ' ');
+    std::istringstream in(spaced);
+    std::vector<double> v;
+    double x;
+    while (in >> x) v.push_back(x);
+    if (!in.eof() || v.size() % 2 != 0) return {};
+    std::vector<glm::dvec2> out;
+    for (size_t i = 0; i + 1 < v.size(); i += 2) out.push_back({v[i], v[i + 1]});
+    return out;
+}
+
+std::string polygonText(const std::vector<glm::dvec2>& corners)
+{
+    std::string s;
+    char buf[64];
+    for (const auto& c : corners) {
+        std::snprintf(buf, sizeof buf, "%s%.1f,%.1f", s.empty() ? "" : " ", c.x, c.y);
+        s += buf;
+    }
+    return s;
+}
+
 // The paper's future work, shaped where the shadow falls (docs/shadow-extensions.md): each enabled
-// local blur ellipse, drawn, with a handle at its centre and one at its radius corner; the
+// local blur ellipse, drawn, with a handle at its centre and one at its radius corner (a polygon:
+// one at each corner, and its centroid's, which moves it whole); the
 // lattice's 16 points on the shadow's cast; and the boundary line's width, a handle on a short
 // ruler under the feet. Each drag is one undo step and keys a parameter that is animated
 // (Document::setParam).
@@ -95,6 +126,42 @@ void drawShapingControls(ViewApp& app, const std::string& node, std::optional<gl
     for (int n = 1; n <= 4; ++n) {
         const std::string r = "local_blur_region" + std::to_string(n);
         if (!has(r) || doc.paramAt(node, r).v[0] == 0) continue;
+        const std::string id = "blur-region" + std::to_string(n);
+        const std::string label = "drag " + node + " local blur region " + std::to_string(n);
+        if (doc.paramAt(node, r + "_shape").s == "polygon") {
+            // The corners, each its own handle, and the centroid, which moves them all.
+            std::vector<glm::dvec2> corners = polygonCorners(doc.paramAt(node, r + "_points").s);
+            if (corners.size() < 3) continue;
+            std::vector<ImVec2> outline;
+            glm::dvec2 centroid(0);
+            for (const auto& c : corners) outline.push_back(toScreen(c)), centroid += c / double(corners.size());
+            dl->AddPolyline(outline.data(), int(outline.size()), IM_COL32(230, 120, 255, 200), ImDrawFlags_Closed, 1.5f);
+            const auto write = [&](const std::vector<glm::dvec2>& pts) {
+                Value v;
+                v.s = polygonText(pts);
+                doc.setParam(node, r + "_points", v);
+            };
+            app.anchors[id] = toScreen(centroid);
+            if (handle(("##" + id).c_str(), toScreen(centroid), 7, IM_COL32(230, 120, 255, 255), dl, doc, label))
+                app.tryEdit([&] {
+                    const glm::dvec2 d = mouse() - centroid;
+                    std::vector<glm::dvec2> moved = corners;
+                    for (auto& c : moved) c += d;
+                    write(moved);
+                });
+            if (ImGui::IsItemHovered()) ImGui::SetTooltip("local blur region %d: drag to move the polygon (%s_points)", n, r.c_str());
+            for (size_t k = 0; k < corners.size(); ++k) {
+                const std::string cid = id + "-point-" + std::to_string(k);
+                app.anchors[cid] = toScreen(corners[k]);
+                if (handle(("##" + cid).c_str(), toScreen(corners[k]), 5, IM_COL32(230, 120, 255, 255), dl, doc, label + " corner"))
+                    app.tryEdit([&] {
+                        std::vector<glm::dvec2> moved = corners;
+                        moved[k] = mouse();
+                        write(moved);
+                    });
+            }
+            continue;
+        }
         const glm::dvec2 c = vec(r + "_center"), rad = vec(r + "_radius");
         std::vector<ImVec2> outline;
         for (int k = 0; k < 64; ++k) {
@@ -102,9 +169,8 @@ void drawShapingControls(ViewApp& app, const std::string& node, std::optional<gl
             outline.push_back(toScreen(c + glm::dvec2(rad.x * std::cos(t), rad.y * std::sin(t))));
         }
         dl->AddPolyline(outline.data(), int(outline.size()), IM_COL32(230, 120, 255, 200), ImDrawFlags_Closed, 1.5f);
-        const std::string id = "blur-region" + std::to_string(n);
         app.anchors[id] = toScreen(c);
-        if (handle(("##" + id).c_str(), toScreen(c), 7, IM_COL32(230, 120, 255, 255), dl, doc, "drag " + node + " local blur region " + std::to_string(n)))
+        if (handle(("##" + id).c_str(), toScreen(c), 7, IM_COL32(230, 120, 255, 255), dl, doc, label))
             app.tryEdit([&] {
                 const glm::dvec2 m = mouse();
                 doc.setParam(node, r + "_center", numberValue(m.x, m.y));
@@ -112,7 +178,7 @@ void drawShapingControls(ViewApp& app, const std::string& node, std::optional<gl
         if (ImGui::IsItemHovered()) ImGui::SetTooltip("local blur region %d: drag to move it (%s_center)", n, r.c_str());
         const ImVec2 corner = toScreen(c + rad);
         app.anchors[id + "-radius"] = corner;
-        if (handle(("##" + id + "r").c_str(), corner, 6, IM_COL32(230, 120, 255, 255), dl, doc, "drag " + node + " local blur region " + std::to_string(n) + " radius"))
+        if (handle(("##" + id + "r").c_str(), corner, 6, IM_COL32(230, 120, 255, 255), dl, doc, label + " radius"))
             app.tryEdit([&] {
                 const glm::dvec2 m = mouse();
                 doc.setParam(node, r + "_radius", numberValue(std::max(1.0, std::abs(m.x - c.x)), std::max(1.0, std::abs(m.y - c.y))));

@@ -67,6 +67,7 @@ const std::map<std::string, int>& dragTargets()
         for (int n = 1; n <= 4; ++n) {
             m["blur-region" + std::to_string(n)] = 2;
             m["blur-region" + std::to_string(n) + "-radius"] = 2;
+            for (int k = 0; k < 16; ++k) m["blur-region" + std::to_string(n) + "-point-" + std::to_string(k)] = 2;
         }
         for (int r = 0; r < 4; ++r)
             for (int c = 0; c < 4; ++c) m["lattice-" + std::to_string(r) + "-" + std::to_string(c)] = 2;
@@ -137,7 +138,7 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::string
             const auto t = dragTargets().find(a.args[0]);
             if (t == dragTargets().end())
                 throw Error(a.where() + ": drag: unknown control '" + a.args[0] +
-                            "' (light-handle, ground-line, shadow-tip, shift-handle, blur-region1..4[-radius], lattice-R-C, boundary-width)");
+                            "' (light-handle, ground-line, shadow-tip, shift-handle, blur-region1..4[-radius|-point-K], lattice-R-C, boundary-width)");
             if (count - 1 != t->second && count - 1 != t->second + 1)
                 throw Error(a.where() + ": drag " + a.args[0] + " takes " + std::to_string(t->second) + " coordinates and optionally STEPS");
             firstNumber = 1;
