@@ -1,10 +1,10 @@
-// Lattice: an image warped by a 4 x 4 lattice of points laid over a box (the paper's
+// Lattice: an image warped by a lattice of points (4 x 4, up to 6 x 6: `size`) laid over a box (the paper's
 // "deformation", its future work; docs/shadow-extensions.md, "Deformation"). The box is the input's
 // own bound at each frame (the non-zero pixels, grown by `margin`; or the `bound` input's), so a
 // lattice set on one frame stays on the shadow as it moves; or a box given in the frame's pixels. Each point is moved by its
 // own keyable offset; the warp is the cubic Bezier free-form deformation of those offsets
 // (Sederberg and Parry's FFD): a point (u, v) of the box moves by sum B_i(v) B_j(u) offset_ij,
-// Bernstein polynomials of degree 3, which is smooth, moves the box's corners with their points and
+// Bernstein polynomials of degree size - 1, which is smooth, moves the box's corners with their points and
 // is the identity when no point moves (the node then passes its input through).
 //
 // Rendering maps each output pixel back to the input: the box is cut into 32 x 32 cells, each
@@ -26,7 +26,7 @@
 namespace kage {
 namespace {
 
-constexpr int latticePoints = 4;  // a 4 x 4 lattice: 16 points
+constexpr int maxPoints = 6;  // up to a 6 x 6 lattice (`size`), 4 x 4 by default
 constexpr int cells = 32;         // the mesh the warp is drawn with, per side
 
 enum class Placement { Bound, Box };
@@ -41,11 +41,17 @@ struct BoundsMemo {
 int pixelFloor(double v) { return int(std::clamp(std::floor(v), -double(1 << 29), double(1 << 29))); }
 int pixelCeil(double v) { return int(std::clamp(std::ceil(v), -double(1 << 29), double(1 << 29))); }
 
-// The Bernstein polynomials of degree 3 at t.
-std::array<double, 4> bernstein(double t)
+// The Bernstein polynomials of degree n - 1 at t (n points a side).
+std::array<double, maxPoints> bernstein(int n, double t)
 {
-    const double s = 1 - t;
-    return {s * s * s, 3 * s * s * t, 3 * s * t * t, t * t * t};
+    std::array<double, maxPoints> b{};
+    const int d = n - 1;
+    double choose = 1;  // d over k
+    for (int k = 0; k <= d; ++k) {
+        b[size_t(k)] = choose * std::pow(t, k) * std::pow(1 - t, d - k);
+        choose = choose * (d - k) / (k + 1);
+    }
+    return b;
 }
 
 class Lattice final : public NodeType {
@@ -55,29 +61,32 @@ class Lattice final : public NodeType {
     const Param<double> margin_ = add("deformation", inPixels(floatParam("margin", 8, 0, 10000, "pixels the input's bound is grown by (placement bound)")));
     const Param<Vec2> boxCenter_ = add("deformation", inPixels(vec2Param("box_center", {0, 0}, "the box's centre, in the frame's pixels (placement box)")));
     const Param<Vec2> boxSize_ = add("deformation", inPixels(vec2Param("box_size", {100, 100}, "the box's width and height, in pixels (placement box)")));
-    std::array<Param<Vec2>, latticePoints * latticePoints> points_;
+    const Param<int> size_ = add("deformation", intParam("size", 4, 2, maxPoints, "points a side: 4 (the default) to 6 for a finer lattice, 2 for a bilinear one"));
+    std::array<Param<Vec2>, maxPoints * maxPoints> points_;
 
 public:
-    Lattice() : NodeType("Lattice", 1, "Warps an image by a 4 x 4 lattice of points over its bound (or a box): each point moved by its own offset, a smooth free-form deformation.")
+    Lattice() : NodeType("Lattice", 1, "Warps an image by a lattice of points (4 x 4, up to 6 x 6) over its bound (or a box): each point moved by its own offset, a smooth free-form deformation.")
     {
         addInput({"in", imagePort, false, "the image to warp"});
         addInput({"bound", imagePort, true, "where connected (placement bound), the lattice lies on this image's bound instead of the input's: "
                                             "two layers warped as one (the Shadow group's light, on its shadow)"});
         addOutput({"out", imagePort, false, "the warped image"});
-        for (int i = 0; i < latticePoints; ++i)
-            for (int j = 0; j < latticePoints; ++j)
-                points_[size_t(i * latticePoints + j)] =
+        for (int i = 0; i < maxPoints; ++i)
+            for (int j = 0; j < maxPoints; ++j)
+                points_[size_t(i * maxPoints + j)] =
                     add("deformation", inPixels(vec2Param("point_" + std::to_string(i) + "_" + std::to_string(j), {0, 0},
                                                           "the offset in pixels of the lattice's point in row " + std::to_string(i) + " (0 the top) and column " +
-                                                              std::to_string(j) + " (0 the left)")));
+                                                              std::to_string(j) + " (0 the left), while both are below size")));
     }
 
     std::optional<int> passThrough(const Context& ctx) const override
     {
-        for (const auto& p : points_) {
-            const Vec2 o = ctx.get(p);
-            if (o[0] != 0 || o[1] != 0) return std::nullopt;
-        }
+        const int n = ctx.get(size_);
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j) {
+                const Vec2 o = ctx.get(points_[size_t(i * maxPoints + j)]);
+                if (o[0] != 0 || o[1] != 0) return std::nullopt;
+            }
         return 0;
     }
 
@@ -86,7 +95,13 @@ public:
     {
         const Box2i b = box(ctx);
         h.append(name()).append(version()).append(output).append(b.x0).append(b.y0).append(b.x1).append(b.y1);
-        for (const auto& p : points_) h.append(ctx.get(p)[0]).append(ctx.get(p)[1]);
+        const int n = ctx.get(size_);
+        h.append(n);
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j) {
+                const Vec2 o = ctx.get(points_[size_t(i * maxPoints + j)]);
+                h.append(o[0]).append(o[1]);
+            }
         h.append(ctx.inputHash(0));
     }
 
@@ -157,6 +172,7 @@ public:
     public:
         Warp(const Lattice& node, const Context& ctx, const Box2i& box) : box_(box)
         {
+            n_ = ctx.get(node.size_);
             for (size_t k = 0; k < offsets_.size(); ++k) offsets_[k] = ctx.get(node.points_[k]);
             for (int j = 0; j <= cells; ++j)
                 for (int i = 0; i <= cells; ++i) {
@@ -175,13 +191,13 @@ public:
         // The offset at (u, v) of the box, both 0 to 1.
         Vec2 displacement(double u, double v) const
         {
-            const auto bu = bernstein(u), bv = bernstein(v);
+            const auto bu = bernstein(n_, u), bv = bernstein(n_, v);
             Vec2 d{0, 0};
-            for (int r = 0; r < latticePoints; ++r)
-                for (int c = 0; c < latticePoints; ++c) {
+            for (int r = 0; r < n_; ++r)
+                for (int c = 0; c < n_; ++c) {
                     const double w = bv[size_t(r)] * bu[size_t(c)];
-                    d[0] += w * offsets_[size_t(r * latticePoints + c)][0];
-                    d[1] += w * offsets_[size_t(r * latticePoints + c)][1];
+                    d[0] += w * offsets_[size_t(r * maxPoints + c)][0];
+                    d[1] += w * offsets_[size_t(r * maxPoints + c)][1];
                 }
             return d;
         }
@@ -261,7 +277,8 @@ public:
 
     private:
         Box2i box_;
-        std::array<Vec2, latticePoints * latticePoints> offsets_;
+        int n_ = 4;
+        std::array<Vec2, maxPoints * maxPoints> offsets_;
         std::array<Vec2, (cells + 1) * (cells + 1)> dest_;
     };
 };

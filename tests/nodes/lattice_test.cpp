@@ -4,6 +4,8 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <vector>
 
 using namespace kage;
 using namespace kage::testing;
@@ -26,24 +28,28 @@ Image drawing(int dx = 0, int dy = 0)
     return img;
 }
 
-std::array<double, 4> bernstein(double t)
+// Degree n - 1, written out from the binomial coefficients.
+std::array<double, 6> bernstein(int n, double t)
 {
-    const double s = 1 - t;
-    return {s * s * s, 3 * s * s * t, 3 * s * t * t, t * t * t};
+    static const double choose[6][6] = {{1}, {1, 1}, {1, 2, 1}, {1, 3, 3, 1}, {1, 4, 6, 4, 1}, {1, 5, 10, 10, 5, 1}};
+    std::array<double, 6> b{};
+    for (int k = 0; k < n; ++k) b[size_t(k)] = choose[n - 1][k] * std::pow(t, k) * std::pow(1 - t, n - 1 - k);
+    return b;
 }
 
 // The deformation written out: a point of `box` at (u, v) moves by sum B_i(v) B_j(u) offset_ij.
 struct Ffd {
     Box2i box;
-    std::array<std::array<double, 2>, 16> offsets{};
+    int n = 4;
+    std::array<std::array<double, 2>, 36> offsets{};  // row-major, n a row
     std::array<double, 2> moved(double x, double y) const
     {
-        const auto bu = bernstein((x - box.x0) / box.width()), bv = bernstein((y - box.y0) / box.height());
+        const auto bu = bernstein(n, (x - box.x0) / box.width()), bv = bernstein(n, (y - box.y0) / box.height());
         double dx = 0, dy = 0;
-        for (int i = 0; i < 4; ++i)
-            for (int j = 0; j < 4; ++j) {
-                dx += bv[size_t(i)] * bu[size_t(j)] * offsets[size_t(i * 4 + j)][0];
-                dy += bv[size_t(i)] * bu[size_t(j)] * offsets[size_t(i * 4 + j)][1];
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j) {
+                dx += bv[size_t(i)] * bu[size_t(j)] * offsets[size_t(i * n + j)][0];
+                dy += bv[size_t(i)] * bu[size_t(j)] * offsets[size_t(i * n + j)][1];
             }
         return {x + dx, y + dy};
     }
@@ -93,18 +99,21 @@ TEST(Lattice, NoPointMovedPassesTheInputThrough)
     EXPECT_EQ(n.computeCount(), 0);
 }
 
-TEST(Lattice, TheWarpIsTheDeformationInvertedPixelByPixel)
+// The node's warp against the deformation inverted pixel by pixel, for points moved by `moves`
+// ((row, column) -> offset) on an n x n lattice over `box`; the largest difference.
+double warpError(int n, const std::vector<std::pair<std::array<int, 2>, std::array<double, 2>>>& moves, ImagePtr* result = nullptr)
 {
     const Box2i box{16, 8, 76, 56};
-    Ffd f{box};
-    f.offsets[3] = {10, -6};   // the top-right point out and up: the tip stretched
-    f.offsets[5] = {-4, 3};    // an inner point
-    f.offsets[13] = {6, 4};    // the bottom row
-    NodeHarness n("Lattice");
-    n.input("in", drawing());
-    setBox(n, box);
-    n.set("point_0_3", "[10, -6]").set("point_1_1", "[-4, 3]").set("point_3_1", "[6, 4]");
-    const ImagePtr out = n.evaluate();
+    Ffd f{box, n};
+    NodeHarness node("Lattice");
+    node.input("in", drawing()).set("size", double(n));
+    setBox(node, box);
+    for (const auto& [at, by] : moves) {
+        f.offsets[size_t(at[0] * n + at[1])] = by;
+        node.set("point_" + std::to_string(at[0]) + "_" + std::to_string(at[1]), "[" + std::to_string(by[0]) + ", " + std::to_string(by[1]) + "]");
+    }
+    const ImagePtr out = node.evaluate();
+    if (result) *result = out;
     const Image in = drawing();
     double worst = 0, sum = 0;
     long count = 0;
@@ -123,12 +132,33 @@ TEST(Lattice, TheWarpIsTheDeformationInvertedPixelByPixel)
                 ++count;
             }
         }
+    std::printf("lattice %d x %d against the exact inverse: max %.5f, mean %.6f over %ld values\n", n, n, worst, sum / double(count), count);
+    return worst;
+}
+
+TEST(Lattice, TheWarpIsTheDeformationInvertedPixelByPixel)
+{
+    // The top-right point out and up (the tip stretched), an inner point, one of the bottom row.
+    ImagePtr out;
     // The mesh's cells are under 2 x 2 pixels: within 0.01 of the exact inverse.
-    EXPECT_LT(worst, 0.01);
-    std::printf("lattice against the exact inverse: max %.5f, mean %.6f over %ld values\n", worst, sum / double(count), count);
+    EXPECT_LT(warpError(4, {{{0, 3}, {10, -6}}, {{1, 1}, {-4, 3}}, {{3, 1}, {6, 4}}}, &out), 0.01);
     // The tip went up and right: content past the input's window, and the window grew with it.
+    const Image in = drawing();
     EXPECT_GT(out->dataWindow().x1, in.dataWindow().x1);
     EXPECT_LT(out->dataWindow().y0, in.dataWindow().y0);
+}
+
+TEST(Lattice, AFinerLatticeIsTheSameDeformationOfHigherDegree)
+{
+    // Within 0.02: 0.0151 measured, at one pixel centre on the drawing's moved edge, the same with a
+    // mesh twice as fine (the exact inverse and the mesh put that centre on either side of the
+    // edge); the mean 0.00002.
+    EXPECT_LT(warpError(6, {{{0, 5}, {10, -6}}, {{2, 3}, {-4, 3}}, {{5, 1}, {6, 4}}, {{4, 4}, {-3, -5}}}), 0.02);
+    EXPECT_LT(warpError(2, {{{0, 1}, {8, -4}}}), 0.01);  // bilinear
+    // A point past the size is not part of the lattice: its offset changes nothing.
+    NodeHarness n("Lattice");
+    n.input("in", drawing()).set("point_4_4", "[9, 9]");
+    EXPECT_EQ(n.hash(), n.inputHash("in"));
 }
 
 TEST(Lattice, OnTheInputsBoundItFollowsTheShadowFromFrameToFrame)

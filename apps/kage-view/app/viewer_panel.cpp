@@ -107,7 +107,7 @@ std::string polygonText(const std::vector<glm::dvec2>& corners)
 // The paper's future work, shaped where the shadow falls (docs/shadow-extensions.md): each enabled
 // local blur ellipse, drawn, with a handle at its centre and one at its radius corner (a polygon:
 // one at each corner, and its centroid's, which moves it whole); the
-// lattice's 16 points on the shadow's cast; and the boundary line's width, a handle on a short
+// lattice's points on the shadow's cast; and the boundary line's width, a handle on a short
 // ruler under the feet. Each drag is one undo step and keys a parameter that is animated
 // (Document::setParam).
 template <class ToScreen, class ToImage>
@@ -196,20 +196,21 @@ void drawShapingControls(ViewApp& app, const std::string& node, std::optional<gl
             box = v.shadowBound->grown(int(std::ceil(doc.paramAt(node, "lattice_margin").v[0])));
         }
         if (box && !box->empty()) {
-            ImVec2 at[4][4];
-            glm::dvec2 rest[4][4];
-            for (int i = 0; i < 4; ++i)
-                for (int j = 0; j < 4; ++j) {
-                    rest[i][j] = {box->x0 + box->width() * j / 3.0, box->y0 + box->height() * i / 3.0};
+            const int n = std::clamp(int(doc.paramAt(node, "lattice_size").v[0]), 2, 6);
+            ImVec2 at[6][6];
+            glm::dvec2 rest[6][6];
+            for (int i = 0; i < n; ++i)
+                for (int j = 0; j < n; ++j) {
+                    rest[i][j] = {box->x0 + box->width() * j / double(n - 1), box->y0 + box->height() * i / double(n - 1)};
                     at[i][j] = toScreen(rest[i][j] + vec("lattice_point_" + std::to_string(i) + "_" + std::to_string(j)));
                 }
-            for (int i = 0; i < 4; ++i)
-                for (int j = 0; j < 4; ++j) {
-                    if (j < 3) dl->AddLine(at[i][j], at[i][j + 1], IM_COL32(255, 200, 80, 120), 1);
-                    if (i < 3) dl->AddLine(at[i][j], at[i + 1][j], IM_COL32(255, 200, 80, 120), 1);
+            for (int i = 0; i < n; ++i)
+                for (int j = 0; j < n; ++j) {
+                    if (j + 1 < n) dl->AddLine(at[i][j], at[i][j + 1], IM_COL32(255, 200, 80, 120), 1);
+                    if (i + 1 < n) dl->AddLine(at[i][j], at[i + 1][j], IM_COL32(255, 200, 80, 120), 1);
                 }
-            for (int i = 0; i < 4; ++i)
-                for (int j = 0; j < 4; ++j) {
+            for (int i = 0; i < n; ++i)
+                for (int j = 0; j < n; ++j) {
                     const std::string p = "lattice_point_" + std::to_string(i) + "_" + std::to_string(j);
                     const std::string id = "lattice-" + std::to_string(i) + "-" + std::to_string(j);
                     app.anchors[id] = at[i][j];

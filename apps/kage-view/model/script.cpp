@@ -69,8 +69,8 @@ const std::map<std::string, int>& dragTargets()
             m["blur-region" + std::to_string(n) + "-radius"] = 2;
             for (int k = 0; k < 16; ++k) m["blur-region" + std::to_string(n) + "-point-" + std::to_string(k)] = 2;
         }
-        for (int r = 0; r < 4; ++r)
-            for (int c = 0; c < 4; ++c) m["lattice-" + std::to_string(r) + "-" + std::to_string(c)] = 2;
+        for (int r = 0; r < 6; ++r)
+            for (int c = 0; c < 6; ++c) m["lattice-" + std::to_string(r) + "-" + std::to_string(c)] = 2;
         return m;
     }();
     return t;
