@@ -916,6 +916,10 @@ Encoded encodeLayers(const std::string& path, const std::vector<Layer>& layers, 
         if (std::string(format.name) == "png") spec.attribute("png:compressionLevel", options.pngLevel);
         if (display) spec.attribute("oiio:UnassociatedAlpha", 1);
         if (options.threads > 0) spec.attribute("oiio:threads", options.threads);
+        // Reproducible files: the bytes of a frame depend on its pixels and parameters alone, not
+        // on when or where it was rendered (a farm's frame is then the local one). Without these
+        // OpenImageIO stamps OpenEXR's capDate and TIFF's DateTime with the time of writing.
+        spec.attribute("DateTime", "");
         e.specs.push_back(spec);
         e.pixels.push_back(toFilePixels(*layer.image, type, display ? space : std::string()));
     }
@@ -1012,6 +1016,13 @@ void writeChecked(std::unique_ptr<OIIO::ImageOutput> out, const TempFile& tmp, c
     }
     if (!out->close()) fail(out->geterror());
     out.reset();
+    // OpenImageIO 2.4's SGI writer leaves the header's 80-byte image name (bytes 24 to 103)
+    // uninitialised: memory of the process, different in every render of one frame. Zeroed, as
+    // the format has it for an image without a name, so that a frame's file is its pixels alone.
+    if (std::string(format.name) == "sgi") {
+        const char zeros[80] = {};
+        if (::pwrite(tmp.fd(), zeros, sizeof zeros, 24) != ssize_t(sizeof zeros)) fail(std::string("cannot clear the SGI header's name: ") + std::strerror(errno));
+    }
     if (file) {
         if (!file->failure().empty()) fail(file->failure());
         struct stat st {};

@@ -1,4 +1,4 @@
-add_library(kage_render STATIC render.cpp)
+add_library(kage_render STATIC render.cpp manifest.cpp)
 target_include_directories(kage_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(kage_render PUBLIC kage_engine PRIVATE nlohmann_json::nlohmann_json TBB::tbb)
 target_compile_options(kage_render PRIVATE -Wall -Wextra)

@@ -324,6 +324,7 @@ int cmdRender(RenderOptions options, int threads, bool jsonProgress)
             json j{{"event", "frame"}, {"frame", r.frame}, {"ok", r.ok}, {"seconds", r.seconds}, {"done", done}, {"total", total}, {"fps", fps}};
             if (!r.ok) j["error"] = r.error;
             if (r.skipped) j["skipped"] = true;
+            if (r.unchanged) j["unchanged"] = true;
             std::cout << j.dump() << std::endl;
             return;
         }
@@ -332,6 +333,8 @@ int cmdRender(RenderOptions options, int threads, bool jsonProgress)
             const int width = 30, filled = int(width * double(done) / double(total));
             std::cerr << "\r[" << std::string(size_t(filled), '#') << std::string(size_t(width - filled), '.') << "] " << done << "/" << total
                       << " frames  " << std::fixed << std::setprecision(2) << fps << " fps  " << formatSeconds(left) << " left" << std::flush;
+        } else if (r.unchanged) {
+            std::cout << "frame " << r.frame << " skipped: unchanged since its files were rendered (" << done << "/" << total << ")" << std::endl;
         } else if (r.skipped) {
             std::cout << "frame " << r.frame << " skipped: its files exist (" << done << "/" << total << ")" << std::endl;
         } else if (r.ok) {
@@ -342,9 +345,10 @@ int cmdRender(RenderOptions options, int threads, bool jsonProgress)
     if (tty) std::cerr << "\n";
     const int failed = s.failed();
     const int skipped = s.skipped();
+    const int unchanged = s.unchanged();
     const size_t rendered = s.frames.size() - size_t(failed) - size_t(skipped);
     if (jsonProgress) {
-        json j{{"event", "summary"}, {"frames", rendered}, {"failed", failed}, {"skipped", skipped}, {"total", s.total},
+        json j{{"event", "summary"}, {"frames", rendered}, {"failed", failed}, {"skipped", skipped}, {"unchanged", unchanged}, {"total", s.total},
                {"seconds", s.seconds}, {"cache_hits", s.cacheHits}, {"cache_misses", s.cacheMisses}, {"cache_peak_bytes", s.cachePeakBytes},
                {"cache_budget_bytes", s.cacheBudgetBytes}, {"peak_rss_bytes", peakRssBytes()}};
         j["interrupted"] = s.interruptedBy ? json(signalName(s.interruptedBy)) : json(nullptr);
@@ -354,7 +358,8 @@ int cmdRender(RenderOptions options, int threads, bool jsonProgress)
     } else {
         std::cout << "rendered " << rendered << " frames in " << formatSeconds(s.seconds) << " (" << std::fixed << std::setprecision(2)
                   << (s.seconds > 0 ? double(rendered) / s.seconds : 0.0) << " fps), " << failed << " failed"
-                  << (skipped ? ", " + std::to_string(skipped) + " skipped (files exist)" : "") << "; cache " << s.cacheHits << " hits, "
+                  << (skipped - unchanged ? ", " + std::to_string(skipped - unchanged) + " skipped (files exist)" : "")
+                  << (unchanged ? ", " + std::to_string(unchanged) + " unchanged (skipped)" : "") << "; cache " << s.cacheHits << " hits, "
                   << s.cacheMisses << " misses, peak " << (s.cachePeakBytes >> 20) << " MiB" << std::endl;
     }
     if (s.interruptedBy) {
@@ -388,6 +393,8 @@ int main(int argc, char** argv)
     render->add_flag("--json", jsonProgress, "machine-readable progress: one JSON object a line");
     render->add_flag("--skip-bad-frames", ro.skipBadFrames, "render on past failed frames; still exits 1");
     render->add_flag("--skip-existing,--resume", ro.skipExisting, "skip frames whose every output file exists: resumes an interrupted render");
+    render->add_flag("--incremental", ro.incremental,
+                     "skip frames whose files the render manifest (.kage-manifest.json beside them) lists with the frame's current graph hash and size");
     render->add_option("--proxy", ro.proxy, "render at 1/2 or 1/4 resolution (2 or 4): images and every length in pixels scaled, as a proxy")
         ->check(CLI::IsMember({1, 2, 4}));
     render->add_flag("--overlap-encode,!--no-overlap-encode", ro.overlapEncode,

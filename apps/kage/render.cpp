@@ -1,5 +1,7 @@
 #include "apps/kage/render.h"
 
+#include "apps/kage/manifest.h"
+
 #include "core/colour.h"
 #include "core/error.h"
 #include "core/files.h"
@@ -32,6 +34,13 @@ int RenderSummary::skipped() const
 {
     int n = 0;
     for (const auto& f : frames) n += f.skipped ? 1 : 0;
+    return n;
+}
+
+int RenderSummary::unchanged() const
+{
+    int n = 0;
+    for (const auto& f : frames) n += f.unchanged ? 1 : 0;
     return n;
 }
 
@@ -179,6 +188,16 @@ std::vector<int> frameList(const RenderOptions& options, const Graph& graph, con
     }
 }
 
+void useOutputDir(const RenderOptions& options, Evaluator& eval)
+{
+    if (options.outputDir.empty()) return;
+    std::error_code ec;
+    std::filesystem::create_directories(options.outputDir, ec);
+    if (ec || !std::filesystem::is_directory(options.outputDir))
+        throw Error("--output-dir " + options.outputDir + ": cannot create the folder" + (ec ? ": " + ec.message() : ""));
+    eval.setOutputDirectory(options.outputDir);
+}
+
 // The cache plan (RenderOptions::planCache): the last frame (by its place in the list) that needs
 // each result.
 using CachePlan = std::unordered_map<Hash, size_t, HashHasher>;
@@ -199,13 +218,16 @@ CachePlan planCache(const ExecGraph& exec, const Evaluator& eval, const std::vec
     return lastNeed;
 }
 
+using FrameFiles = std::vector<std::pair<std::string, Hash>>;
+
 // The frame loop: each frame's graph evaluates while the previous frame's writes run (when
 // overlapping), and a frame's writes start only after the previous frame's succeeded.
 class FrameLoop {
 public:
     FrameLoop(const RenderOptions& options, const ExecGraph& exec, const Evaluator& eval, Cache& cache, const std::vector<int>& frames,
               const std::function<void(const FrameReport&, size_t, size_t)>& onFrame, RenderSummary& summary)
-        : options_(options), exec_(exec), eval_(eval), cache_(cache), frames_(frames), onFrame_(onFrame), summary_(summary)
+        : options_(options), exec_(exec), eval_(eval), cache_(cache), frames_(frames), onFrame_(onFrame), summary_(summary),
+          manifest_(options.incremental)
     {
         if (options.planCache) lastNeed_ = planCache(exec, eval, frames, options.stop);
     }
@@ -245,6 +267,7 @@ public:
         }
         // A frame in flight is finished, also when the render stops early: every write is atomic.
         if (inFlight_) finish(*inFlight_);
+        manifest_.flush();
     }
 
 private:
@@ -255,6 +278,7 @@ private:
         std::vector<std::function<void()>> writes;
         std::vector<std::future<void>> running;
         bool cancelled = false;  // RenderOptions::cancel came while the frame evaluated
+        FrameFiles files;        // for the manifest, once written
     };
 
     // Evaluates the frame's graph and returns its writes, not yet started; then drops from the
@@ -267,6 +291,12 @@ private:
         p.t0 = clock_type::now();
         if (options_.skipExisting && allOutputsExist(exec_, eval_, f)) {
             p.report.skipped = true;
+            return p;
+        }
+        p.files = frameFiles(f);
+        if (options_.incremental && !p.files.empty() &&
+            std::all_of(p.files.begin(), p.files.end(), [&](const auto& file) { return manifest_.current(file.first, file.second); })) {
+            p.report.skipped = p.report.unchanged = true;
             return p;
         }
         try {
@@ -307,12 +337,38 @@ private:
             }
         }
         if (!p.report.skipped) p.report.seconds = since(p.t0);
+        if (p.report.ok && !p.report.skipped) {
+            for (const auto& [file, hash] : p.files) manifest_.record(file, hash);
+            // Written every few seconds rather than every frame (each write is the whole
+            // folder's manifest): a render killed in between renders those frames again.
+            if (since(lastFlush_) > manifestInterval) {
+                manifest_.flush();
+                lastFlush_ = clock_type::now();
+            }
+        }
         summary_.frames.push_back(p.report);
         ++done_;
         if (onFrame_) onFrame_(p.report, done_, frames_.size());
         if (!p.report.ok && !options_.skipBadFrames) halt_ = true;
     }
 
+    // Each file a frame writes, with its Write node's hash at that frame: what the manifest keeps.
+    // Empty when the frame cannot say (its error comes when it renders).
+    FrameFiles frameFiles(int f) const
+    {
+        FrameFiles out;
+        try {
+            for (int w : exec_.outputs) {
+                const Hash h = eval_.hash(Source{w, 0}, f);
+                for (std::string& file : eval_.outputFiles(w, f)) out.emplace_back(std::move(file), h);
+            }
+        } catch (const Error&) {
+            return {};
+        }
+        return out;
+    }
+
+    static constexpr double manifestInterval = 2.0;  // seconds
     const RenderOptions& options_;
     const ExecGraph& exec_;
     const Evaluator& eval_;
@@ -323,11 +379,47 @@ private:
     CachePlan lastNeed_;
     std::mutex writeSecondsMutex_;  // writes run beside the next frame's evaluation
     std::optional<Pending> inFlight_;
+    Manifest manifest_;
+    clock_type::time_point lastFlush_ = clock_type::now();
     size_t done_ = 0;
     bool halt_ = false;  // a frame failed and bad frames are not skipped
 };
 
 } // namespace
+
+std::vector<PlannedFrame> planRender(const RenderOptions& options)
+{
+    const Registry& registry = Registry::global();
+    const Graph graph = loadForRender(options, registry);
+    const ExecGraph exec = compile(graph, registry);
+    if (exec.outputs.empty()) throw Error(options.graphPath + ": the graph has no Write node: nothing to render");
+    Cache cache(Cache::defaultBudget);  // hashing computes nothing: it stays empty
+    Evaluator eval(exec, cache);
+    eval.setProxy(options.proxy);
+    useOutputDir(options, eval);
+    const std::vector<int> frames = frameList(options, graph, eval);
+    checkOutputsAreNotInputs(exec, eval, frames, options.stop);
+    checkOutputsAreDistinct(exec, eval, frames, options.stop);
+    std::vector<PlannedFrame> plan;
+    plan.reserve(frames.size());
+    for (int f : frames) {
+        PlannedFrame p;
+        p.frame = f;
+        try {
+            for (int w : exec.outputs) {
+                const Hash h = eval.hash(Source{w, 0}, f);
+                for (std::string& file : eval.outputFiles(w, f)) p.outputs.emplace_back(std::move(file), h);
+            }
+            for (size_t i = 0; i < exec.nodes.size(); ++i)
+                if (!exec.nodes[i].type->isOutput())
+                    for (std::string& file : eval.inputFiles(int(i), f)) p.inputs.push_back(std::move(file));
+        } catch (const Error& e) {
+            p.error = e.what();
+        }
+        plan.push_back(std::move(p));
+    }
+    return plan;
+}
 
 RenderSummary render(const RenderOptions& options, const std::function<void(const FrameReport&, size_t, size_t)>& onFrame)
 {
@@ -346,13 +438,7 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
     Evaluator eval(exec, cache);
     eval.setProxy(options.proxy);
     if (options.cancel) eval.setCancel(options.cancel);
-    if (!options.outputDir.empty()) {
-        std::error_code ec;
-        std::filesystem::create_directories(options.outputDir, ec);
-        if (ec || !std::filesystem::is_directory(options.outputDir))
-            throw Error("--output-dir " + options.outputDir + ": cannot create the folder" + (ec ? ": " + ec.message() : ""));
-        eval.setOutputDirectory(options.outputDir);
-    }
+    useOutputDir(options, eval);
     const std::vector<int> frames = frameList(options, graph, eval);
     // Both checks and the cache plan take seconds over a million frames: each stops when asked.
     checkOutputsAreNotInputs(exec, eval, frames, options.stop);

@@ -1,6 +1,8 @@
 #pragma once
 // Batch rendering of a saved graph over a frame list: what `kage render` does, as a library so
 // tests and other front ends drive the same code.
+#include "core/hash.h"
+
 #include <atomic>
 #include <functional>
 #include <map>
@@ -19,6 +21,11 @@ struct RenderOptions {
     // Skip a frame when every file its Write nodes would write already exists (writes are
     // atomic, so an existing file is a complete one): resumes an interrupted render.
     bool skipExisting = false;
+    // Skip a frame when the render manifest beside its files (apps/kage/manifest.h) lists each of
+    // them with the hash its Write node has at that frame now, at the size it has on disk: after
+    // an edit, only the frames it changed render again. It writes the manifest; a render without
+    // it keeps up to date a manifest that exists (so that none lists a file it replaced).
+    bool incremental = false;
     // Polled before each frame and while the cache is planned: once non-zero (a signal number,
     // set by a signal handler), the render stops, lets the writes in flight finish and reports the
     // signal in RenderSummary::interruptedBy.
@@ -45,7 +52,8 @@ struct RenderOptions {
 struct FrameReport {
     int frame = 0;
     bool ok = true;
-    bool skipped = false;  // --skip-existing found every output file of the frame
+    bool skipped = false;    // --skip-existing found every output file of the frame, or:
+    bool unchanged = false;  // --incremental found them as the manifest lists them (skipped too)
     std::string error;
     double seconds = 0;
 };
@@ -63,8 +71,21 @@ struct RenderSummary {
     size_t total = 0;       // frames asked for
     int interruptedBy = 0;  // the signal that stopped the render early, or 0
     int failed() const;
-    int skipped() const;
+    int skipped() const;    // unchanged ones included
+    int unchanged() const;
 };
+
+// What a render of `options` would do, worked out without rendering (hashing only): each frame's
+// files with their Write node's hash (as the manifest keeps them) and the files its Reads read.
+// Graph, usage and output-path errors throw kage::Error as render() does; a frame that cannot
+// say (a missing input, a bad file name) is listed with its error.
+struct PlannedFrame {
+    int frame = 0;
+    std::vector<std::pair<std::string, Hash>> outputs;
+    std::vector<std::string> inputs;
+    std::string error;  // "" when the frame could be planned
+};
+std::vector<PlannedFrame> planRender(const RenderOptions& options);
 
 // Throws kage::Error unless `path` is a regular file: a FIFO or a device given as a graph would
 // block the loader or never end.
