@@ -1,6 +1,7 @@
 // kage: the command line. render, validate, info and nodes over saved graphs.
 // Exit codes: 0 done, 1 a frame failed, 2 a usage or graph error, 128 + the signal (130 SIGINT,
 // 143 SIGTERM) when a render was interrupted.
+#include "apps/kage/farm.h"
 #include "apps/kage/render.h"
 #include "core/cache.h"
 #include "core/image_io.h"
@@ -414,9 +415,38 @@ int main(int argc, char** argv)
     nodes->add_option("type", type, "one node type");
     nodes->add_flag("--markdown", markdown, "as Markdown (docs/nodes.md)");
 
+    FarmSubmitOptions fo;
+    std::string job;
+    bool farmJson = false, farmDryRun = false;
+    auto* farm = app.add_subcommand("farm", "render on a Slurm cluster: submit a shot as a job array, see its status, resume or cancel it");
+    farm->require_subcommand(1);
+    auto* submit = farm->add_subcommand("submit", "freeze the graph into a job folder beside the outputs and submit it as a Slurm job array and a check");
+    submit->add_option("graph", fo.render.graphPath, "the graph file (.kage)")->required();
+    submit->add_option("--frames", fo.render.frames, "frames, as kage render takes them (default: the graph's)");
+    submit->add_option("--set", fo.render.sets, "NODE.PARAM=VALUE (repeatable), frozen into the job");
+    submit->add_option("--output-dir", fo.render.outputDir, "folder for relative output files, on storage every farm node mounts; the job folder goes in it (default: the current folder)");
+    auto* chunkOption = submit->add_option("--chunk", fo.chunk, "frames a task renders (default " + std::to_string(farmDefaultChunk) + ")");
+    auto* tasksOption = submit->add_option("--tasks", fo.tasks, "tasks to split the frames into, instead of --chunk");
+    chunkOption->excludes(tasksOption);
+    auto* maxRunningOption = submit->add_option("--max-running", fo.maxRunning, "at most K tasks at once");
+    submit->add_option("--partition", fo.partition, "the Slurm partition (default: the cluster's)");
+    submit->add_option("--sbatch-arg", fo.sbatchArgs, "an argument for sbatch, e.g. --sbatch-arg=--cpus-per-task=4 (repeatable)")->allow_extra_args(false);
+    submit->add_flag("--incremental", fo.render.incremental, "submit only the frames the render manifest does not list as unchanged, and render them with --incremental");
+    submit->add_flag("--dry-run", fo.dryRun, "write the job folder and print the sbatch commands without submitting");
+    auto* status = farm->add_subcommand("status", "frames done, failed and missing, each task's state and log, time left");
+    status->add_option("job", job, "the job folder submit printed")->required();
+    status->add_flag("--json", farmJson, "as one JSON object");
+    auto* resume = farm->add_subcommand("resume", "resubmit only the tasks with missing or failed frames, then the check again");
+    resume->add_option("job", job, "the job folder")->required();
+    resume->add_flag("--dry-run", farmDryRun, "print the sbatch commands without submitting");
+    auto* cancel = farm->add_subcommand("cancel", "cancel the job's Slurm jobs (finished frames stay)");
+    cancel->add_option("job", job, "the job folder")->required();
+    auto* check = farm->add_subcommand("check", "the check job's work: every frame's files exist and decode; writes report.json and report.txt");
+    check->add_option("job", job, "the job folder")->required();
+
     const std::string first = argc > 1 ? argv[1] : "";
-    if (!first.empty() && first[0] != '-' && first != "render" && first != "validate" && first != "info" && first != "nodes") {
-        std::cerr << "kage: unknown command '" << first << "' (render, validate, info, nodes; kage --help)\n";
+    if (!first.empty() && first[0] != '-' && first != "render" && first != "validate" && first != "info" && first != "nodes" && first != "farm") {
+        std::cerr << "kage: unknown command '" << first << "' (render, validate, info, nodes, farm; kage --help)\n";
         return 2;
     }
     try {
@@ -445,6 +475,17 @@ int main(int argc, char** argv)
             ro.cacheBytes = size_t(cacheMb * 1024 * 1024);
             return cmdRender(ro, threads, jsonProgress);
         }
+        if (*submit) {
+            if (submit->count("--frames") > 0 && fo.render.frames.empty()) throw Error("--frames '': the frame list is empty");
+            if (chunkOption->count() > 0 && fo.chunk < 1) throw Error("--chunk " + std::to_string(fo.chunk) + ": a task renders at least one frame");
+            if (tasksOption->count() > 0 && fo.tasks < 1) throw Error("--tasks " + std::to_string(fo.tasks) + ": at least one task");
+            if (maxRunningOption->count() > 0 && fo.maxRunning < 1) throw Error("--max-running " + std::to_string(fo.maxRunning) + ": at least one task at once");
+            return farmSubmit(fo, std::cout);
+        }
+        if (*status) return farmStatus(job, farmJson, std::cout);
+        if (*resume) return farmResume(job, farmDryRun, std::cout);
+        if (*cancel) return farmCancel(job, std::cout);
+        if (*check) return farmCheck(job, std::cout);
         if (*validate) return cmdValidate(path);
         if (*info) return cmdInfo(path);
         if (*nodes) return cmdNodes(type, markdown);

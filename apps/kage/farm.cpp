@@ -1,0 +1,785 @@
+#include "apps/kage/farm.h"
+
+#include "apps/kage/manifest.h"
+#include "apps/kage/process.h"
+#include "core/error.h"
+#include "core/files.h"
+#include "core/hash.h"
+#include "graph/format.h"
+#include "graph/frames.h"
+#include "graph/registry.h"
+
+#include <OpenImageIO/imageio.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace kage {
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+// The job folder's format: a kage that finds a larger number refuses the folder.
+constexpr int jobVersion = 1;
+// Slurm's commands answer in well under a second; a controller that is down makes each retry for
+// about 10 s (MessageTimeout) before it gives up.
+constexpr double slurmTimeout = 60;
+// Slurm's own default, for a dry run that does not ask the cluster.
+constexpr int defaultMaxArraySize = 1001;
+const char* const taskMarker = "== kage farm: task ";
+
+std::string utcNow(const char* format = "%Y-%m-%dT%H:%M:%SZ")
+{
+    const std::time_t t = std::time(nullptr);
+    std::tm tm{};
+    gmtime_r(&t, &tm);
+    char buf[64];
+    std::strftime(buf, sizeof buf, format, &tm);
+    return buf;
+}
+
+std::string trim(std::string s)
+{
+    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
+    size_t i = 0;
+    while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+    return s.substr(i);
+}
+
+// "1-8,10,12-13": the frames as --frames reads them, runs of consecutive frames as ranges.
+std::string framesText(const std::vector<int>& frames)
+{
+    std::string out;
+    for (size_t i = 0; i < frames.size();) {
+        size_t j = i;
+        while (j + 1 < frames.size() && frames[j + 1] == frames[j] + 1) ++j;
+        if (!out.empty()) out += ",";
+        out += std::to_string(frames[i]);
+        if (j > i) out += "-" + std::to_string(frames[j]);
+        i = j + 1;
+    }
+    return out;
+}
+
+// ---- Slurm --------------------------------------------------------------------------------------
+
+ProcessResult slurm(const std::vector<std::string>& argv)
+{
+    ProcessResult r = runProcess(argv, slurmTimeout);
+    if (r.timedOut) throw Error(argv[0] + " did not answer within " + std::to_string(int(slurmTimeout)) + " s: is the Slurm controller up (SLURM_CONF)?");
+    return r;
+}
+
+// Runs a Slurm command that must succeed; its own message (Slurm's clients say what went wrong)
+// becomes the error's.
+std::string slurmOk(const std::vector<std::string>& argv, const std::string& doing)
+{
+    const ProcessResult r = slurm(argv);
+    if (r.code != 0) {
+        const std::string why = trim(r.err.empty() ? r.out : r.err);
+        throw Error(doing + ": " + argv[0] + " failed" + (why.empty() ? " (exit " + std::to_string(r.code) + ")" : ": " + why));
+    }
+    return r.out;
+}
+
+// `scontrol show config`, as key -> value: also the proof that the controller answers.
+std::map<std::string, std::string> slurmConfig()
+{
+    const std::string text = slurmOk({"scontrol", "show", "config"}, "Slurm does not answer");
+    std::map<std::string, std::string> config;
+    std::istringstream is(text);
+    std::string line;
+    while (std::getline(is, line)) {
+        const size_t eq = line.find(" = ");
+        if (eq != std::string::npos) config[trim(line.substr(0, eq))] = trim(line.substr(eq + 3));
+    }
+    return config;
+}
+
+void checkPartition(const std::string& partition)
+{
+    const std::string text = slurmOk({"scontrol", "show", "partition", "-o"}, "listing the cluster's partitions");
+    std::vector<std::string> names;
+    std::istringstream is(text);
+    std::string line;
+    while (std::getline(is, line)) {
+        const size_t at = line.find("PartitionName=");
+        if (at == std::string::npos) continue;
+        const size_t end = line.find(' ', at);
+        names.push_back(line.substr(at + 14, end == std::string::npos ? std::string::npos : end - at - 14));
+    }
+    if (std::find(names.begin(), names.end(), partition) != names.end()) return;
+    std::string list;
+    for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+    throw Error("--partition " + partition + ": the cluster has no such partition (it has: " + (list.empty() ? "none" : list) + ")");
+}
+
+// The job id `sbatch --parsable` prints ("123" or "123;cluster").
+std::string parsableId(const std::string& out)
+{
+    const std::string id = trim(out.substr(0, out.find(';')));
+    if (id.empty() || id.find_first_not_of("0123456789") != std::string::npos) throw Error("sbatch printed no job id: '" + trim(out) + "'");
+    return id;
+}
+
+struct TaskState {
+    std::string state;  // Slurm's JobState, "" when Slurm no longer knows the task
+    std::string exitCode;
+    std::string reason;
+};
+
+// Each task of an array job as Slurm knows it now (`scontrol show job -o`): pending tasks come as
+// one record whose ArrayTaskId is a list ("3-8%2", "4,6").
+std::map<int, TaskState> arrayTasks(const std::string& arrayJob)
+{
+    std::map<int, TaskState> tasks;
+    const ProcessResult r = slurm({"scontrol", "show", "job", "-o", arrayJob});
+    if (r.code != 0) return tasks;  // "Invalid job id specified": forgotten (MinJobAge)
+    std::istringstream is(r.out);
+    std::string line;
+    while (std::getline(is, line)) {
+        std::map<std::string, std::string> f;
+        std::istringstream words(line);
+        std::string w;
+        while (words >> w)
+            if (const size_t eq = w.find('='); eq != std::string::npos) f[w.substr(0, eq)] = w.substr(eq + 1);
+        if (!f.count("ArrayTaskId")) continue;
+        const TaskState s{f["JobState"], f["ExitCode"], f["Reason"]};
+        std::string ids = f["ArrayTaskId"];
+        ids = ids.substr(0, ids.find('%'));
+        try {
+            for (int t : parseFrames(ids)) tasks[t] = s;
+        } catch (const Error&) {
+        }
+    }
+    return tasks;
+}
+
+// ---- The job folder ---------------------------------------------------------------------------
+
+struct Job {
+    fs::path dir;
+    json doc;  // job.json
+
+    std::string name() const { return doc["job"].get<std::string>(); }
+    size_t chunks() const { return doc["chunks"].size(); }
+    std::vector<int> chunk(size_t task) const { return doc["chunks"][task - 1].get<std::vector<int>>(); }
+    std::vector<std::string> files(int frame) const { return doc["files"][std::to_string(frame)].get<std::vector<std::string>>(); }
+    fs::path log(size_t task) const { return dir / "logs" / ("task-" + std::to_string(task) + ".log"); }
+
+    void save() const
+    {
+        const std::string path = (dir / "job.json").string();
+        TempFile tmp(path, "writing the farm job");
+        const std::string text = doc.dump(1) + "\n";
+        if (::write(tmp.fd(), text.data(), text.size()) != ssize_t(text.size())) throw Error(path + ": cannot write the farm job: " + std::strerror(errno));
+        tmp.commit();
+    }
+};
+
+Job openJob(const std::string& folder)
+{
+    Job job;
+    job.dir = fs::absolute(folder).lexically_normal();
+    const std::string path = (job.dir / "job.json").string();
+    std::error_code ec;
+    if (!fs::is_directory(job.dir, ec)) throw Error(folder + ": no such job folder (kage farm submit prints it: DIR/.kage-farm/<job>)");
+    checkInputFile(path, "cannot read the farm job (is " + folder + " a job folder of kage farm submit?)");
+    std::ifstream in(path, std::ios::binary);
+    try {
+        job.doc = json::parse(in);
+    } catch (const json::exception& e) {
+        throw Error(path + ": the farm job is not JSON: " + e.what());
+    }
+    if (!job.doc.is_object() || !job.doc.contains("kage_farm") || !job.doc["kage_farm"].is_number_integer())
+        throw Error(path + ": not a kage farm job (no \"kage_farm\" version)");
+    const int v = job.doc["kage_farm"].get<int>();
+    if (v > jobVersion)
+        throw Error(path + ": a farm job of version " + std::to_string(v) + ", from a newer kage (this one reads version " + std::to_string(jobVersion) +
+                    "): run the kage that submitted it");
+    for (const char* key : {"job", "chunks", "files", "submissions", "output_dir"})
+        if (!job.doc.contains(key)) throw Error(path + ": the farm job has no \"" + std::string(key) + "\"");
+    return job;
+}
+
+// The graph as submitted, written into the job folder so that the farm renders it even if the
+// artist edits the original meanwhile. Its Read files, OCIO config and plugins are made absolute
+// (they stay where they are, on the shared filesystem); its group files are frozen too, into
+// groups/, and it points at those. A Write's file stays as written: relative ones go under the
+// job's --output-dir.
+class Freezer {
+public:
+    Freezer(const Registry& registry, fs::path groups) : registry_(registry), groups_(std::move(groups)) {}
+
+    void freeze(Graph& g)
+    {
+        const fs::path dir = g.directory();
+        const auto absolute = [&](const std::string& file) { return file.empty() || fs::path(file).is_absolute() ? file : (dir / file).lexically_normal().string(); };
+        g.settings.ocioConfig = absolute(g.settings.ocioConfig);
+        for (std::string& p : g.settings.plugins) p = absolute(p);
+        for (auto& [name, n] : g.nodes) {
+            const NodeType* type = n.group ? nullptr : registry_.find(n.type);
+            if (type && type->isOutput()) continue;
+            // A group's promoted file is the inner node's, relative to the group file's folder.
+            const fs::path base = n.group ? fs::path(n.group->path).parent_path() : dir;
+            for (auto& [param, value] : n.params) {
+                const ParamSpec* spec = findParamSpec(n, type, param);
+                if (!spec || spec->type != ParamType::Path || value.animated()) continue;
+                if (n.group && promotesAnOutput(*n.group, param)) continue;
+                Value v = value.constant();
+                if (!v.s.empty() && !fs::path(v.s).is_absolute()) v.s = (base / v.s).lexically_normal().string();
+                value.setConstant(v);
+            }
+            if (n.group) n.groupFile = frozenGroup(*n.group);
+        }
+    }
+
+private:
+    bool promotesAnOutput(const GroupDef& def, const std::string& param) const
+    {
+        const PromotedParam* p = def.param(param);
+        if (!p || !def.graph) return false;
+        for (const auto& [node, inner] : p->targets) {
+            const NodeDesc* n = def.graph->find(node);
+            const NodeType* t = n && !n->group ? registry_.find(n->type) : nullptr;
+            if (t && t->isOutput()) return true;
+        }
+        return false;
+    }
+
+    std::string frozenGroup(const GroupDef& def)
+    {
+        if (auto it = done_.find(def.path); it != done_.end()) return it->second;
+        Graph inner = *def.graph;
+        GroupDef interface = def;
+        interface.graph.reset();
+        inner.interface = interface;
+        inner.path = def.path;
+        freeze(inner);
+        fs::create_directories(groups_);
+        const std::string file = (groups_ / (std::to_string(done_.size() + 1) + "-" + fs::path(def.path).filename().string())).string();
+        writeGraph(inner, registry_, file);
+        done_[def.path] = file;
+        return file;
+    }
+
+    const Registry& registry_;
+    fs::path groups_;
+    std::map<std::string, std::string> done_;  // group file -> its frozen copy
+};
+
+// A fingerprint of a file's bytes (as Read's hash takes it), for job.json: what the job read.
+std::string fingerprint(const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return "";
+    const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    return Hasher().append(bytes).finish().hex();
+}
+
+std::string kageBinary()
+{
+    std::error_code ec;
+    const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+    if (ec) throw Error("cannot find the kage binary (/proc/self/exe): " + ec.message());
+    return p.string();
+}
+
+// The folder the outputs go to must take a file: checked from here before anything is submitted
+// (a farm node that mounts it otherwise fails its task, and the check reports the frames).
+void checkWritable(const fs::path& dir)
+{
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec || !fs::is_directory(dir)) throw Error("--output-dir " + dir.string() + ": cannot create the folder" + (ec ? ": " + ec.message() : ""));
+    try {
+        TempFile probe((dir / "kage-farm-probe").string(), "checking that the output folder takes files");
+    } catch (const Error& e) {
+        throw Error("--output-dir " + dir.string() + ": the farm cannot write there: " + e.what());
+    }
+}
+
+void writeText(const fs::path& path, const std::string& text, bool executable)
+{
+    TempFile tmp(path.string(), "writing the farm job");
+    if (::write(tmp.fd(), text.data(), text.size()) != ssize_t(text.size())) throw Error(path.string() + ": cannot write: " + std::strerror(errno));
+    if (executable) ::fchmod(tmp.fd(), 0755);
+    tmp.commit();
+}
+
+std::string renderScript(const Job& job)
+{
+    const json& d = job.doc;
+    std::ostringstream s;
+    s << "#!/bin/sh\n"
+      << "# kage farm job " << job.name() << ", written by `kage farm submit` on " << d["created"].get<std::string>() << ".\n"
+      << "# Slurm array task N renders chunk N of the shot's frames (the list below) with kage render\n"
+      << "# on the graph frozen at submission (" << (job.dir / "graph.kage").string() << "),\n"
+      << (d["incremental"].get<bool>() ? "# skipping every frame the render manifest says is unchanged (--incremental),\n"
+                                       : "# skipping the frames whose files exist already (--skip-existing),\n")
+      << "# so `kage farm resume` renders only what is missing. The task exits with kage render's own\n"
+      << "# code (exec): 0 done, 1 a frame failed, 2 a graph or usage error, 128 + N killed by signal N.\n"
+      << "#SBATCH --job-name=kage-" << job.name() << "\n"
+      << "#SBATCH --output=" << (job.dir / "logs" / "task-%a.log").string() << "\n"
+      << "#SBATCH --open-mode=append\n"
+      << "#SBATCH --array=1-" << job.chunks() << (d["max_running"].get<int>() > 0 ? "%" + std::to_string(d["max_running"].get<int>()) : "") << "\n"
+      << "\ncase \"$SLURM_ARRAY_TASK_ID\" in\n";
+    for (size_t t = 1; t <= job.chunks(); ++t) s << t << ") frames=" << framesText(job.chunk(t)) << " ;;\n";
+    s << "*) echo \"kage farm: job " << job.name() << " has no chunk $SLURM_ARRAY_TASK_ID\" >&2; exit 2 ;;\nesac\n"
+      << "echo \"" << taskMarker << "$SLURM_ARRAY_TASK_ID (Slurm job ${SLURM_ARRAY_JOB_ID}_$SLURM_ARRAY_TASK_ID), frames $frames, on $(hostname), "
+      << "$(date -u +%Y-%m-%dT%H:%M:%SZ)\"\n"
+      // One thread a CPU Slurm gave the task (one unless --sbatch-arg=--cpus-per-task=N).
+      << "exec " << shellQuote(d["kage"].get<std::string>()) << " render " << shellQuote((job.dir / "graph.kage").string())
+      << " --frames \"$frames\" " << (d["incremental"].get<bool>() ? "--incremental" : "--skip-existing") << " --threads \"${SLURM_CPUS_PER_TASK:-1}\""
+      << " --output-dir " << shellQuote(d["output_dir"].get<std::string>());
+    for (const std::string& set : d["sets"].get<std::vector<std::string>>()) s << " \\\n    --set " << shellQuote(set);
+    s << "\n";
+    return s.str();
+}
+
+std::string checkScript(const Job& job)
+{
+    std::ostringstream s;
+    s << "#!/bin/sh\n"
+      << "# The check of kage farm job " << job.name() << ": runs after the array whatever its outcome\n"
+      << "# (afterany), verifies that every frame's files exist and decode, and writes report.json and\n"
+      << "# report.txt into the job folder. Exits 1 when a frame is missing or bad.\n"
+      << "#SBATCH --job-name=kage-check-" << job.name() << "\n"
+      << "#SBATCH --output=" << (job.dir / "logs" / "check.log").string() << "\n"
+      << "#SBATCH --open-mode=append\n"
+      << "exec " << shellQuote(job.doc["kage"].get<std::string>()) << " farm check " << shellQuote(job.dir.string()) << "\n";
+    return s.str();
+}
+
+std::vector<std::string> sbatchCommon(const Job& job)
+{
+    std::vector<std::string> argv{"sbatch", "--parsable"};
+    if (!job.doc["partition"].get<std::string>().empty()) argv.push_back("--partition=" + job.doc["partition"].get<std::string>());
+    for (const std::string& a : job.doc["sbatch_args"].get<std::vector<std::string>>()) argv.push_back(a);
+    return argv;
+}
+
+std::string commandText(const std::vector<std::string>& argv)
+{
+    std::string s;
+    for (const std::string& a : argv) s += (s.empty() ? "" : " ") + shellQuote(a);
+    return s;
+}
+
+// Submits the array (only `tasks` of it) and the check after it; the check's failure to submit
+// cancels the array, so nothing is left half-submitted. Records the submission in job.json.
+void submitArray(Job& job, const std::vector<size_t>& tasks, bool dryRun, std::ostream& out)
+{
+    std::vector<int> ids(tasks.begin(), tasks.end());
+    std::vector<std::string> array = sbatchCommon(job);
+    const int k = job.doc["max_running"].get<int>();
+    array.push_back("--array=" + framesText(ids) + (k > 0 ? "%" + std::to_string(k) : ""));
+    array.push_back((job.dir / "render.sbatch").string());
+    std::vector<std::string> check = sbatchCommon(job);
+    check.push_back("--dependency=afterany:ARRAY_JOB_ID");
+    check.push_back((job.dir / "check.sbatch").string());
+    if (dryRun) {
+        out << "dry run: nothing submitted; the commands, in order (ARRAY_JOB_ID is the first one's job id):\n"
+            << "  " << commandText(array) << "\n  " << commandText(check) << "\n";
+        return;
+    }
+    const std::string arrayId = parsableId(slurmOk(array, "submitting the array"));
+    check[check.size() - 2] = "--dependency=afterany:" + arrayId;
+    std::string checkId;
+    try {
+        checkId = parsableId(slurmOk(check, "submitting the check job"));
+    } catch (const Error&) {
+        slurm({"scancel", arrayId});
+        throw;
+    }
+    job.doc["submissions"].push_back({{"array_job", arrayId}, {"check_job", checkId}, {"tasks", framesText(ids)}, {"at", utcNow()}});
+    job.save();
+    out << "submitted: array job " << arrayId << " (tasks " << framesText(ids) << "), check job " << checkId << " after it\n";
+}
+
+void requireSlurmTools(bool dryRun)
+{
+    if (dryRun) return;
+    for (const char* tool : {"sbatch", "scontrol", "scancel"}) {
+        bool found = false;
+        const char* path = std::getenv("PATH");
+        std::istringstream dirs(path ? path : "");
+        std::string d;
+        while (!found && std::getline(dirs, d, ':')) found = !d.empty() && ::access((fs::path(d) / tool).c_str(), X_OK) == 0;
+        if (!found) throw Error(std::string(tool) + ": not found on PATH: kage farm needs Slurm's commands (or use --dry-run to write the job and print them)");
+    }
+}
+
+} // namespace
+
+int farmSubmit(const FarmSubmitOptions& options, std::ostream& out)
+{
+    RenderOptions ro = options.render;
+    if (ro.outputDir.empty()) ro.outputDir = ".";
+    ro.outputDir = fs::absolute(ro.outputDir).lexically_normal().string();
+    if (ro.outputDir.size() > 1 && ro.outputDir.back() == '/') ro.outputDir.pop_back();
+    ro.graphPath = fs::absolute(ro.graphPath).lexically_normal().string();
+
+    // Everything that can be refused is refused before the job folder is written.
+    checkWritable(ro.outputDir);
+    const std::vector<PlannedFrame> plan = planRender(ro);
+    requireSlurmTools(options.dryRun);
+    int maxArraySize = defaultMaxArraySize;
+    if (!options.dryRun) {
+        const auto config = slurmConfig();
+        if (auto it = config.find("MaxArraySize"); it != config.end()) maxArraySize = std::max(2, std::atoi(it->second.c_str()));
+        if (!options.partition.empty()) checkPartition(options.partition);
+    }
+
+    std::vector<int> frames;
+    json files = json::object();
+    std::set<std::string> inputs;
+    size_t unchanged = 0;
+    Manifest manifest(false);
+    for (const PlannedFrame& p : plan) {
+        std::vector<std::string> names;
+        for (const auto& [file, hash] : p.outputs) names.push_back(fs::absolute(file).lexically_normal().string());
+        inputs.insert(p.inputs.begin(), p.inputs.end());
+        if (ro.incremental && p.error.empty() && !p.outputs.empty() &&
+            std::all_of(p.outputs.begin(), p.outputs.end(), [&](const auto& o) { return manifest.current(o.first, o.second); })) {
+            ++unchanged;
+            continue;
+        }
+        frames.push_back(p.frame);
+        files[std::to_string(p.frame)] = names;
+    }
+    if (frames.empty()) {
+        out << "nothing to render: all " << plan.size() << " frames are unchanged since their files were rendered (--incremental)\n";
+        return 0;
+    }
+
+    // Contiguous chunks, so that a drawing held over frames is read once per chunk; never more
+    // tasks than the cluster's MaxArraySize allows (task ids 1 .. MaxArraySize - 1).
+    const size_t n = frames.size();
+    size_t chunk = options.chunk > 0 ? size_t(options.chunk) : options.tasks > 0 ? (n + size_t(options.tasks) - 1) / size_t(options.tasks) : farmDefaultChunk;
+    const size_t maxTasks = size_t(maxArraySize - 1);
+    std::string grown;
+    if ((n + chunk - 1) / chunk > maxTasks) {
+        const size_t asked = chunk;
+        chunk = (n + maxTasks - 1) / maxTasks;
+        grown = " (chunks grown from " + std::to_string(asked) + " frames: the cluster's MaxArraySize is " + std::to_string(maxArraySize) + ")";
+    }
+    json chunks = json::array();
+    for (size_t i = 0; i < n; i += chunk) chunks.push_back(std::vector<int>(frames.begin() + long(i), frames.begin() + long(std::min(n, i + chunk))));
+
+    Job job;
+    const fs::path farm = fs::path(ro.outputDir) / ".kage-farm";
+    const std::string base = fs::path(ro.graphPath).stem().string() + "-" + utcNow("%Y%m%d-%H%M%S");
+    std::string name = base;
+    for (int k = 2; fs::exists(farm / name); ++k) name = base + "-" + std::to_string(k);
+    job.dir = farm / name;
+    json fingerprints = json::array();
+    for (const std::string& in : inputs) {
+        std::error_code ec;
+        const uintmax_t size = fs::file_size(in, ec);
+        fingerprints.push_back({{"file", fs::absolute(in).lexically_normal().string()}, {"size", ec ? 0 : size}, {"fingerprint", fingerprint(in)}});
+    }
+    job.doc = {{"kage_farm", jobVersion}, {"job", name}, {"created", utcNow()}, {"graph", ro.graphPath}, {"frozen", "graph.kage"},
+               {"sets", ro.sets}, {"output_dir", ro.outputDir}, {"incremental", ro.incremental}, {"kage", kageBinary()},
+               {"frames", framesText(frames)}, {"chunk", chunk}, {"chunks", chunks}, {"files", files}, {"inputs", fingerprints},
+               {"partition", options.partition}, {"sbatch_args", options.sbatchArgs}, {"max_running", options.maxRunning},
+               {"submissions", json::array()}};
+
+    try {
+        fs::create_directories(job.dir / "logs");
+        const Registry& registry = Registry::global();
+        LoadOptions load;
+        load.plugins = &Registry::global();
+        Graph graph = loadGraph(ro.graphPath, registry, load);
+        Freezer(registry, job.dir / "groups").freeze(graph);
+        writeGraph(graph, registry, (job.dir / "graph.kage").string());
+        writeText(job.dir / "render.sbatch", renderScript(job), true);
+        writeText(job.dir / "check.sbatch", checkScript(job), true);
+        job.save();
+        out << "job " << job.dir.string() << "\n  " << n << " frames (" << framesText(frames) << ") in " << chunks.size() << " tasks of up to " << chunk
+            << " frames" << grown << (unchanged ? "; " + std::to_string(unchanged) + " frames unchanged since their last render, not submitted" : "")
+            << "\n  scripts: " << (job.dir / "render.sbatch").string() << ", " << (job.dir / "check.sbatch").string() << "\n";
+        std::vector<size_t> all;
+        for (size_t t = 1; t <= chunks.size(); ++t) all.push_back(t);
+        submitArray(job, all, options.dryRun, out);
+    } catch (...) {
+        // Nothing half-way: a job that was not submitted leaves no folder (a dry run keeps its).
+        if (!options.dryRun) {
+            std::error_code ec;
+            fs::remove_all(job.dir, ec);
+        }
+        throw;
+    }
+    return 0;
+}
+
+namespace {
+
+// ---- Status -----------------------------------------------------------------------------------
+
+struct TaskReport {
+    size_t task = 0;
+    std::vector<int> frames, done, failed, missing;
+    std::string state;     // Slurm's, or "" when Slurm does not know it (any more)
+    std::string exitCode;  // Slurm's "1:0"
+    std::string logLine;   // the log's failure line, else its last
+    std::vector<double> frameSeconds;
+};
+
+struct JobReport {
+    std::vector<TaskReport> tasks;
+    std::string check;  // the check job's state or its report's summary
+    json report;        // report.json, if the check wrote one
+    double secondsLeft = -1;
+};
+
+bool frameDone(const Job& job, int frame)
+{
+    for (const std::string& f : job.files(frame)) {
+        std::error_code ec;
+        if (!fs::is_regular_file(f, ec) || fs::file_size(f, ec) == 0) return false;
+    }
+    return true;
+}
+
+// The lines of a task's log since its last start (the log is appended to by each run).
+std::vector<std::string> lastRun(const fs::path& log)
+{
+    std::ifstream in(log);
+    std::vector<std::string> lines;
+    std::string line;
+    while (std::getline(in, line)) {
+        if (line.rfind(taskMarker, 0) == 0) lines.clear();
+        lines.push_back(line);
+    }
+    return lines;
+}
+
+JobReport inspect(const Job& job)
+{
+    JobReport r;
+    std::map<int, TaskState> slurmState;
+    std::string checkJob;
+    for (const json& s : job.doc["submissions"]) {
+        const auto tasks = arrayTasks(s["array_job"].get<std::string>());
+        for (int t : parseFrames(s["tasks"].get<std::string>())) slurmState[t] = tasks.count(t) ? tasks.at(t) : TaskState{};
+        checkJob = s["check_job"].get<std::string>();
+    }
+    int running = 0;
+    double seconds = 0;
+    size_t timed = 0, left = 0;
+    for (size_t t = 1; t <= job.chunks(); ++t) {
+        TaskReport tr;
+        tr.task = t;
+        tr.frames = job.chunk(t);
+        if (auto it = slurmState.find(int(t)); it != slurmState.end()) {
+            tr.state = it->second.state;
+            tr.exitCode = it->second.exitCode;
+        }
+        std::set<int> failedInLog;
+        for (const std::string& line : lastRun(job.log(t))) {
+            int f = 0;
+            double s = 0;
+            if (std::sscanf(line.c_str(), "kage render: frame %d failed", &f) == 1) {
+                failedInLog.insert(f);
+                tr.logLine = line;
+            } else if (std::sscanf(line.c_str(), "frame %d done in %lf", &f, &s) == 2) {
+                tr.frameSeconds.push_back(s);
+            } else if (line.rfind("kage: ", 0) == 0 && tr.logLine.empty()) {
+                tr.logLine = line;  // a graph or usage error: the whole task failed
+            }
+        }
+        if (tr.logLine.empty()) {
+            const auto lines = lastRun(job.log(t));
+            if (!lines.empty() && tr.state != "RUNNING") tr.logLine = lines.back();
+        }
+        for (int f : tr.frames) {
+            if (frameDone(job, f)) tr.done.push_back(f);
+            else if (failedInLog.count(f)) tr.failed.push_back(f);
+            else tr.missing.push_back(f);
+        }
+        running += tr.state == "RUNNING";
+        for (double s : tr.frameSeconds) seconds += s;
+        timed += tr.frameSeconds.size();
+        left += tr.missing.size();
+        r.tasks.push_back(std::move(tr));
+    }
+    if (timed > 0) r.secondsLeft = double(left) * (seconds / double(timed)) / std::max(1, running);
+    if (left == 0) r.secondsLeft = 0;
+    std::ifstream rep(job.dir / "report.json");
+    if (rep) r.report = json::parse(rep, nullptr, false);
+    if (!checkJob.empty()) {
+        const auto c = slurm({"scontrol", "show", "job", "-o", checkJob});
+        const size_t at = c.out.find("JobState=");
+        r.check = c.code == 0 && at != std::string::npos ? c.out.substr(at + 9, c.out.find(' ', at) - at - 9) : "";
+    }
+    return r;
+}
+
+std::vector<int> gather(const JobReport& r, std::vector<int> TaskReport::*which)
+{
+    std::vector<int> out;
+    for (const TaskReport& t : r.tasks) out.insert(out.end(), (t.*which).begin(), (t.*which).end());
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+} // namespace
+
+int farmStatus(const std::string& folder, bool asJson, std::ostream& out)
+{
+    const Job job = openJob(folder);
+    const JobReport r = inspect(job);
+    const std::vector<int> done = gather(r, &TaskReport::done), failed = gather(r, &TaskReport::failed), missing = gather(r, &TaskReport::missing);
+    if (asJson) {
+        json tasks = json::array();
+        for (const TaskReport& t : r.tasks)
+            tasks.push_back({{"task", t.task}, {"frames", framesText(t.frames)}, {"state", t.state.empty() ? json(nullptr) : json(t.state)},
+                             {"exit_code", t.exitCode.empty() ? json(nullptr) : json(t.exitCode)}, {"done", t.done}, {"failed", t.failed},
+                             {"missing", t.missing}, {"log", t.logLine}, {"log_file", job.log(t.task).string()}});
+        json j{{"job", job.name()}, {"folder", job.dir.string()}, {"frames", done.size() + failed.size() + missing.size()}, {"done", done},
+               {"failed", failed}, {"missing", missing}, {"tasks", tasks}, {"check", r.check.empty() ? json(nullptr) : json(r.check)},
+               {"report", r.report.is_discarded() ? json(nullptr) : r.report},
+               {"seconds_left", r.secondsLeft < 0 ? json(nullptr) : json(r.secondsLeft)}};
+        out << j.dump() << "\n";
+        return 0;
+    }
+    out << "job " << job.name() << " (" << job.dir.string() << ")\n"
+        << "  frames: " << done.size() << " done, " << failed.size() << " failed" << (failed.empty() ? "" : " (" + framesText(failed) + ")") << ", "
+        << missing.size() << " missing" << (missing.empty() ? "" : " (" + framesText(missing) + ")") << "\n";
+    for (const TaskReport& t : r.tasks) {
+        out << "  task " << t.task << " (frames " << framesText(t.frames) << "): " << (t.state.empty() ? "not known to Slurm" : t.state)
+            << (t.exitCode.empty() || t.exitCode == "0:0" ? "" : ", exit " + t.exitCode) << ", " << t.done.size() << "/" << t.frames.size() << " done";
+        if (!t.failed.empty() || (!t.missing.empty() && !t.logLine.empty() && t.state != "RUNNING" && t.state != "PENDING"))
+            out << "; log " << job.log(t.task).string() << ": " << t.logLine;
+        out << "\n";
+    }
+    if (!r.check.empty()) out << "  check: " << r.check << "\n";
+    if (!r.report.is_discarded() && r.report.is_object())
+        out << "  check report: " << r.report.value("ok", 0) << " of " << r.report.value("frames", 0) << " frames decode"
+            << (r.report.value("bad", json::array()).empty() ? "" : ", bad: " + r.report["bad_frames"].get<std::string>()) << " ("
+            << (job.dir / "report.txt").string() << ")\n";
+    if (r.secondsLeft >= 0) out << "  time left: about " << std::fixed << std::setprecision(0) << std::ceil(r.secondsLeft) << " s\n";
+    if (!failed.empty() || !missing.empty()) out << "  kage farm resume " << job.dir.string() << " renders the " << failed.size() + missing.size() << " frames not done\n";
+    return 0;
+}
+
+int farmResume(const std::string& folder, bool dryRun, std::ostream& out)
+{
+    requireSlurmTools(dryRun);
+    Job job = openJob(folder);
+    const JobReport r = inspect(job);
+    std::vector<size_t> tasks;
+    std::vector<int> frames;
+    for (const TaskReport& t : r.tasks) {
+        if (t.failed.empty() && t.missing.empty()) continue;
+        if (t.state == "PENDING" || t.state == "RUNNING" || t.state == "CONFIGURING" || t.state == "COMPLETING" || t.state == "REQUEUED")
+            throw Error("task " + std::to_string(t.task) + " of job " + job.name() + " is still " + t.state +
+                        ": wait for it, or kage farm cancel the job first; nothing resubmitted");
+        tasks.push_back(t.task);
+        frames.insert(frames.end(), t.failed.begin(), t.failed.end());
+        frames.insert(frames.end(), t.missing.begin(), t.missing.end());
+    }
+    if (tasks.empty()) {
+        out << "job " << job.name() << ": every frame is done; nothing to resubmit\n";
+        return 0;
+    }
+    std::sort(frames.begin(), frames.end());
+    std::vector<int> ids(tasks.begin(), tasks.end());
+    out << "job " << job.name() << ": resubmitting tasks " << framesText(ids) << " for " << frames.size() << " frames missing or failed ("
+        << framesText(frames) << "); their finished frames are skipped\n";
+    // A fresh check: the last one's report is about the frames before this run.
+    if (!dryRun) {
+        std::error_code ec;
+        fs::remove(job.dir / "report.json", ec);
+        fs::remove(job.dir / "report.txt", ec);
+    }
+    submitArray(job, tasks, dryRun, out);
+    return 0;
+}
+
+int farmCancel(const std::string& folder, std::ostream& out)
+{
+    requireSlurmTools(false);
+    const Job job = openJob(folder);
+    std::vector<std::string> argv{"scancel"};
+    for (const json& s : job.doc["submissions"]) {
+        argv.push_back(s["array_job"].get<std::string>());
+        argv.push_back(s["check_job"].get<std::string>());
+    }
+    if (argv.size() == 1) {
+        out << "job " << job.name() << " was never submitted: nothing to cancel\n";
+        return 0;
+    }
+    slurmOk(argv, "cancelling job " + job.name());
+    out << "job " << job.name() << ": cancelled Slurm jobs";
+    for (size_t i = 1; i < argv.size(); ++i) out << " " << argv[i];
+    out << " (finished frames stay; kage farm resume renders the rest)\n";
+    return 0;
+}
+
+namespace {
+
+// Every subimage of the file decodes to its last pixel.
+std::string decodeProblem(const std::string& path)
+{
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) return "missing";
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) return "cannot be opened: " + OIIO::geterror();
+    for (int s = 0; in->seek_subimage(s, 0); ++s) {
+        const OIIO::ImageSpec& spec = in->spec();
+        std::vector<float> px(size_t(spec.image_pixels()) * size_t(spec.nchannels));
+        if (!in->read_image(s, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data())) return "does not decode: " + in->geterror();
+    }
+    return "";
+}
+
+} // namespace
+
+int farmCheck(const std::string& folder, std::ostream& out)
+{
+    const Job job = openJob(folder);
+    json bad = json::array();
+    std::vector<int> badFrames;
+    size_t frames = 0, ok = 0;
+    std::ostringstream text;
+    text << "kage farm check of job " << job.name() << ", " << utcNow() << "\n";
+    for (size_t t = 1; t <= job.chunks(); ++t)
+        for (int f : job.chunk(t)) {
+            ++frames;
+            bool good = true;
+            for (const std::string& file : job.files(f)) {
+                const std::string why = decodeProblem(file);
+                if (why.empty()) continue;
+                good = false;
+                bad.push_back({{"frame", f}, {"task", t}, {"file", file}, {"problem", why}});
+                text << "frame " << f << " (task " << t << "): " << file << ": " << why << "\n";
+            }
+            if (good) ++ok;
+            else badFrames.push_back(f);
+        }
+    text << ok << " of " << frames << " frames decode" << (badFrames.empty() ? "" : "; bad or missing: " + framesText(badFrames)) << "\n";
+    const json report{{"job", job.name()}, {"checked", utcNow()}, {"frames", frames}, {"ok", ok}, {"bad", bad}, {"bad_frames", framesText(badFrames)}};
+    writeText(job.dir / "report.json", report.dump(1) + "\n", false);
+    writeText(job.dir / "report.txt", text.str(), false);
+    out << text.str();
+    return badFrames.empty() ? 0 : 1;
+}
+
+} // namespace kage
