@@ -15,6 +15,14 @@ foreach(plugin ${KAGE_TEST_PLUGINS})
   list(APPEND KAGE_TEST_PLUGIN_TARGETS kage_test_${plugin})
 endforeach()
 
+# The farm tests' Slurm cluster: every file of it in this folder (scripts/slurm-cluster.sh).
+set(KAGE_SLURM_DIR ${CMAKE_CURRENT_BINARY_DIR}/slurm)
+# A cluster an earlier run left (a ctest killed before its cleanup) is stopped first.
+add_test(NAME farm.ClusterStart COMMAND sh -c "'${PROJECT_SOURCE_DIR}/scripts/slurm-cluster.sh' stop '${KAGE_SLURM_DIR}' 2> /dev/null; rm -rf '${KAGE_SLURM_DIR}' && exec '${PROJECT_SOURCE_DIR}/scripts/slurm-cluster.sh' start '${KAGE_SLURM_DIR}'")
+add_test(NAME farm.ClusterStop COMMAND ${PROJECT_SOURCE_DIR}/scripts/slurm-cluster.sh stop ${KAGE_SLURM_DIR})
+set_tests_properties(farm.ClusterStart PROPERTIES FIXTURES_SETUP slurm LABELS farm RESOURCE_LOCK slurm TIMEOUT 60)
+set_tests_properties(farm.ClusterStop PROPERTIES FIXTURES_CLEANUP slurm LABELS farm RESOURCE_LOCK slurm TIMEOUT 60)
+
 file(GLOB_RECURSE KAGE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(source ${KAGE_TEST_SOURCES})
   get_filename_component(name ${source} NAME_WE)
@@ -46,6 +54,15 @@ foreach(source ${KAGE_TEST_SOURCES})
     add_dependencies(${target} kage-view kage_testing)
     add_test(NAME ${area}.${name} COMMAND ${target})
     set_tests_properties(${area}.${name} PROPERTIES LABELS sdk RESOURCE_LOCK xvfb TIMEOUT 1200
+      ENVIRONMENT "KAGE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  elseif(area STREQUAL "farm")
+    # kage farm against a real one-node Slurm cluster, started by the fixture below and stopped
+    # after the last farm test whatever its outcome. Labelled "farm": the sanitizer presets leave
+    # them out (they test the scheduling, not memory, and take a minute or two); one at a time,
+    # on the cluster's two CPUs.
+    target_compile_definitions(${target} PRIVATE KAGE_SLURM_CONF="${KAGE_SLURM_DIR}/slurm.conf")
+    gtest_discover_tests(${target} TEST_PREFIX "${area}." DISCOVERY_TIMEOUT 30
+      PROPERTIES LABELS farm FIXTURES_REQUIRED slurm RESOURCE_LOCK slurm TIMEOUT 600
       ENVIRONMENT "KAGE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
   elseif(target IN_LIST KAGE_ONE_PROCESS_TESTS)
     add_test(NAME ${area}.${name} COMMAND ${target})
