@@ -2,8 +2,10 @@
 # A real one-node Slurm cluster on localhost, every file of it in one folder: the farm's tests and
 # its benchmark start one, run sbatch/squeue against it and stop it.
 #
-#   scripts/slurm-cluster.sh start DIR   starts munged, slurmctld and slurmd; prints the line
-#                                        `export SLURM_CONF=DIR/slurm.conf` once the node is idle
+#   scripts/slurm-cluster.sh start DIR [NAME=VALUE]...
+#                                        starts munged, slurmctld and slurmd; prints the line
+#                                        `export SLURM_CONF=DIR/slurm.conf` once the node is idle;
+#                                        each NAME=VALUE is added to slurm.conf (MaxArraySize=41)
 #   scripts/slurm-cluster.sh stop DIR    stops them by the pids in DIR (never by name: another
 #                                        cluster, or a studio's own, may run on the same machine)
 #
@@ -12,10 +14,19 @@
 # in two folders do not meet, and removing DIR after `stop` leaves nothing behind.
 set -euo pipefail
 
-usage() { echo "usage: $0 start|stop DIR" >&2; exit 2; }
-[ $# -eq 2 ] || usage
+usage() { echo "usage: $0 start DIR [NAME=VALUE]... | stop DIR" >&2; exit 2; }
+[ $# -ge 2 ] || usage
 cmd=$1
 dir=$2
+shift 2
+extra=("$@")
+[ "$cmd" = start ] || [ ${#extra[@]} -eq 0 ] || usage
+for line in "${extra[@]}"; do
+    case "$line" in
+    [A-Za-z]*=*) ;;
+    *) echo "$0: '$line' is not a NAME=VALUE line for slurm.conf" >&2; exit 2 ;;
+    esac
+done
 
 # Waits up to $1 tenths of a second for the command after it to succeed.
 wait_for() {
@@ -136,6 +147,7 @@ SchedulerParameters=batch_sched_delay=0,sched_interval=1,bf_interval=1
 $node NodeAddr=127.0.0.1 State=UNKNOWN
 PartitionName=debug Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 EOF
+    printf '%s\n' "${extra[@]}" >> "$dir/slurm.conf"
     export SLURM_CONF="$dir/slurm.conf"
     # -c: a fresh cluster, no state from an earlier one in this folder.
     slurmctld -c

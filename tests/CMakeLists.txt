@@ -17,8 +17,9 @@ endforeach()
 
 # The farm tests' Slurm cluster: every file of it in this folder (scripts/slurm-cluster.sh).
 set(KAGE_SLURM_DIR ${CMAKE_CURRENT_BINARY_DIR}/slurm)
-# A cluster an earlier run left (a ctest killed before its cleanup) is stopped first.
-add_test(NAME farm.ClusterStart COMMAND sh -c "'${PROJECT_SOURCE_DIR}/scripts/slurm-cluster.sh' stop '${KAGE_SLURM_DIR}' 2> /dev/null; rm -rf '${KAGE_SLURM_DIR}' && exec '${PROJECT_SOURCE_DIR}/scripts/slurm-cluster.sh' start '${KAGE_SLURM_DIR}'")
+# A cluster an earlier run left (a ctest killed before its cleanup) is stopped first. A
+# MaxArraySize of 41 (Slurm's default is 1001) lets a test see submit keep within it.
+add_test(NAME farm.ClusterStart COMMAND sh -c "'${PROJECT_SOURCE_DIR}/scripts/slurm-cluster.sh' stop '${KAGE_SLURM_DIR}' 2> /dev/null; rm -rf '${KAGE_SLURM_DIR}' && exec '${PROJECT_SOURCE_DIR}/scripts/slurm-cluster.sh' start '${KAGE_SLURM_DIR}' MaxArraySize=41")
 add_test(NAME farm.ClusterStop COMMAND ${PROJECT_SOURCE_DIR}/scripts/slurm-cluster.sh stop ${KAGE_SLURM_DIR})
 set_tests_properties(farm.ClusterStart PROPERTIES FIXTURES_SETUP slurm LABELS farm RESOURCE_LOCK slurm TIMEOUT 60)
 set_tests_properties(farm.ClusterStop PROPERTIES FIXTURES_CLEANUP slurm LABELS farm RESOURCE_LOCK slurm TIMEOUT 60)

@@ -475,9 +475,9 @@ int farmSubmit(const FarmSubmitOptions& options, std::ostream& out)
     const size_t maxTasks = size_t(maxArraySize - 1);
     std::string grown;
     if ((n + chunk - 1) / chunk > maxTasks) {
-        const size_t asked = chunk;
+        const size_t asked = (n + chunk - 1) / chunk;
         chunk = (n + maxTasks - 1) / maxTasks;
-        grown = " (chunks grown from " + std::to_string(asked) + " frames: the cluster's MaxArraySize is " + std::to_string(maxArraySize) + ")";
+        grown = " (" + std::to_string(asked) + " tasks would pass the cluster's MaxArraySize of " + std::to_string(maxArraySize) + ")";
     }
     json chunks = json::array();
     for (size_t i = 0; i < n; i += chunk) chunks.push_back(std::vector<int>(frames.begin() + long(i), frames.begin() + long(std::min(n, i + chunk))));

@@ -168,6 +168,25 @@ TEST(Farm, AShotInChunksRendersEveryFrameByteIdenticalToALocalRender)
     fs::remove_all(d);
 }
 
+// Never more tasks than the cluster allows: the test cluster's MaxArraySize is 41 (task ids up to
+// 40), so 48 frames at --chunk 1 go in 24 tasks of 2 frames.
+TEST(Farm, ChunksGrowToKeepWithinTheClustersMaxArraySize)
+{
+    const fs::path d = scratch("kage_farm_maxarray");
+    makePlates(d, 160, 90);
+    std::ofstream(d / "shot.kage") << shotGraph();
+    const Outcome submit = runKage("farm submit " + (d / "shot.kage").string() + " --chunk 1 --output-dir " + (d / "farm").string(), d);
+    ASSERT_EQ(submit.code, 0) << submit.err << submit.out;
+    EXPECT_TRUE(contains(submit.out, "48 frames (1-48) in 24 tasks of up to 2 frames (48 tasks would pass the cluster's MaxArraySize of 41)")) << submit.out;
+    const std::string job = jobFolder(submit.out);
+    ASSERT_TRUE(waitForJob(job, d));
+    const json s = status(job, d);
+    EXPECT_EQ(s["tasks"].size(), 24u);
+    EXPECT_EQ(asSet(s["done"]), span(1, 48));
+    EXPECT_EQ(s["report"]["ok"].get<int>(), 48);
+    fs::remove_all(d);
+}
+
 // A task's kage killed by SIGKILL part-way (Slurm delivers it: scancel --batch --signal=KILL):
 // status names the frames missing, resume renders exactly those and rewrites no finished frame,
 // and the shot is again identical to the local render.
