@@ -545,7 +545,8 @@ struct JobReport {
     std::vector<TaskReport> tasks;
     std::string check;  // the check job's state or its report's summary
     json report;        // report.json, if the check wrote one
-    double secondsLeft = -1;
+    double secondsLeft = -1;  // unknown, or nothing runs
+    bool active = false;      // a task is pending or running
 };
 
 bool frameDone(const Job& job, int frame)
@@ -580,9 +581,18 @@ JobReport inspect(const Job& job)
         for (int t : parseFrames(s["tasks"].get<std::string>())) slurmState[t] = tasks.count(t) ? tasks.at(t) : TaskState{};
         checkJob = s["check_job"].get<std::string>();
     }
-    int running = 0;
-    double seconds = 0;
-    size_t timed = 0, left = 0;
+    // Time left, from the latest submission's own pace: its frames done so far over the time
+    // since it was submitted (Slurm's scheduling and each task's start-up included).
+    std::set<int> latest;
+    double since = 0;
+    if (!job.doc["submissions"].empty()) {
+        const json& last = job.doc["submissions"].back();
+        for (int t : parseFrames(last["tasks"].get<std::string>())) latest.insert(t);
+        std::tm tm{};
+        if (strptime(last["at"].get<std::string>().c_str(), "%Y-%m-%dT%H:%M:%SZ", &tm)) since = std::difftime(std::time(nullptr), timegm(&tm));
+    }
+    size_t doneLatest = 0, left = 0;
+    bool active = false;
     for (size_t t = 1; t <= job.chunks(); ++t) {
         TaskReport tr;
         tr.task = t;
@@ -613,14 +623,13 @@ JobReport inspect(const Job& job)
             else if (failedInLog.count(f)) tr.failed.push_back(f);
             else tr.missing.push_back(f);
         }
-        running += tr.state == "RUNNING";
-        for (double s : tr.frameSeconds) seconds += s;
-        timed += tr.frameSeconds.size();
+        active = active || tr.state == "RUNNING" || tr.state == "PENDING" || tr.state == "CONFIGURING";
+        if (latest.count(int(t))) doneLatest += tr.frameSeconds.size();
         left += tr.missing.size();
         r.tasks.push_back(std::move(tr));
     }
-    if (timed > 0) r.secondsLeft = double(left) * (seconds / double(timed)) / std::max(1, running);
-    if (left == 0) r.secondsLeft = 0;
+    r.active = active;
+    if (active && doneLatest > 0 && since > 0) r.secondsLeft = double(left) * since / double(doneLatest);
     std::ifstream rep(job.dir / "report.json");
     if (rep) r.report = json::parse(rep, nullptr, false);
     if (!checkJob.empty()) {
@@ -655,7 +664,7 @@ int farmStatus(const std::string& folder, bool asJson, std::ostream& out)
         json j{{"job", job.name()}, {"folder", job.dir.string()}, {"frames", done.size() + failed.size() + missing.size()}, {"done", done},
                {"failed", failed}, {"missing", missing}, {"tasks", tasks}, {"check", r.check.empty() ? json(nullptr) : json(r.check)},
                {"report", r.report.is_discarded() ? json(nullptr) : r.report},
-               {"seconds_left", r.secondsLeft < 0 ? json(nullptr) : json(r.secondsLeft)}};
+               {"running", r.active}, {"seconds_left", r.secondsLeft < 0 ? json(nullptr) : json(r.secondsLeft)}};
         out << j.dump() << "\n";
         return 0;
     }
@@ -675,7 +684,7 @@ int farmStatus(const std::string& folder, bool asJson, std::ostream& out)
             << (r.report.value("bad", json::array()).empty() ? "" : ", bad: " + r.report["bad_frames"].get<std::string>()) << " ("
             << (job.dir / "report.txt").string() << ")\n";
     if (r.secondsLeft >= 0) out << "  time left: about " << std::fixed << std::setprecision(0) << std::ceil(r.secondsLeft) << " s\n";
-    if (!failed.empty() || !missing.empty()) out << "  kage farm resume " << job.dir.string() << " renders the " << failed.size() + missing.size() << " frames not done\n";
+    if (!r.active && (!failed.empty() || !missing.empty())) out << "  kage farm resume " << job.dir.string() << " renders the " << failed.size() + missing.size() << " frames not done\n";
     return 0;
 }
 
