@@ -123,13 +123,16 @@ void Manifest::flush()
         const FolderLock lock(folder);
         std::map<std::string, Entry> merged = read(folder);
         for (const auto& [name, e] : entries) merged[name] = e;
-        json files = json::object();
-        for (const auto& [name, e] : merged) files[name] = {{"hash", e.hash}, {"size", e.size}};
         // One line a file, so that a diff of two manifests reads as the frames that changed.
+        // Written as text, not built as a JSON document first: at 20,000 files that took most
+        // of a flush's 0.3 s. The hash is hex digits; only the name needs JSON's quoting.
         std::string text = "{\"kage_manifest\": " + std::to_string(version) + ", \"files\": {";
+        text.reserve(merged.size() * 80);
         bool first = true;
-        for (const auto& [name, e] : files.items()) {
-            text += (first ? "\n  " : ",\n  ") + json(name).dump() + ": " + e.dump();
+        for (const auto& [name, e] : merged) {
+            text += first ? "\n  " : ",\n  ";
+            text += json(name).dump();
+            text += ": {\"hash\": \"" + e.hash + "\", \"size\": " + std::to_string(e.size) + "}";
             first = false;
         }
         text += "\n}}\n";
