@@ -671,13 +671,21 @@ int farmStatus(const std::string& folder, bool asJson, std::ostream& out)
     out << "job " << job.name() << " (" << job.dir.string() << ")\n"
         << "  frames: " << done.size() << " done, " << failed.size() << " failed" << (failed.empty() ? "" : " (" + framesText(failed) + ")") << ", "
         << missing.size() << " missing" << (missing.empty() ? "" : " (" + framesText(missing) + ")") << "\n";
+    // Every task of a small job; of a large one (a thousand tasks) those with frames not done.
+    constexpr size_t listEvery = 20;
+    size_t finished = 0;
     for (const TaskReport& t : r.tasks) {
+        if (r.tasks.size() > listEvery && t.done.size() == t.frames.size()) {
+            ++finished;
+            continue;
+        }
         out << "  task " << t.task << " (frames " << framesText(t.frames) << "): " << (t.state.empty() ? "not known to Slurm" : t.state)
             << (t.exitCode.empty() || t.exitCode == "0:0" ? "" : ", exit " + t.exitCode) << ", " << t.done.size() << "/" << t.frames.size() << " done";
         if (!t.failed.empty() || (!t.missing.empty() && !t.logLine.empty() && t.state != "RUNNING" && t.state != "PENDING"))
             out << "; log " << job.log(t.task).string() << ": " << t.logLine;
         out << "\n";
     }
+    if (finished) out << "  " << finished << " of " << r.tasks.size() << " tasks have every frame done (--json lists them all)\n";
     if (!r.check.empty()) out << "  check: " << r.check << "\n";
     if (!r.report.is_discarded() && r.report.is_object())
         out << "  check report: " << r.report.value("ok", 0) << " of " << r.report.value("frames", 0) << " frames decode"
