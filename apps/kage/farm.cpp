@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <ctime>
@@ -292,6 +293,35 @@ std::string fingerprint(const std::string& path)
     return Hasher().append(bytes).finish().hex();
 }
 
+// A file's modification time in nanoseconds, or 0: what tells status which inputs to
+// fingerprint again.
+long long modified(const std::string& path)
+{
+    std::error_code ec;
+    const auto t = fs::last_write_time(path, ec);
+    return ec ? 0 : (long long)std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+}
+
+// The job's Read files whose bytes are no longer those it recorded at submission (or that are
+// gone): frames rendered since read the new ones. Only the files whose size or time changed are
+// read again.
+std::vector<std::string> changedInputs(const json& inputs)
+{
+    std::vector<std::string> changed;
+    for (const json& in : inputs) {
+        const std::string file = in.value("file", "");
+        std::error_code ec;
+        const uintmax_t size = fs::file_size(file, ec);
+        if (ec) {
+            changed.push_back(file);
+            continue;
+        }
+        if (size == in.value("size", uintmax_t(0)) && modified(file) == in.value("mtime_ns", 0ll)) continue;
+        if (fingerprint(file) != in.value("fingerprint", "")) changed.push_back(file);
+    }
+    return changed;
+}
+
 std::string kageBinary()
 {
     std::error_code ec;
@@ -492,7 +522,8 @@ int farmSubmit(const FarmSubmitOptions& options, std::ostream& out)
     for (const std::string& in : inputs) {
         std::error_code ec;
         const uintmax_t size = fs::file_size(in, ec);
-        fingerprints.push_back({{"file", fs::absolute(in).lexically_normal().string()}, {"size", ec ? 0 : size}, {"fingerprint", fingerprint(in)}});
+        fingerprints.push_back({{"file", fs::absolute(in).lexically_normal().string()}, {"size", ec ? 0 : size}, {"mtime_ns", modified(in)},
+                                {"fingerprint", fingerprint(in)}});
     }
     job.doc = {{"kage_farm", jobVersion}, {"job", name}, {"created", utcNow()}, {"graph", ro.graphPath}, {"frozen", "graph.kage"},
                {"sets", ro.sets}, {"output_dir", ro.outputDir}, {"incremental", ro.incremental}, {"kage", kageBinary()},
@@ -545,6 +576,7 @@ struct JobReport {
     std::vector<TaskReport> tasks;
     std::string check;  // the check job's state or its report's summary
     json report;        // report.json, if the check wrote one
+    std::vector<std::string> inputsChanged;  // since submission
     double secondsLeft = -1;  // unknown, or nothing runs
     bool active = false;      // a task is pending or running
 };
@@ -632,6 +664,7 @@ JobReport inspect(const Job& job)
     if (active && doneLatest > 0 && since > 0) r.secondsLeft = double(left) * since / double(doneLatest);
     std::ifstream rep(job.dir / "report.json");
     if (rep) r.report = json::parse(rep, nullptr, false);
+    r.inputsChanged = changedInputs(job.doc.value("inputs", json::array()));
     if (!checkJob.empty()) {
         const auto c = slurm({"scontrol", "show", "job", "-o", checkJob});
         const size_t at = c.out.find("JobState=");
@@ -664,7 +697,7 @@ int farmStatus(const std::string& folder, bool asJson, std::ostream& out)
         json j{{"job", job.name()}, {"folder", job.dir.string()}, {"frames", done.size() + failed.size() + missing.size()}, {"done", done},
                {"failed", failed}, {"missing", missing}, {"tasks", tasks}, {"check", r.check.empty() ? json(nullptr) : json(r.check)},
                {"report", r.report.is_discarded() ? json(nullptr) : r.report},
-               {"running", r.active}, {"seconds_left", r.secondsLeft < 0 ? json(nullptr) : json(r.secondsLeft)}};
+               {"running", r.active}, {"inputs_changed", r.inputsChanged}, {"seconds_left", r.secondsLeft < 0 ? json(nullptr) : json(r.secondsLeft)}};
         out << j.dump() << "\n";
         return 0;
     }
@@ -686,6 +719,12 @@ int farmStatus(const std::string& folder, bool asJson, std::ostream& out)
         out << "\n";
     }
     if (finished) out << "  " << finished << " of " << r.tasks.size() << " tasks have every frame done (--json lists them all)\n";
+    if (!r.inputsChanged.empty()) {
+        out << "  inputs: " << r.inputsChanged.size() << " of the " << job.doc["inputs"].size()
+            << " files the job reads changed since it was submitted (frames rendered since read the new ones):";
+        for (size_t i = 0; i < r.inputsChanged.size() && i < 5; ++i) out << " " << r.inputsChanged[i];
+        out << (r.inputsChanged.size() > 5 ? " ...\n" : "\n");
+    }
     if (!r.check.empty()) out << "  check: " << r.check << "\n";
     if (!r.report.is_discarded() && r.report.is_object())
         out << "  check report: " << r.report.value("ok", 0) << " of " << r.report.value("frames", 0) << " frames decode"

@@ -299,6 +299,11 @@ TEST(Farm, AnEditAfterSubmittingDoesNotReachTheFarm)
     expectSameFiles(d / "local", d / "farm", span(1, 48));
     // The script shows what each task runs, the --set among it.
     EXPECT_TRUE(contains(slurp(fs::path(job) / "render.sbatch"), "--set shadow.light_azimuth=50"));
+    // A drawing replaced after the submission: status says the job's inputs changed.
+    EXPECT_TRUE(status(job, d)["inputs_changed"].empty());
+    fs::copy_file(d / "plates" / "in.0001.png", d / "plates" / "in.0040.png", fs::copy_options::overwrite_existing);
+    const json later = status(job, d);
+    EXPECT_EQ(later["inputs_changed"], json::array({(d / "plates" / "in.0040.png").string()})) << later.dump();
     fs::remove_all(d);
 }
 
