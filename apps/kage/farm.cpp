@@ -477,7 +477,7 @@ int farmSubmit(const FarmSubmitOptions& options, std::ostream& out)
     }
 
     std::vector<int> frames;
-    json files = json::object();
+    json files = json::object(), hashes = json::object();
     std::set<std::string> inputs;
     size_t unchanged = 0;
     Manifest manifest(false);
@@ -492,6 +492,9 @@ int farmSubmit(const FarmSubmitOptions& options, std::ostream& out)
         }
         frames.push_back(p.frame);
         files[std::to_string(p.frame)] = names;
+        std::vector<std::string> hex;
+        for (const auto& [file, hash] : p.outputs) hex.push_back(hash.hex());
+        hashes[std::to_string(p.frame)] = hex;
     }
     if (frames.empty()) {
         out << "nothing to render: all " << plan.size() << " frames are unchanged since their files were rendered (--incremental)\n";
@@ -527,7 +530,7 @@ int farmSubmit(const FarmSubmitOptions& options, std::ostream& out)
     }
     job.doc = {{"kage_farm", jobVersion}, {"job", name}, {"created", utcNow()}, {"graph", ro.graphPath}, {"frozen", "graph.kage"},
                {"sets", ro.sets}, {"output_dir", ro.outputDir}, {"incremental", ro.incremental}, {"kage", kageBinary()},
-               {"frames", framesText(frames)}, {"chunk", chunk}, {"chunks", chunks}, {"files", files}, {"inputs", fingerprints},
+               {"frames", framesText(frames)}, {"chunk", chunk}, {"chunks", chunks}, {"files", files}, {"hashes", hashes}, {"inputs", fingerprints},
                {"partition", options.partition}, {"sbatch_args", options.sbatchArgs}, {"max_running", options.maxRunning},
                {"submissions", json::array()}};
 
@@ -581,8 +584,20 @@ struct JobReport {
     bool active = false;      // a task is pending or running
 };
 
-bool frameDone(const Job& job, int frame)
+// Whether the frame is rendered: each of its files exists. In an incremental job the frame's old
+// files are there before it renders again, so there each file must be the one the job makes:
+// listed in the render manifest with the hash the frame had at submission (written every 2 s
+// while a task renders and at its end).
+bool frameDone(const Job& job, int frame, Manifest& manifest)
 {
+    if (job.doc.value("incremental", false) && job.doc.contains("hashes")) {
+        const std::vector<std::string> files = job.files(frame);
+        const std::vector<std::string> hashes = job.doc["hashes"][std::to_string(frame)].get<std::vector<std::string>>();
+        if (files.size() != hashes.size() || files.empty()) return false;
+        for (size_t i = 0; i < files.size(); ++i)
+            if (!manifest.current(files[i], hashes[i])) return false;
+        return true;
+    }
     for (const std::string& f : job.files(frame)) {
         std::error_code ec;
         if (!fs::is_regular_file(f, ec) || fs::file_size(f, ec) == 0) return false;
@@ -625,6 +640,7 @@ JobReport inspect(const Job& job)
     }
     size_t doneLatest = 0, left = 0;
     bool active = false;
+    Manifest manifest(false);
     for (size_t t = 1; t <= job.chunks(); ++t) {
         TaskReport tr;
         tr.task = t;
@@ -651,7 +667,7 @@ JobReport inspect(const Job& job)
             if (!lines.empty() && tr.state != "RUNNING") tr.logLine = lines.back();
         }
         for (int f : tr.frames) {
-            if (frameDone(job, f)) tr.done.push_back(f);
+            if (frameDone(job, f, manifest)) tr.done.push_back(f);
             else if (failedInLog.count(f)) tr.failed.push_back(f);
             else tr.missing.push_back(f);
         }

@@ -94,13 +94,13 @@ std::map<std::string, Manifest::Entry> Manifest::read(const std::string& folder)
     return out;
 }
 
-bool Manifest::current(const std::string& file, const Hash& hash)
+bool Manifest::current(const std::string& file, const std::string& hashHex)
 {
     const std::string folder = folderOf(file);
     auto it = loaded_.find(folder);
     if (it == loaded_.end()) it = loaded_.emplace(folder, read(folder)).first;
     const auto entry = it->second.find(fs::path(file).filename().string());
-    if (entry == it->second.end() || entry->second.hash != hash.hex()) return false;
+    if (entry == it->second.end() || entry->second.hash != hashHex) return false;
     std::error_code ec;
     if (!fs::is_regular_file(file, ec)) return false;
     const uintmax_t size = fs::file_size(file, ec);

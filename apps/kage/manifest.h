@@ -32,7 +32,8 @@ public:
     // Whether `file` (a path as a Write writes it) is listed with `hash` and still has the size
     // listed. Reads the folder's manifest the first time a file of that folder is asked about;
     // throws kage::Error naming the manifest when it cannot be read or is not one kage wrote.
-    bool current(const std::string& file, const Hash& hash);
+    bool current(const std::string& file, const Hash& hash) { return current(file, hash.hex()); }
+    bool current(const std::string& file, const std::string& hashHex);
     // Lists `file`, just written, with `hash` and its size on disk now (until flush() writes it).
     void record(const std::string& file, const Hash& hash);
     // Writes the recorded entries into each folder's manifest (see `create`), merged with what another render

@@ -323,6 +323,13 @@ TEST(Farm, IncrementalAfterAKeyEditOnFrames30To40RendersExactlyThose)
     for (int f = 1; f <= 48; ++f) stamps[f] = fs::last_write_time(d / "out" / frameName("out", f, "png"));
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     std::ofstream(d / "shot.kage") << graph(R"(, [30, [0.9, 0.4, 0.1], "constant"], [41, [0.2, 0.2, 0.2], "constant"])");
+    // Before the farm renders them the frames' old files are there, and are not the job's: a dry
+    // run's status counts them missing.
+    const Outcome dry = runKage("farm submit " + (d / "shot.kage").string() + " --incremental --dry-run --output-dir " + (d / "out").string(), d);
+    ASSERT_EQ(dry.code, 0) << dry.err;
+    const json notYet = status(jobFolder(dry.out), d);
+    EXPECT_TRUE(notYet["done"].empty()) << notYet.dump();
+    EXPECT_EQ(asSet(notYet["missing"]), span(30, 40));
     const Outcome submit = runKage("farm submit " + (d / "shot.kage").string() + " --incremental --chunk 4 --output-dir " + (d / "out").string(), d);
     ASSERT_EQ(submit.code, 0) << submit.err << submit.out;
     EXPECT_TRUE(contains(submit.out, "11 frames (30-40) in 3 tasks")) << submit.out;
@@ -334,6 +341,11 @@ TEST(Farm, IncrementalAfterAKeyEditOnFrames30To40RendersExactlyThose)
         if (f >= 30 && f <= 40) EXPECT_NE(t, stamps[f]) << "frame " << f << " was not rendered";
         else EXPECT_EQ(t, stamps[f]) << "frame " << f << " was rendered again";
     }
+    // Status counts a frame done only once the job has rendered it (its old file was there all
+    // along): every frame of the job, by the manifest.
+    const json s = status(job, d);
+    EXPECT_EQ(asSet(s["done"]), span(30, 40)) << s.dump();
+    EXPECT_TRUE(s["missing"].empty());
     // And they are the edited graph's frames: a local render of it agrees, byte for byte.
     ASSERT_EQ(runKage("render " + (d / "shot.kage").string() + " --frames 30-40 --output-dir " + (d / "local").string(), d).code, 0);
     for (int f = 30; f <= 40; ++f) EXPECT_TRUE(slurp(d / "out" / frameName("out", f, "png")) == slurp(d / "local" / frameName("out", f, "png"))) << f;
