@@ -1,4 +1,4 @@
-add_library(kage_render STATIC render.cpp manifest.cpp farm.cpp process.cpp)
+add_library(kage_render STATIC render.cpp manifest.cpp farm.cpp freeze.cpp slurm.cpp process.cpp)
 target_include_directories(kage_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(kage_render PUBLIC kage_engine PRIVATE nlohmann_json::nlohmann_json TBB::tbb PkgConfig::OpenImageIO)
 target_compile_options(kage_render PRIVATE -Wall -Wextra)

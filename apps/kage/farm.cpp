@@ -1,7 +1,8 @@
 #include "apps/kage/farm.h"
 
+#include "apps/kage/freeze.h"
 #include "apps/kage/manifest.h"
-#include "apps/kage/process.h"
+#include "apps/kage/slurm.h"
 #include "core/error.h"
 #include "core/files.h"
 #include "core/hash.h"
@@ -37,9 +38,6 @@ namespace {
 
 // The job folder's format: a kage that finds a larger number refuses the folder.
 constexpr int jobVersion = 1;
-// Slurm's commands answer in well under a second; a controller that is down makes each retry for
-// about 10 s (MessageTimeout) before it gives up.
-constexpr double slurmTimeout = 60;
 // Slurm's own default, for a dry run that does not ask the cluster.
 constexpr int defaultMaxArraySize = 1001;
 const char* const taskMarker = "== kage farm: task ";
@@ -54,13 +52,6 @@ std::string utcNow(const char* format = "%Y-%m-%dT%H:%M:%SZ")
     return buf;
 }
 
-std::string trim(std::string s)
-{
-    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
-    size_t i = 0;
-    while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-    return s.substr(i);
-}
 
 // "1-8,10,12-13": the frames as --frames reads them, runs of consecutive frames as ranges.
 std::string framesText(const std::vector<int>& frames)
@@ -75,100 +66,6 @@ std::string framesText(const std::vector<int>& frames)
         i = j + 1;
     }
     return out;
-}
-
-// ---- Slurm --------------------------------------------------------------------------------------
-
-ProcessResult slurm(const std::vector<std::string>& argv)
-{
-    ProcessResult r = runProcess(argv, slurmTimeout);
-    if (r.timedOut) throw Error(argv[0] + " did not answer within " + std::to_string(int(slurmTimeout)) + " s: is the Slurm controller up (SLURM_CONF)?");
-    return r;
-}
-
-// Runs a Slurm command that must succeed; its own message (Slurm's clients say what went wrong)
-// becomes the error's.
-std::string slurmOk(const std::vector<std::string>& argv, const std::string& doing)
-{
-    const ProcessResult r = slurm(argv);
-    if (r.code != 0) {
-        const std::string why = trim(r.err.empty() ? r.out : r.err);
-        throw Error(doing + ": " + argv[0] + " failed" + (why.empty() ? " (exit " + std::to_string(r.code) + ")" : ": " + why));
-    }
-    return r.out;
-}
-
-// `scontrol show config`, as key -> value: also the proof that the controller answers.
-std::map<std::string, std::string> slurmConfig()
-{
-    const std::string text = slurmOk({"scontrol", "show", "config"}, "Slurm does not answer");
-    std::map<std::string, std::string> config;
-    std::istringstream is(text);
-    std::string line;
-    while (std::getline(is, line)) {
-        const size_t eq = line.find(" = ");
-        if (eq != std::string::npos) config[trim(line.substr(0, eq))] = trim(line.substr(eq + 3));
-    }
-    return config;
-}
-
-void checkPartition(const std::string& partition)
-{
-    const std::string text = slurmOk({"scontrol", "show", "partition", "-o"}, "listing the cluster's partitions");
-    std::vector<std::string> names;
-    std::istringstream is(text);
-    std::string line;
-    while (std::getline(is, line)) {
-        const size_t at = line.find("PartitionName=");
-        if (at == std::string::npos) continue;
-        const size_t end = line.find(' ', at);
-        names.push_back(line.substr(at + 14, end == std::string::npos ? std::string::npos : end - at - 14));
-    }
-    if (std::find(names.begin(), names.end(), partition) != names.end()) return;
-    std::string list;
-    for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
-    throw Error("--partition " + partition + ": the cluster has no such partition (it has: " + (list.empty() ? "none" : list) + ")");
-}
-
-// The job id `sbatch --parsable` prints ("123" or "123;cluster").
-std::string parsableId(const std::string& out)
-{
-    const std::string id = trim(out.substr(0, out.find(';')));
-    if (id.empty() || id.find_first_not_of("0123456789") != std::string::npos) throw Error("sbatch printed no job id: '" + trim(out) + "'");
-    return id;
-}
-
-struct TaskState {
-    std::string state;  // Slurm's JobState, "" when Slurm no longer knows the task
-    std::string exitCode;
-    std::string reason;
-};
-
-// Each task of an array job as Slurm knows it now (`scontrol show job -o`): pending tasks come as
-// one record whose ArrayTaskId is a list ("3-8%2", "4,6").
-std::map<int, TaskState> arrayTasks(const std::string& arrayJob)
-{
-    std::map<int, TaskState> tasks;
-    const ProcessResult r = slurm({"scontrol", "show", "job", "-o", arrayJob});
-    if (r.code != 0) return tasks;  // "Invalid job id specified": forgotten (MinJobAge)
-    std::istringstream is(r.out);
-    std::string line;
-    while (std::getline(is, line)) {
-        std::map<std::string, std::string> f;
-        std::istringstream words(line);
-        std::string w;
-        while (words >> w)
-            if (const size_t eq = w.find('='); eq != std::string::npos) f[w.substr(0, eq)] = w.substr(eq + 1);
-        if (!f.count("ArrayTaskId")) continue;
-        const TaskState s{f["JobState"], f["ExitCode"], f["Reason"]};
-        std::string ids = f["ArrayTaskId"];
-        ids = ids.substr(0, ids.find('%'));
-        try {
-            for (int t : parseFrames(ids)) tasks[t] = s;
-        } catch (const Error&) {
-        }
-    }
-    return tasks;
 }
 
 // ---- The job folder ---------------------------------------------------------------------------
@@ -218,71 +115,6 @@ Job openJob(const std::string& folder)
     return job;
 }
 
-// The graph as submitted, written into the job folder so that the farm renders it even if the
-// artist edits the original meanwhile. Its Read files, OCIO config and plugins are made absolute
-// (they stay where they are, on the shared filesystem); its group files are frozen too, into
-// groups/, and it points at those. A Write's file stays as written: relative ones go under the
-// job's --output-dir.
-class Freezer {
-public:
-    Freezer(const Registry& registry, fs::path groups) : registry_(registry), groups_(std::move(groups)) {}
-
-    void freeze(Graph& g)
-    {
-        const fs::path dir = g.directory();
-        const auto absolute = [&](const std::string& file) { return file.empty() || fs::path(file).is_absolute() ? file : (dir / file).lexically_normal().string(); };
-        g.settings.ocioConfig = absolute(g.settings.ocioConfig);
-        for (std::string& p : g.settings.plugins) p = absolute(p);
-        for (auto& [name, n] : g.nodes) {
-            const NodeType* type = n.group ? nullptr : registry_.find(n.type);
-            if (type && type->isOutput()) continue;
-            // A group's promoted file is the inner node's, relative to the group file's folder.
-            const fs::path base = n.group ? fs::path(n.group->path).parent_path() : dir;
-            for (auto& [param, value] : n.params) {
-                const ParamSpec* spec = findParamSpec(n, type, param);
-                if (!spec || spec->type != ParamType::Path || value.animated()) continue;
-                if (n.group && promotesAnOutput(*n.group, param)) continue;
-                Value v = value.constant();
-                if (!v.s.empty() && !fs::path(v.s).is_absolute()) v.s = (base / v.s).lexically_normal().string();
-                value.setConstant(v);
-            }
-            if (n.group) n.groupFile = frozenGroup(*n.group);
-        }
-    }
-
-private:
-    bool promotesAnOutput(const GroupDef& def, const std::string& param) const
-    {
-        const PromotedParam* p = def.param(param);
-        if (!p || !def.graph) return false;
-        for (const auto& [node, inner] : p->targets) {
-            const NodeDesc* n = def.graph->find(node);
-            const NodeType* t = n && !n->group ? registry_.find(n->type) : nullptr;
-            if (t && t->isOutput()) return true;
-        }
-        return false;
-    }
-
-    std::string frozenGroup(const GroupDef& def)
-    {
-        if (auto it = done_.find(def.path); it != done_.end()) return it->second;
-        Graph inner = *def.graph;
-        GroupDef interface = def;
-        interface.graph.reset();
-        inner.interface = interface;
-        inner.path = def.path;
-        freeze(inner);
-        fs::create_directories(groups_);
-        const std::string file = (groups_ / (std::to_string(done_.size() + 1) + "-" + fs::path(def.path).filename().string())).string();
-        writeGraph(inner, registry_, file);
-        done_[def.path] = file;
-        return file;
-    }
-
-    const Registry& registry_;
-    fs::path groups_;
-    std::map<std::string, std::string> done_;  // group file -> its frozen copy
-};
 
 // A fingerprint of a file's bytes (as Read's hash takes it), for job.json: what the job read.
 std::string fingerprint(const std::string& path)
@@ -428,13 +260,13 @@ void submitArray(Job& job, const std::vector<size_t>& tasks, bool dryRun, std::o
             << "  " << commandText(array) << "\n  " << commandText(check) << "\n";
         return;
     }
-    const std::string arrayId = parsableId(slurmOk(array, "submitting the array"));
+    const std::string arrayId = slurm::parsableId(slurm::runOk(array, "submitting the array"));
     check[check.size() - 2] = "--dependency=afterany:" + arrayId;
     std::string checkId;
     try {
-        checkId = parsableId(slurmOk(check, "submitting the check job"));
+        checkId = slurm::parsableId(slurm::runOk(check, "submitting the check job"));
     } catch (const Error&) {
-        slurm({"scancel", arrayId});
+        slurm::run({"scancel", arrayId});
         throw;
     }
     job.doc["submissions"].push_back({{"array_job", arrayId}, {"check_job", checkId}, {"tasks", framesText(ids)}, {"at", utcNow()}});
@@ -442,18 +274,6 @@ void submitArray(Job& job, const std::vector<size_t>& tasks, bool dryRun, std::o
     out << "submitted: array job " << arrayId << " (tasks " << framesText(ids) << "), check job " << checkId << " after it\n";
 }
 
-void requireSlurmTools(bool dryRun)
-{
-    if (dryRun) return;
-    for (const char* tool : {"sbatch", "scontrol", "scancel"}) {
-        bool found = false;
-        const char* path = std::getenv("PATH");
-        std::istringstream dirs(path ? path : "");
-        std::string d;
-        while (!found && std::getline(dirs, d, ':')) found = !d.empty() && ::access((fs::path(d) / tool).c_str(), X_OK) == 0;
-        if (!found) throw Error(std::string(tool) + ": not found on PATH: kage farm needs Slurm's commands (or use --dry-run to write the job and print them)");
-    }
-}
 
 } // namespace
 
@@ -468,12 +288,12 @@ int farmSubmit(const FarmSubmitOptions& options, std::ostream& out)
     // Everything that can be refused is refused before the job folder is written.
     checkWritable(ro.outputDir);
     const std::vector<PlannedFrame> plan = planRender(ro);
-    requireSlurmTools(options.dryRun);
+    if (!options.dryRun) slurm::requireTools();
     int maxArraySize = defaultMaxArraySize;
     if (!options.dryRun) {
-        const auto config = slurmConfig();
+        const auto config = slurm::config();
         if (auto it = config.find("MaxArraySize"); it != config.end()) maxArraySize = std::max(2, std::atoi(it->second.c_str()));
-        if (!options.partition.empty()) checkPartition(options.partition);
+        if (!options.partition.empty()) slurm::checkPartition(options.partition);
     }
 
     std::vector<int> frames;
@@ -540,7 +360,7 @@ int farmSubmit(const FarmSubmitOptions& options, std::ostream& out)
         LoadOptions load;
         load.plugins = &Registry::global();
         Graph graph = loadGraph(ro.graphPath, registry, load);
-        Freezer(registry, job.dir / "groups").freeze(graph);
+        freezeGraph(graph, registry, (job.dir / "groups").string());
         writeGraph(graph, registry, (job.dir / "graph.kage").string());
         writeText(job.dir / "render.sbatch", renderScript(job), true);
         writeText(job.dir / "check.sbatch", checkScript(job), true);
@@ -621,11 +441,11 @@ std::vector<std::string> lastRun(const fs::path& log)
 JobReport inspect(const Job& job)
 {
     JobReport r;
-    std::map<int, TaskState> slurmState;
+    std::map<int, slurm::TaskState> slurmState;
     std::string checkJob;
     for (const json& s : job.doc["submissions"]) {
-        const auto tasks = arrayTasks(s["array_job"].get<std::string>());
-        for (int t : parseFrames(s["tasks"].get<std::string>())) slurmState[t] = tasks.count(t) ? tasks.at(t) : TaskState{};
+        const auto tasks = slurm::arrayTasks(s["array_job"].get<std::string>());
+        for (int t : parseFrames(s["tasks"].get<std::string>())) slurmState[t] = tasks.count(t) ? tasks.at(t) : slurm::TaskState{};
         checkJob = s["check_job"].get<std::string>();
     }
     // Time left, from the latest submission's own pace: its frames done so far over the time
@@ -681,11 +501,7 @@ JobReport inspect(const Job& job)
     std::ifstream rep(job.dir / "report.json");
     if (rep) r.report = json::parse(rep, nullptr, false);
     r.inputsChanged = changedInputs(job.doc.value("inputs", json::array()));
-    if (!checkJob.empty()) {
-        const auto c = slurm({"scontrol", "show", "job", "-o", checkJob});
-        const size_t at = c.out.find("JobState=");
-        r.check = c.code == 0 && at != std::string::npos ? c.out.substr(at + 9, c.out.find(' ', at) - at - 9) : "";
-    }
+    if (!checkJob.empty()) r.check = slurm::jobState(checkJob);
     return r;
 }
 
@@ -753,7 +569,7 @@ int farmStatus(const std::string& folder, bool asJson, std::ostream& out)
 
 int farmResume(const std::string& folder, bool dryRun, std::ostream& out)
 {
-    requireSlurmTools(dryRun);
+    if (!dryRun) slurm::requireTools();
     Job job = openJob(folder);
     const JobReport r = inspect(job);
     std::vector<size_t> tasks;
@@ -787,7 +603,7 @@ int farmResume(const std::string& folder, bool dryRun, std::ostream& out)
 
 int farmCancel(const std::string& folder, std::ostream& out)
 {
-    requireSlurmTools(false);
+    slurm::requireTools();
     const Job job = openJob(folder);
     std::vector<std::string> argv{"scancel"};
     for (const json& s : job.doc["submissions"]) {
@@ -798,7 +614,7 @@ int farmCancel(const std::string& folder, std::ostream& out)
         out << "job " << job.name() << " was never submitted: nothing to cancel\n";
         return 0;
     }
-    slurmOk(argv, "cancelling job " + job.name());
+    slurm::runOk(argv, "cancelling job " + job.name());
     out << "job " << job.name() << ": cancelled Slurm jobs";
     for (size_t i = 1; i < argv.size(); ++i) out << " " << argv[i];
     out << " (finished frames stay; kage farm resume renders the rest)\n";
