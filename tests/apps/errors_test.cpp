@@ -648,6 +648,26 @@ std::vector<Case> catalogue()
     c.push_back({"plugin-settings-not-a-list", "a graph's settings.plugins that is not a list", render1, 2,
                  {"g.kage:1:", "setting 'plugins' is a list of plugin files"},
                  {{"g.kage", R"({"kage": 1, "settings": {"plugins": "libexposure.so"}, "nodes": {}})"}}});
+    // -- Issue 14: incremental renders and the farm (the cases a cluster is needed for are in
+    // tests/farm/farm_test.cpp, against a real one)
+    const auto newerManifest = [](const fs::path& d) {
+        fs::create_directories(d / "shot");
+        std::ofstream(d / "shot" / ".kage-manifest.json") << R"({"kage_manifest": 99, "files": {}})";
+    };
+    c.push_back({"manifest-newer", "a render manifest from a newer kage", "render $D/g.kage --frames 1 --incremental --output-dir $D/shot", 2,
+                 {"$D/shot/.kage-manifest.json: a render manifest of version 99, from a newer kage"}, {{"g.kage", good}}, "", 0, newerManifest});
+    c.push_back({"farm-chunk-zero", "kage farm submit --chunk 0", "farm submit $D/g.kage --chunk 0 --output-dir $D/out", 2,
+                 {"--chunk 0: a task renders at least one frame"}, {{"g.kage", good}}});
+    c.push_back({"farm-no-sbatch", "kage farm submit with no sbatch on PATH", "farm submit $D/g.kage --output-dir $D/out", 2,
+                 {"sbatch: not found on PATH"}, {{"g.kage", good}}, "export PATH=/nonexistent;"});
+    c.push_back({"farm-not-a-job", "kage farm status of a folder that is not a job", "farm status $D", 2,
+                 {"$D/job.json: cannot read the farm job", "no such file"}, {}});
+    const auto newerJob = [](const fs::path& d) {
+        fs::create_directories(d / "job");
+        std::ofstream(d / "job" / "job.json") << R"({"kage_farm": 99, "job": "shot-20270101-000000"})";
+    };
+    c.push_back({"farm-job-newer", "kage farm resume of a job folder from a newer kage", "farm resume $D/job", 2,
+                 {"$D/job/job.json: a farm job of version 99, from a newer kage"}, {}, "", 0, newerJob});
     return c;
 }
 
