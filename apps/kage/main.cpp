@@ -1,6 +1,7 @@
 // kage: the command line. render, validate, info and nodes over saved graphs.
 // Exit codes: 0 done, 1 a frame failed, 2 a usage or graph error, 128 + the signal (130 SIGINT,
 // 143 SIGTERM) when a render was interrupted.
+#include "apps/kage/farm.h"
 #include "apps/kage/render.h"
 #include "core/cache.h"
 #include "core/image_io.h"
@@ -324,6 +325,7 @@ int cmdRender(RenderOptions options, int threads, bool jsonProgress)
             json j{{"event", "frame"}, {"frame", r.frame}, {"ok", r.ok}, {"seconds", r.seconds}, {"done", done}, {"total", total}, {"fps", fps}};
             if (!r.ok) j["error"] = r.error;
             if (r.skipped) j["skipped"] = true;
+            if (r.unchanged) j["unchanged"] = true;
             std::cout << j.dump() << std::endl;
             return;
         }
@@ -332,6 +334,8 @@ int cmdRender(RenderOptions options, int threads, bool jsonProgress)
             const int width = 30, filled = int(width * double(done) / double(total));
             std::cerr << "\r[" << std::string(size_t(filled), '#') << std::string(size_t(width - filled), '.') << "] " << done << "/" << total
                       << " frames  " << std::fixed << std::setprecision(2) << fps << " fps  " << formatSeconds(left) << " left" << std::flush;
+        } else if (r.unchanged) {
+            std::cout << "frame " << r.frame << " skipped: unchanged since its files were rendered (" << done << "/" << total << ")" << std::endl;
         } else if (r.skipped) {
             std::cout << "frame " << r.frame << " skipped: its files exist (" << done << "/" << total << ")" << std::endl;
         } else if (r.ok) {
@@ -342,9 +346,10 @@ int cmdRender(RenderOptions options, int threads, bool jsonProgress)
     if (tty) std::cerr << "\n";
     const int failed = s.failed();
     const int skipped = s.skipped();
+    const int unchanged = s.unchanged();
     const size_t rendered = s.frames.size() - size_t(failed) - size_t(skipped);
     if (jsonProgress) {
-        json j{{"event", "summary"}, {"frames", rendered}, {"failed", failed}, {"skipped", skipped}, {"total", s.total},
+        json j{{"event", "summary"}, {"frames", rendered}, {"failed", failed}, {"skipped", skipped}, {"unchanged", unchanged}, {"total", s.total},
                {"seconds", s.seconds}, {"cache_hits", s.cacheHits}, {"cache_misses", s.cacheMisses}, {"cache_peak_bytes", s.cachePeakBytes},
                {"cache_budget_bytes", s.cacheBudgetBytes}, {"peak_rss_bytes", peakRssBytes()}};
         j["interrupted"] = s.interruptedBy ? json(signalName(s.interruptedBy)) : json(nullptr);
@@ -354,7 +359,8 @@ int cmdRender(RenderOptions options, int threads, bool jsonProgress)
     } else {
         std::cout << "rendered " << rendered << " frames in " << formatSeconds(s.seconds) << " (" << std::fixed << std::setprecision(2)
                   << (s.seconds > 0 ? double(rendered) / s.seconds : 0.0) << " fps), " << failed << " failed"
-                  << (skipped ? ", " + std::to_string(skipped) + " skipped (files exist)" : "") << "; cache " << s.cacheHits << " hits, "
+                  << (skipped - unchanged ? ", " + std::to_string(skipped - unchanged) + " skipped (files exist)" : "")
+                  << (unchanged ? ", " + std::to_string(unchanged) + " unchanged (skipped)" : "") << "; cache " << s.cacheHits << " hits, "
                   << s.cacheMisses << " misses, peak " << (s.cachePeakBytes >> 20) << " MiB" << std::endl;
     }
     if (s.interruptedBy) {
@@ -388,6 +394,8 @@ int main(int argc, char** argv)
     render->add_flag("--json", jsonProgress, "machine-readable progress: one JSON object a line");
     render->add_flag("--skip-bad-frames", ro.skipBadFrames, "render on past failed frames; still exits 1");
     render->add_flag("--skip-existing,--resume", ro.skipExisting, "skip frames whose every output file exists: resumes an interrupted render");
+    render->add_flag("--incremental", ro.incremental,
+                     "skip frames whose files the render manifest (.kage-manifest.json beside them) lists with the frame's current graph hash and size");
     render->add_option("--proxy", ro.proxy, "render at 1/2 or 1/4 resolution (2 or 4): images and every length in pixels scaled, as a proxy")
         ->check(CLI::IsMember({1, 2, 4}));
     render->add_flag("--overlap-encode,!--no-overlap-encode", ro.overlapEncode,
@@ -407,9 +415,38 @@ int main(int argc, char** argv)
     nodes->add_option("type", type, "one node type");
     nodes->add_flag("--markdown", markdown, "as Markdown (docs/nodes.md)");
 
+    FarmSubmitOptions fo;
+    std::string job;
+    bool farmJson = false, farmDryRun = false;
+    auto* farm = app.add_subcommand("farm", "render on a Slurm cluster: submit a shot as a job array, see its status, resume or cancel it");
+    farm->require_subcommand(1);
+    auto* submit = farm->add_subcommand("submit", "freeze the graph into a job folder beside the outputs and submit it as a Slurm job array and a check");
+    submit->add_option("graph", fo.render.graphPath, "the graph file (.kage)")->required();
+    submit->add_option("--frames", fo.render.frames, "frames, as kage render takes them (default: the graph's)");
+    submit->add_option("--set", fo.render.sets, "NODE.PARAM=VALUE (repeatable), frozen into the job");
+    submit->add_option("--output-dir", fo.render.outputDir, "folder for relative output files, on storage every farm node mounts; the job folder goes in it (default: the current folder)");
+    auto* chunkOption = submit->add_option("--chunk", fo.chunk, "frames a task renders (default " + std::to_string(farmDefaultChunk) + ")");
+    auto* tasksOption = submit->add_option("--tasks", fo.tasks, "tasks to split the frames into, instead of --chunk");
+    chunkOption->excludes(tasksOption);
+    auto* maxRunningOption = submit->add_option("--max-running", fo.maxRunning, "at most K tasks at once");
+    submit->add_option("--partition", fo.partition, "the Slurm partition (default: the cluster's)");
+    submit->add_option("--sbatch-arg", fo.sbatchArgs, "an argument for sbatch, e.g. --sbatch-arg=--cpus-per-task=4 (repeatable)")->allow_extra_args(false);
+    submit->add_flag("--incremental", fo.render.incremental, "submit only the frames the render manifest does not list as unchanged, and render them with --incremental");
+    submit->add_flag("--dry-run", fo.dryRun, "write the job folder and print the sbatch commands without submitting");
+    auto* status = farm->add_subcommand("status", "frames done, failed and missing, each task's state and log, time left");
+    status->add_option("job", job, "the job folder submit printed")->required();
+    status->add_flag("--json", farmJson, "as one JSON object");
+    auto* resume = farm->add_subcommand("resume", "resubmit only the tasks with missing or failed frames, then the check again");
+    resume->add_option("job", job, "the job folder")->required();
+    resume->add_flag("--dry-run", farmDryRun, "print the sbatch commands without submitting");
+    auto* cancel = farm->add_subcommand("cancel", "cancel the job's Slurm jobs (finished frames stay)");
+    cancel->add_option("job", job, "the job folder")->required();
+    auto* check = farm->add_subcommand("check", "the check job's work: every frame's files exist and decode; writes report.json and report.txt");
+    check->add_option("job", job, "the job folder")->required();
+
     const std::string first = argc > 1 ? argv[1] : "";
-    if (!first.empty() && first[0] != '-' && first != "render" && first != "validate" && first != "info" && first != "nodes") {
-        std::cerr << "kage: unknown command '" << first << "' (render, validate, info, nodes; kage --help)\n";
+    if (!first.empty() && first[0] != '-' && first != "render" && first != "validate" && first != "info" && first != "nodes" && first != "farm") {
+        std::cerr << "kage: unknown command '" << first << "' (render, validate, info, nodes, farm; kage --help)\n";
         return 2;
     }
     try {
@@ -438,6 +475,17 @@ int main(int argc, char** argv)
             ro.cacheBytes = size_t(cacheMb * 1024 * 1024);
             return cmdRender(ro, threads, jsonProgress);
         }
+        if (*submit) {
+            if (submit->count("--frames") > 0 && fo.render.frames.empty()) throw Error("--frames '': the frame list is empty");
+            if (chunkOption->count() > 0 && fo.chunk < 1) throw Error("--chunk " + std::to_string(fo.chunk) + ": a task renders at least one frame");
+            if (tasksOption->count() > 0 && fo.tasks < 1) throw Error("--tasks " + std::to_string(fo.tasks) + ": at least one task");
+            if (maxRunningOption->count() > 0 && fo.maxRunning < 1) throw Error("--max-running " + std::to_string(fo.maxRunning) + ": at least one task at once");
+            return farmSubmit(fo, std::cout);
+        }
+        if (*status) return farmStatus(job, farmJson, std::cout);
+        if (*resume) return farmResume(job, farmDryRun, std::cout);
+        if (*cancel) return farmCancel(job, std::cout);
+        if (*check) return farmCheck(job, std::cout);
         if (*validate) return cmdValidate(path);
         if (*info) return cmdInfo(path);
         if (*nodes) return cmdNodes(type, markdown);
