@@ -23,14 +23,9 @@ def test_render_writes_what_the_cli_writes(shot, tmp_path):
                    check=True, capture_output=True)
     names = sorted(os.listdir(tmp_path / "cli"))
     assert names == sorted(os.listdir(tmp_path / "py")) and len(names) == 12
+    # Byte for byte, the OpenEXR files too (kage writes no time of writing into a header).
     for n in names:
-        py, cli = tmp_path / "py" / n, tmp_path / "cli" / n
-        if n.endswith(".png"):
-            assert py.read_bytes() == cli.read_bytes(), n
-        else:
-            # OpenImageIO stamps an OpenEXR header with the time it was written (DateTime): the
-            # pixels are compared.
-            assert (kage.read_image(str(py)) == kage.read_image(str(cli))).all(), n
+        assert (tmp_path / "py" / n).read_bytes() == (tmp_path / "cli" / n).read_bytes(), n
 
 
 def test_sets_proxy_and_skip_existing(shot, tmp_path):
