@@ -4,6 +4,8 @@ import os
 import shutil
 import subprocess
 import sys
+import threading
+import time
 
 import pytest
 
@@ -32,3 +34,34 @@ def run_python(code, env=None, timeout=120, **kw):
     e = dict(os.environ)
     e.update(env or {})
     return subprocess.run([sys.executable, "-c", code], env=e, timeout=timeout, capture_output=True, text=True, **kw)
+
+
+def blur_chain(g, source, count=6):
+    """Blurs `source` `count` times in a row (sigma 20 and up): some tenths of a second at 1024 x 1024."""
+    prev = source
+    for i in range(count):
+        prev = g.add("Blur", f"b{i}", params={"sigma": 20 + i}, inputs={"in": prev})
+    return prev
+
+
+def ticks_while(call):
+    """Runs `call` while another Python thread counts as fast as it can; returns the call's seconds
+    and how far the thread counted meanwhile. Were the GIL held through the call, it could not count."""
+    ticks = [0]
+    stop = threading.Event()
+
+    def count():
+        while not stop.is_set():
+            ticks[0] += 1
+
+    t = threading.Thread(target=count)
+    t.start()
+    time.sleep(0.05)
+    before = ticks[0]
+    t0 = time.perf_counter()
+    call()
+    seconds = time.perf_counter() - t0
+    during = ticks[0] - before
+    stop.set()
+    t.join()
+    return seconds, during

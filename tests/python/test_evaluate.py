@@ -1,13 +1,13 @@
 # kage.Evaluator and kage.Image: results as NumPy arrays without copying, kept alive by the array;
 # edits seen by the next call; arrays fed in; the GIL released while the engine computes.
 import gc
-import threading
-import time
 
 import numpy as np
 import pytest
 
 import kage
+
+from conftest import blur_chain, ticks_while
 
 
 def small_graph():
@@ -157,27 +157,9 @@ def test_an_invalid_graph_fails_when_evaluated_naming_the_node():
 def test_the_gil_is_released_while_kage_computes():
     g = kage.Graph()
     g.add("Constant", "bg", params={"width": 1024, "height": 1024, "color": [1, 1, 1]})
-    prev = "bg"
-    for i in range(6):
-        prev = g.add("Blur", f"b{i}", params={"sigma": 20 + i}, inputs={"in": prev})
+    last = blur_chain(g, "bg")
     ev = kage.Evaluator(g)
-    ticks = [0]
-    stop = threading.Event()
-
-    def count():
-        while not stop.is_set():
-            ticks[0] += 1
-
-    t = threading.Thread(target=count)
-    t.start()
-    time.sleep(0.05)
-    start_ticks = ticks[0]
-    t0 = time.perf_counter()
-    ev.evaluate(prev)
-    seconds = time.perf_counter() - t0
-    during = ticks[0] - start_ticks
-    stop.set()
-    t.join()
+    seconds, during = ticks_while(lambda: ev.evaluate(last))
     assert seconds > 0.2, f"the evaluation took {seconds:.3f} s: too short to tell"
     # Held, the thread could not run at all while kage computed; released, it counts throughout.
     assert during > 10000 * seconds, (during, seconds)

@@ -10,7 +10,7 @@ import pytest
 
 import kage
 
-from conftest import run_python
+from conftest import blur_chain, run_python, ticks_while
 
 
 def test_render_writes_what_the_cli_writes(shot, tmp_path):
@@ -137,30 +137,10 @@ kage.render("heavy.kage", frames="1-3", output_dir="out")
 
 
 def test_the_gil_is_released_while_a_frame_renders(tmp_path):
-    import threading
     g = kage.Graph()
     g.add("Constant", "bg", params={"width": 1024, "height": 1024, "color": [1, 1, 1]})
-    prev = "bg"
-    for i in range(6):
-        prev = g.add("Blur", f"b{i}", params={"sigma": 20 + i}, inputs={"in": prev})
-    g.add("Write", "w", params={"file": "out.####.exr"}, inputs={"in": prev})
+    g.add("Write", "w", params={"file": "out.####.exr"}, inputs={"in": blur_chain(g, "bg")})
     g.save(str(tmp_path / "g.kage"))
-    ticks = [0]
-    stop = threading.Event()
-
-    def count():
-        while not stop.is_set():
-            ticks[0] += 1
-
-    t = threading.Thread(target=count)
-    t.start()
-    time.sleep(0.05)
-    before = ticks[0]
-    t0 = time.perf_counter()
-    kage.render(str(tmp_path / "g.kage"), frames="1", output_dir=str(tmp_path / "out"))
-    seconds = time.perf_counter() - t0
-    during = ticks[0] - before
-    stop.set()
-    t.join()
+    seconds, during = ticks_while(lambda: kage.render(str(tmp_path / "g.kage"), frames="1", output_dir=str(tmp_path / "out")))
     assert seconds > 0.2, f"the render took {seconds:.3f} s: too short to tell"
     assert during > 10000 * seconds, (during, seconds)
