@@ -346,7 +346,8 @@ TEST_F(ViewerGui, ShapingTheShadowWithLocalBlurLatticeAndBoundaryHandles)
                            "drag lattice-0-3 660 390\nwait-render\n"
                            "set shadow.local_blur_region2 true\nset shadow.local_blur_region2_shape polygon\n"
                            "set shadow.local_blur_region2_points \"500,440 600,440 560,500\"\nwait-render\n"
-                           "drag blur-region2-point-1 620 430\nwait-render\n");
+                           "drag blur-region2-point-1 620 430\nwait-render\n"
+                           "drag blur-region-new 600 300 700 360\nwait-render\n");  // draws region 3
     ASSERT_EQ(r.code, 0) << r.err;
     const Graph g = loadGraph((dir() / "shaping.kage").string(), Registry::global());
     const NodeDesc& s = shadowIn(g);
@@ -376,6 +377,14 @@ TEST_F(ViewerGui, ShapingTheShadowWithLocalBlurLatticeAndBoundaryHandles)
     EXPECT_EQ(y2, 500);
     EXPECT_NEAR(x1, 620, 1.5);
     EXPECT_NEAR(y1, 430, 1.5);
+    // Region 3, drawn by a drag from (600, 300) to (700, 360): the ellipse inscribed in that box.
+    ASSERT_TRUE(s.params.count("local_blur_region3"));
+    EXPECT_EQ(s.params.at("local_blur_region3").constant().x(), 1);
+    const Value drawn = vec("local_blur_region3_center"), drawnRadius = vec("local_blur_region3_radius");
+    EXPECT_NEAR(drawn.v[0], 650, 1.5);
+    EXPECT_NEAR(drawn.v[1], 330, 1.5);
+    EXPECT_NEAR(drawnRadius.v[0], 50, 1.5);
+    EXPECT_NEAR(drawnRadius.v[1], 30, 1.5);
     // The width was keyed at frame 1 (0) and dragged at frame 12: a key there.
     ASSERT_TRUE(s.params.count("boundary_width"));
     const ParamValue& width = s.params.at("boundary_width");

@@ -344,6 +344,11 @@ void ViewApp::startDrag(const ScriptAction& a)
     } else if (control == "ground-line") {
         drag_.to = {drag_.from.x, image(0, a.numbers[0]).y};
         next = 1;
+    } else if (control == "blur-region-new") {
+        // Drawn from one image point to another.
+        drag_.from = image(a.numbers[0], a.numbers[1]);
+        drag_.to = image(a.numbers[2], a.numbers[3]);
+        next = 4;
     } else if (control == "boundary-width") {
         const ImVec2 tick = anchors.at("boundary-width-tick");
         drag_.to = {tick.x + boundaryHandleOffset(a.numbers[0]), tick.y};

@@ -50,6 +50,10 @@ struct ViewerState {
     int channel = 0;  // 0 RGB, 1 R, 2 G, 3 B, 4 alpha
     bool checker = true;
     bool overlays = true;
+    // A local blur region being drawn by a left drag on the picture (1 to 4; 0: none), and where
+    // the drag started, in the frame's pixels.
+    int drawingRegion = 0;
+    ImVec2 drawStart{0, 0};
     unsigned texture = 0;
     int texW = 0, texH = 0;
     Box2i texBox;  // the image region the texture holds

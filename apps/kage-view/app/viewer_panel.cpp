@@ -243,6 +243,50 @@ void drawShapingControls(ViewApp& app, const std::string& node, std::optional<gl
     }
 }
 
+// A left drag on the picture (not on a handle) draws a new local blur region: the first one not
+// enabled becomes an ellipse inscribed in the dragged box, as one undo step. Called right after
+// the canvas's button, whose state it reads.
+void drawRegionByDragging(ViewApp& app, const std::string& node)
+{
+    Document& doc = app.doc();
+    ViewerState& v = app.viewer();
+    const ImGuiIO& io = ImGui::GetIO();
+    const auto toImage = [&](ImVec2 s) { return ImVec2((s.x - v.origin.x) / v.zoom, (s.y - v.origin.y) / v.zoom); };
+    int free = 0;
+    for (int n = 4; n >= 1; --n) {
+        const std::string r = "local_blur_region" + std::to_string(n);
+        if (doc.paramSpec(node, r) && doc.paramAt(node, r).v[0] == 0) free = n;
+    }
+    // Where a scripted drag starts: the canvas's centre (the drag gives its own points).
+    if (free) app.anchors["blur-region-new"] = {v.origin.x, v.origin.y};
+    if (ImGui::IsItemActivated() && ImGui::IsMouseClicked(ImGuiMouseButton_Left) && free) {
+        v.drawingRegion = free;
+        v.drawStart = toImage(io.MousePos);
+        doc.beginGesture("draw " + node + " local blur region " + std::to_string(free));
+    }
+    if (v.drawingRegion && ImGui::IsItemActive() && ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+        const ImVec2 now = toImage(io.MousePos);
+        const double rx = std::abs(now.x - v.drawStart.x) / 2, ry = std::abs(now.y - v.drawStart.y) / 2;
+        if (rx >= 1 && ry >= 1) {
+            const std::string r = "local_blur_region" + std::to_string(v.drawingRegion);
+            app.tryEdit([&] {
+                doc.setParam(node, r, numberValue(1));
+                doc.setParam(node, r + "_shape", [] {
+                    Value e;
+                    e.s = "ellipse";
+                    return e;
+                }());
+                doc.setParam(node, r + "_center", numberValue((now.x + v.drawStart.x) / 2.0, (now.y + v.drawStart.y) / 2.0));
+                doc.setParam(node, r + "_radius", numberValue(rx, ry));
+            });
+        }
+    }
+    if (v.drawingRegion && !ImGui::IsItemActive()) {
+        v.drawingRegion = 0;
+        doc.endGesture();
+    }
+}
+
 void drawShadowControls(ViewApp& app, const std::string& node, ImVec2 canvasPos, ImVec2 canvasSize, ImDrawList* dl)
 {
     Document& doc = app.doc();
@@ -449,6 +493,7 @@ void drawViewerPanel(ViewApp& app, const Rect& r)
         v.pan.x += io.MouseDelta.x;
         v.pan.y += io.MouseDelta.y;
     }
+    if (v.shown && v.overlays && !shadow.empty()) drawRegionByDragging(app, shadow);
     if (ImGui::IsItemHovered() && io.MouseWheel != 0 && v.zoom > 0) {
         const float old = v.zoom;
         v.zoom = std::clamp(v.zoom * std::pow(1.2f, io.MouseWheel), 0.02f, 64.0f);

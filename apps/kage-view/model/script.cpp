@@ -34,8 +34,9 @@ const std::map<std::string, Verb>& verbs()
         {"redo", {0, 0, false, "redo"}},
         {"enter", {1, 1, false, "enter GROUPNODE"}},
         {"leave", {0, 0, false, "leave"}},
-        {"drag", {2, 4, false, "drag light-handle X Y | ground-line ROW | shadow-tip U V | shift-handle U V | blur-regionN U V | "
-                          "blur-regionN-radius U V | lattice-R-C U V | boundary-width WIDTH [STEPS]"}},
+        {"drag", {2, 6, false, "drag light-handle X Y | ground-line ROW | shadow-tip U V | shift-handle U V | blur-regionN U V | "
+                          "blur-regionN-radius U V | blur-regionN-point-K U V | blur-region-new U0 V0 U1 V1 | lattice-R-C U V | "
+                          "boundary-width WIDTH [STEPS]"}},
         {"drag-link", {2, 3, false, "drag-link NODE[.OUTPUT] NODE.INPUT [STEPS]"}},
         {"mouse-drag", {4, 5, true, "mouse-drag X0 Y0 X1 Y1 [STEPS]"}},
         {"click", {2, 2, true, "click X Y"}},
@@ -63,7 +64,8 @@ const std::map<std::string, Verb>& verbs()
 const std::map<std::string, int>& dragTargets()
 {
     static const std::map<std::string, int> t = [] {
-        std::map<std::string, int> m{{"light-handle", 2}, {"ground-line", 1}, {"shadow-tip", 2}, {"shift-handle", 2}, {"boundary-width", 1}};
+        std::map<std::string, int> m{{"light-handle", 2}, {"ground-line", 1}, {"shadow-tip", 2}, {"shift-handle", 2}, {"boundary-width", 1},
+                                     {"blur-region-new", 4}};
         for (int n = 1; n <= 4; ++n) {
             m["blur-region" + std::to_string(n)] = 2;
             m["blur-region" + std::to_string(n) + "-radius"] = 2;

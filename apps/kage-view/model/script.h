@@ -17,7 +17,8 @@
 //   drag blur-region1 300 420     #   a local blur ellipse's centre, its radius corner
 //   drag blur-region1-radius 360 450  # (blur-regionN-radius), a lattice point (lattice-R-C) to
 //   drag lattice-0-3 700 380      #   an image point; the boundary line's width, in pixels
-//   drag boundary-width 3         #   (the handle sits 16 + 6 x width screen pixels from its tick)
+//   drag boundary-width 3         #   (the handle sits 16 + 6 x width screen pixels from its tick);
+//   drag blur-region-new 200 380 300 440  # draws a new local blur ellipse in that box
 //   drag-link background preview.A  # drag in the node editor from an output port to an input
 //   mouse-drag 10 10 200 200      # a raw drag between window pixels (optionally: STEPS)
 //   click 120 40                  # a click at a window pixel
