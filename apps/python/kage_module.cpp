@@ -490,7 +490,14 @@ public:
     void remove(const std::string& name)
     {
         std::unique_lock lock(s_->mutex);
-        find(name);
+        const NodeDesc& n = find(name);
+        if (n.type == "PythonArray") {
+            // Its array goes with it (results already cached keep theirs).
+            const std::string key = n.params.at("key").constant().s;
+            std::erase(s_->feedKeys, key);
+            std::lock_guard store(feedStore().mutex);
+            feedStore().feeds.erase(key);
+        }
         s_->graph.nodes.erase(name);
         for (auto& [_, n] : s_->graph.nodes)
             std::erase_if(n.inputs, [&](const auto& in) { return in.second.node == name; });

@@ -163,3 +163,17 @@ def test_the_gil_is_released_while_kage_computes():
     assert seconds > 0.2, f"the evaluation took {seconds:.3f} s: too short to tell"
     # Held, the thread could not run at all while kage computed; released, it counts throughout.
     assert during > 10000 * seconds, (during, seconds)
+
+
+def test_a_removed_array_node_takes_its_array_with_it():
+    g = kage.Graph()
+    g.add_array(np.ones((4, 4), np.float32), "matte")
+    key = g.node("matte")["params"]["key"]
+    kage.Evaluator(g).evaluate("matte")
+    g.remove("matte")
+    # A graph naming that array's key no longer finds it, and says so, naming the node.
+    g2 = kage.Graph()
+    g2.add("PythonArray", "m", params={"key": key})
+    with pytest.raises(kage.Error) as e:
+        kage.Evaluator(g2).evaluate("m")
+    assert e.value.node == "m" and "no array is fed under key" in str(e.value)
