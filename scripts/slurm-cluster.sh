@@ -106,7 +106,11 @@ start() {
 
     [ -f "$dir/munge/munge.key" ] || mungekey --create --keyfile="$dir/munge/munge.key"
     chmod 0600 "$dir/munge/munge.key"
-    munged --key-file="$dir/munge/munge.key" --socket="$dir/munge/munge.socket" --pid-file="$dir/munge/munged.pid" \
+    # --force: munged refuses a socket that not everyone could reach through the folders above it,
+    # and DIR may lie under one only its owner can enter (a checkout in a mktemp folder, as CI's
+    # fresh clone may be). Every daemon and command of this cluster runs as root, which reaches it;
+    # --force makes the refusal a warning in munged.log, and changes nothing else.
+    munged --force --key-file="$dir/munge/munge.key" --socket="$dir/munge/munge.socket" --pid-file="$dir/munge/munged.pid" \
         --log-file="$dir/munge/munged.log" --seed-file="$dir/munge/munged.seed"
     wait_for 50 test -S "$dir/munge/munge.socket"
 
