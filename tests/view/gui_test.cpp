@@ -20,6 +20,19 @@ namespace {
 
 constexpr int screenW = 1600, screenH = 1000;
 
+// Under the sanitizers, kage-view runs here without LeakSanitizer's check at exit: with Mesa's
+// llvmpipe threads and oneTBB's workers still about as the process ends, LeakSanitizer's tracer
+// itself crashes ("Tracer caught signal 11 ... LeakSanitizer has encountered a fatal error") and
+// the exit code becomes 1: 3 runs in 21 of a script that fails at its first line, on a loaded
+// machine (this session's fresh-clone run failed QuittingWithUnsavedChangesAsksFirst so). What
+// these tests check is the UI; AddressSanitizer's and UBSan's checks stay on, and the viewer's
+// model (document, render worker, scripts, controls) is leak-checked by the view_* unit tests.
+#ifdef KAGE_SANITIZE
+const std::string sanitizerEnv = "ASAN_OPTIONS=detect_leaks=0 ";
+#else
+const std::string sanitizerEnv;
+#endif
+
 struct ViewRun {
     int code = -1;
     std::string err;
@@ -62,7 +75,7 @@ protected:
         const std::string out = (dir() / name).string();
         // The X authority file in our own folder (-f): without it xvfb-run makes a temporary
         // folder of its own and exits 5, hiding kage-view's status, when removing that fails.
-        const std::string cmd = "cd '" + dir().string() + "' && xvfb-run -a -f '" + out + ".xauth' -s '-screen 0 " + std::to_string(screenW) + "x" +
+        const std::string cmd = "cd '" + dir().string() + "' && " + sanitizerEnv + "xvfb-run -a -f '" + out + ".xauth' -s '-screen 0 " + std::to_string(screenW) + "x" +
                                 std::to_string(screenH) + "x24' " + KAGE_VIEW_BINARY + " " + graph + " --script " + name + ".txt" +
                                 (withOutputs ? " --screenshot '" + out + ".png' --save '" + out + ".kage'" : "") + " > '" + out +
                                 ".log' 2>&1";
@@ -277,7 +290,7 @@ TEST_F(ViewerGui, QuittingWithUnsavedChangesAsksFirst)
     EXPECT_FALSE(fs::exists(dir() / "quit_clean_late.png"));
     // And a dialog the script expects but that never opens fails the script, naming the line.
     r = view("no_dialog", "expect-dialog Unsaved changes\n", false, "quit.kage");
-    EXPECT_EQ(r.code, 2);
+    EXPECT_EQ(r.code, 2) << r.err;
     EXPECT_TRUE(contains(r.err, "no_dialog.txt:1: expect-dialog: no dialog 'Unsaved changes' is open")) << r.err;
 }
 
