@@ -45,6 +45,18 @@ const NodeDesc* Graph::find(const std::string& name) const
     return it == nodes.end() ? nullptr : &it->second;
 }
 
+void Graph::rename(const std::string& from, const std::string& to)
+{
+    if (from == to) return;
+    auto h = nodes.extract(from);
+    h.key() = to;
+    h.mapped().name = to;
+    nodes.insert(std::move(h));
+    for (auto& [name, d] : nodes)
+        for (auto& [port, link] : d.inputs)
+            if (link.node == from) link.node = to;
+}
+
 std::string Graph::directory() const
 {
     if (path.empty()) return ".";

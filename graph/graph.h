@@ -90,6 +90,9 @@ struct Graph {
 
     NodeDesc* find(const std::string& name);
     const NodeDesc* find(const std::string& name) const;
+    // Renames node `from` (which exists) to `to` (a free, valid name), and every link from it with
+    // it: what kage-view's rename and the Python module's are, once.
+    void rename(const std::string& from, const std::string& to);
     std::string directory() const;  // of `path`, for resolving relative file parameters
 };
 

@@ -15,6 +15,7 @@
 #include "core/gaussian.h"
 #include "core/hash.h"
 #include "core/parallel.h"
+#include "nodes/local_blur.h"
 #include "graph/evaluator.h"
 #include "graph/registry.h"
 
@@ -39,7 +40,6 @@ const double rungRatio = std::pow(2.0, 0.25);
 constexpr double smallestRung = 0.3;
 
 enum class Outline { Ellipse, Polygon };
-constexpr int maxCorners = 16;
 
 struct Region {
     Param<bool> enabled;
@@ -209,24 +209,10 @@ private:
             s.cx = c[0], s.cy = c[1], s.rx = std::max(std::abs(rad[0]), 1e-3), s.ry = std::max(std::abs(rad[1]), 1e-3);
             return s;
         }
-        const std::string text = ctx.get(r.points);
         const std::string name = ctx.type().params()[size_t(r.points.index())].name;
-        std::string spaced = text;
-        std::replace(spaced.begin(), spaced.end(), ',', ' ');
-        std::istringstream in(spaced);
-        std::vector<double> v;
-        std::string word;
-        while (in >> word) {
-            char* end = nullptr;
-            const double x = std::strtod(word.c_str(), &end);
-            if (end == word.c_str() || *end != 0 || !std::isfinite(x) || std::abs(x) > 1e9)
-                ctx.fail("parameter '" + name + "': '" + word + "' is not a coordinate (the corners are written x,y x,y x,y ...)");
-            v.push_back(x / ctx.proxy());
-        }
-        if (v.size() % 2 != 0 || v.size() < 6 || v.size() > 2 * maxCorners)
-            ctx.fail("parameter '" + name + "': '" + text + "' holds " + std::to_string(v.size()) +
-                     " numbers: a polygon is 3 to 16 corners, each x,y (\"x,y x,y x,y\")");
-        for (size_t i = 0; i < v.size(); i += 2) s.corners.push_back({v[i], v[i + 1]});
+        std::string why;
+        if (!parsePolygon(ctx.get(r.points), s.corners, why)) ctx.fail("parameter '" + name + "': " + why);
+        for (Vec2& c : s.corners) c = {c[0] / ctx.proxy(), c[1] / ctx.proxy()};
         return s;
     }
 
@@ -265,6 +251,31 @@ private:
 };
 
 } // namespace
+
+bool parsePolygon(const std::string& text, std::vector<Vec2>& corners, std::string& why)
+{
+    std::string spaced = text;
+    std::replace(spaced.begin(), spaced.end(), ',', ' ');
+    std::istringstream in(spaced);
+    std::vector<double> v;
+    std::string word;
+    while (in >> word) {
+        char* end = nullptr;
+        const double x = std::strtod(word.c_str(), &end);
+        if (end == word.c_str() || *end != 0 || !std::isfinite(x) || std::abs(x) > 1e9) {
+            why = "'" + word + "' is not a coordinate (the corners are written x,y x,y x,y ...)";
+            return false;
+        }
+        v.push_back(x);
+    }
+    if (v.size() % 2 != 0 || v.size() < 6 || v.size() > 2 * localBlurMaxCorners) {
+        why = "'" + text + "' holds " + std::to_string(v.size()) + " numbers: a polygon is 3 to 16 corners, each x,y (\"x,y x,y x,y\")";
+        return false;
+    }
+    corners.clear();
+    for (size_t i = 0; i < v.size(); i += 2) corners.push_back({v[i], v[i + 1]});
+    return true;
+}
 
 void registerLocalBlur(Registry& r) { r.add(std::make_unique<LocalBlur>()); }
 

@@ -509,15 +509,10 @@ public:
         std::unique_lock lock(s_->mutex);
         Graph& g = s_->graph;
         find(from);
+        if (from == to) return;
         if (!validName(to)) raise(invalidNameMessage("node name", to));
         if (g.nodes.count(to)) raise("node '" + to + "' already exists");
-        auto h = g.nodes.extract(from);
-        h.key() = to;
-        h.mapped().name = to;
-        g.nodes.insert(std::move(h));
-        for (auto& [_, n] : g.nodes)
-            for (auto& [port, link] : n.inputs)
-                if (link.node == from) link.node = to;
+        g.rename(from, to);
         ++s_->revision;
     }
 

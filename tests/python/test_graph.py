@@ -55,6 +55,8 @@ def test_remove_rename_connect_disconnect():
     g.add("Merge", "m", inputs={"A": "a", "B": "b"})
     g.rename("a", "fg")
     assert g.node("m")["inputs"] == {"A": "fg", "B": "b"}
+    g.rename("fg", "fg")  # to its own name: nothing
+    assert g.node("m")["inputs"] == {"A": "fg", "B": "b"}
     g.disconnect("m", "A")
     assert g.node("m")["inputs"] == {"B": "b"}
     g.connect("fg", "m", "A")

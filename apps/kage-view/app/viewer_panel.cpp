@@ -7,12 +7,12 @@
 
 #include "core/colour.h"
 #include "core/error.h"
+#include "nodes/local_blur.h"
 
 #include <GL/gl.h>
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -77,19 +77,15 @@ bool handle(const char* id, ImVec2 at, float radius, ImU32 colour, ImDrawList* d
     return ImGui::IsItemActive();
 }
 
-// A local blur polygon's corners as LocalBlur reads them ("x,y x,y ..."); none when malformed
-// (the node says why in the render's error).
+// A local blur polygon's corners as LocalBlur reads them (nodes/local_blur.h); none when
+// malformed (the node says why in the render's error).
 std::vector<glm::dvec2> polygonCorners(const std::string& text)
 {
-    std::string spaced = text;
-    std::replace(spaced.begin(), spaced.end(), ',', ' ');
-    std::istringstream in(spaced);
-    std::vector<double> v;
-    double x;
-    while (in >> x) v.push_back(x);
-    if (!in.eof() || v.size() % 2 != 0) return {};
+    std::vector<Vec2> corners;
+    std::string why;
+    if (!parsePolygon(text, corners, why)) return {};
     std::vector<glm::dvec2> out;
-    for (size_t i = 0; i + 1 < v.size(); i += 2) out.push_back({v[i], v[i + 1]});
+    for (const Vec2& c : corners) out.push_back({c[0], c[1]});
     return out;
 }
 

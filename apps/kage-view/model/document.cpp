@@ -395,13 +395,7 @@ void Document::renameNode(const std::string& from, const std::string& to)
     if (!validName(to)) throw Error("rename: " + invalidNameMessage("name", to));
     if (graph_.find(to)) throw Error("rename: a node named '" + to + "' exists");
     record("rename " + from + " to " + to);
-    auto h = graph_.nodes.extract(from);
-    h.key() = to;
-    h.mapped().name = to;
-    graph_.nodes.insert(std::move(h));
-    for (auto& [name, d] : graph_.nodes)
-        for (auto& [port, link] : d.inputs)
-            if (link.node == from) link.node = to;
+    graph_.rename(from, to);
     if (selection_.erase(from)) selection_.insert(to);
     if (viewed_ == from) viewed_ = to;
     changed();
