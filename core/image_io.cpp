@@ -1035,6 +1035,11 @@ void writeChecked(std::unique_ptr<OIIO::ImageOutput> out, const TempFile& tmp, c
 
 } // namespace
 
+namespace {
+// The stage writeImage stages into on this thread (WriteStage::Scope), or null.
+thread_local WriteStage* currentStage = nullptr;
+} // namespace
+
 void writeImage(const std::string& path, const std::vector<Layer>& layers, const WriteOptions& options)
 {
     if (layers.empty()) throw Error(path + ": nothing to write");
@@ -1055,9 +1060,27 @@ void writeImage(const std::string& path, const std::vector<Layer>& layers, const
     if (frame.width() <= 0 || frame.height() <= 0) throw Error(path + ": the image to write has zero size");
     const Encoded encoded = encodeLayers(path, layers, options, format, type, compression, space);
 
-    TempFile tmp(path, "cannot write image");
-    writeChecked(std::move(out), tmp, path, format, type, encoded);
-    tmp.commit();
+    auto tmp = std::make_unique<TempFile>(path, "cannot write image");
+    writeChecked(std::move(out), *tmp, path, format, type, encoded);
+    if (currentStage) currentStage->files_.push_back(std::move(tmp));
+    else tmp->commit();
 }
+
+WriteStage::WriteStage() = default;
+WriteStage::~WriteStage() = default;  // each TempFile not committed removes its file
+
+void WriteStage::commit()
+{
+    // In order, and each one gone from the stage once renamed or failed: a failure leaves the
+    // rest to the destructor, which removes them.
+    for (auto& file : files_) {
+        std::unique_ptr<TempFile> f = std::move(file);
+        f->commit();
+    }
+    files_.clear();
+}
+
+WriteStage::Scope::Scope(WriteStage& stage) : outer_(currentStage) { currentStage = &stage; }
+WriteStage::Scope::~Scope() { currentStage = outer_; }
 
 } // namespace kage

@@ -5,6 +5,7 @@
 // and replaces the file atomically, so an interrupted render never leaves a truncated frame.
 #include "core/image.h"
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -94,6 +95,41 @@ struct WriteOptions {
 // compared with what was encoded. Throws kage::Error naming the file; on failure no file (neither
 // partial nor temporary) is left at `path`.
 void writeImage(const std::string& path, const std::vector<Layer>& layers, const WriteOptions& options = {});
+
+// Staged writes, for a batch render that encodes later frames before an earlier frame's files are
+// in place: while a thread holds a WriteStage::Scope, writeImage on that thread encodes and checks
+// the file as always, but leaves it under its temporary name, kept by the stage, and commit()
+// renames the stage's files into place in the order they were written. A stage destroyed before
+// its commit removes them, so a frame never committed leaves nothing behind.
+class TempFile;
+class WriteStage {
+public:
+    WriteStage();
+    ~WriteStage();
+    WriteStage(const WriteStage&) = delete;
+    WriteStage& operator=(const WriteStage&) = delete;
+
+    // Throws kage::Error naming the file when a rename fails; the files not yet renamed are removed.
+    void commit();
+    size_t files() const { return files_.size(); }
+
+    // While it lives, writeImage on this thread stages into `stage`. Scopes nest: the innermost
+    // stage is the one written into.
+    class Scope {
+    public:
+        explicit Scope(WriteStage& stage);
+        ~Scope();
+        Scope(const Scope&) = delete;
+        Scope& operator=(const Scope&) = delete;
+
+    private:
+        WriteStage* outer_;
+    };
+
+private:
+    friend void writeImage(const std::string&, const std::vector<Layer>&, const WriteOptions&);
+    std::vector<std::unique_ptr<TempFile>> files_;
+};
 
 // Deletes the temporary files of the writes in progress. Async-signal-safe (it only calls
 // unlink(2)): for a handler about to end the process on a second SIGINT, so that not even a

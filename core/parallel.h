@@ -13,6 +13,7 @@
 // check what matters here: that the kernels' own bodies and the engine around them (cache,
 // evaluator) share data correctly.
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <functional>
 
@@ -28,7 +29,9 @@ void parallelFor(int begin, int end, const Body& body)
 #ifdef KAGE_SANITIZE_THREAD
     detail::parallelForOnThreads(begin, end, std::function<void(int)>(std::cref(body)));
 #else
-    tbb::parallel_for(begin, end, body);
+    // Isolated: a thread waiting for its loop runs only the loop's own work, never another
+    // frame's kernel that might wait for what this thread is computing (graph/evaluator.cpp).
+    tbb::this_task_arena::isolate([&] { tbb::parallel_for(begin, end, body); });
 #endif
 }
 

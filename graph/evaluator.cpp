@@ -6,8 +6,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <filesystem>
 #include <limits>
+#include <thread>
 #include <unordered_map>
 #include <utility>
 
@@ -69,6 +71,122 @@ private:
     std::unordered_map<Key, Hash, KeyHash> hashes_;
     std::unordered_map<Key, Box2i, KeyHash> formats_;
 };
+
+// ---- Computes in progress ----------------------------------------------------------------------
+
+namespace {
+
+// The results being computed, by cache and key, so that pulls of one result on several threads at
+// once (frames in flight that share a held drawing or a background) compute it once: a pull whose
+// region lies inside one being computed waits for it and then finds it in the cache. Waits follow
+// the graph's links, which have no cycles, and kage::parallelFor isolates each kernel, so that a
+// thread waiting for its kernel runs only that kernel's work. A wait that would still close a
+// cycle (a thread's kernel, waiting, runs work that needs what the thread is computing: a plugin's
+// own parallel loop can do that) is not made: the pull computes the result itself. One table for
+// every evaluator, not a member: Evaluator's layout is part of the plugin ABI.
+class Computing {
+public:
+    // Returns once no compute of `key` over a region containing `region` is in progress on
+    // another thread and registers this one; true when it waited (the caller looks in the cache
+    // again before it computes).
+    bool claim(const Cache* cache, const Hash& key, const Box2i& region)
+    {
+        const std::thread::id me = std::this_thread::get_id();
+        std::unique_lock lock(mutex_);
+        bool waited = false;
+        for (;;) {
+            auto& list = inProgress_[{cache, key}];
+            const auto covering = std::find_if(list.begin(), list.end(), [&](const Claim& c) { return c.region.contains(region); });
+            if (covering == list.end() || closesCycle(covering->thread, me)) {
+                list.push_back({region, me});
+                return waited;
+            }
+            waitingOn_[me] = {{cache, key}, *covering};
+            done_.wait(lock);
+            waitingOn_.erase(me);
+            waited = true;
+        }
+    }
+    void release(const Cache* cache, const Hash& key, const Box2i& region)
+    {
+        const std::thread::id me = std::this_thread::get_id();
+        {
+            std::lock_guard lock(mutex_);
+            const auto it = inProgress_.find({cache, key});
+            auto& list = it->second;
+            list.erase(std::find_if(list.begin(), list.end(), [&](const Claim& c) { return c.region == region && c.thread == me; }));
+            if (list.empty()) inProgress_.erase(it);
+        }
+        done_.notify_all();
+    }
+
+private:
+    // Whether waiting for `holder` would wait, through the threads it waits for, for `me`. A
+    // thread woken but not yet running is still listed as waiting: its wait counts only while
+    // the claim it waits for is still held.
+    bool closesCycle(std::thread::id holder, std::thread::id me) const
+    {
+        for (size_t steps = 0; steps <= waitingOn_.size(); ++steps) {
+            if (holder == me) return true;
+            const auto it = waitingOn_.find(holder);
+            if (it == waitingOn_.end() || !held(it->second)) return false;
+            holder = it->second.claim.thread;
+        }
+        return true;
+    }
+    struct Key {
+        const Cache* cache;
+        Hash hash;
+        bool operator==(const Key&) const = default;
+    };
+    struct KeyHasher {
+        size_t operator()(const Key& k) const { return HashHasher()(k.hash) ^ std::hash<const void*>()(k.cache); }
+    };
+    struct Claim {
+        Box2i region;
+        std::thread::id thread;
+    };
+    struct Wait {
+        Key key;
+        Claim claim;
+    };
+    bool held(const Wait& w) const
+    {
+        const auto it = inProgress_.find(w.key);
+        return it != inProgress_.end() && std::any_of(it->second.begin(), it->second.end(), [&](const Claim& c) {
+                   return c.thread == w.claim.thread && c.region == w.claim.region;
+               });
+    }
+    std::mutex mutex_;
+    std::condition_variable done_;
+    std::unordered_map<Key, std::vector<Claim>, KeyHasher> inProgress_;
+    std::unordered_map<std::thread::id, Wait> waitingOn_;  // a waiting thread -> the claim it waits for
+};
+
+Computing& computing()
+{
+    static Computing table;
+    return table;
+}
+
+// A claim on computing a result (Computing::claim), released when it goes.
+class Claimed {
+public:
+    Claimed(const Cache& cache, const Hash& key, const Box2i& region) : cache_(&cache), key_(key), region_(region)
+    {
+        computing().claim(cache_, key_, region_);
+    }
+    ~Claimed() { computing().release(cache_, key_, region_); }
+    Claimed(const Claimed&) = delete;
+    Claimed& operator=(const Claimed&) = delete;
+
+private:
+    const Cache* cache_;
+    Hash key_;
+    Box2i region_;
+};
+
+} // namespace
 
 // ---- Context ---------------------------------------------------------------------------------
 
@@ -186,6 +304,8 @@ std::string Context::outputPath(const std::string& file) const
 
 std::shared_ptr<const void> Context::memoImpl(const Hash& key, const std::function<Result()>& make) const
 {
+    // Claimed as pull claims a result: frames in flight that share a side result make it once.
+    const Claimed claimed(eval_->cache_, key, Box2i::everything());
     if (auto hit = eval_->cache_.find(key)) return hit;
     Result r = make();
     eval_->cache_.insert(key, r.data, r.bytes);
@@ -329,6 +449,9 @@ Result Evaluator::pull(HashMemo& memo, Source s, double frame, const Box2i& regi
     const Leaf at = passThroughSource(memo, s, frame, region);
     const Source leaf = at.source;
     const Hash key = hash(memo, leaf, at.frame);
+    // Claimed before the cache is asked, so that a pull on another thread that is computing it
+    // is waited for (a result too large to keep is then computed again here).
+    const Claimed claimed(cache_, key, at.region);
     if (auto hit = cache_.find(key, at.region)) return {hit, 0, std::nullopt};
     if (cancel_ && cancel_->load(std::memory_order_relaxed)) throw Cancelled();
     const ExecNode& n = graph_.nodes[size_t(leaf.node)];

@@ -399,7 +399,11 @@ int main(int argc, char** argv)
     render->add_option("--proxy", ro.proxy, "render at 1/2 or 1/4 resolution (2 or 4): images and every length in pixels scaled, as a proxy")
         ->check(CLI::IsMember({1, 2, 4}));
     render->add_flag("--overlap-encode,!--no-overlap-encode", ro.overlapEncode,
-                     "encode and write each frame while the next evaluates (the default; off with --threads 1)");
+                     "work on several frames at once: a frame evaluates and encodes beside the frames before it, whose files go into place "
+                     "first (the default; off with --threads 1: one frame after another)");
+    render->add_option("--frames-in-flight", ro.framesInFlight,
+                       "how many frames at most are worked on at once (default 2), within the cache budget; the files are the same with any")
+        ->check(CLI::Range(1, maxFramesInFlight));
     render->add_flag("--plan-cache,!--no-plan-cache", ro.planCache,
                      "drop each cached result once no later frame needs it, planned from every frame's hashes (the default); "
                      "off: keep results until the cache budget is full");

@@ -5,6 +5,7 @@
 #include "core/colour.h"
 #include "core/error.h"
 #include "core/files.h"
+#include "core/image_io.h"
 #include "core/pixel_memory.h"
 #include "core/text.h"
 #include "graph/evaluator.h"
@@ -14,12 +15,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <deque>
 #include <filesystem>
 #include <future>
 #include <map>
 #include <mutex>
 #include <optional>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace kage {
 
@@ -58,16 +61,21 @@ std::string canonical(const std::string& path)
     return ec ? std::filesystem::absolute(path).lexically_normal().string() : p.string();
 }
 
+// Every file a Read reads at some frame of the render (canonical paths).
+using InputFiles = std::unordered_set<std::string>;
+
 // Refuses, before anything is written, a Write that at some frame would replace a file a Read
-// reads at that frame: the atomic rename would destroy the input mid-shot.
-void checkOutputsAreNotInputs(const ExecGraph& exec, const Evaluator& eval, const std::vector<int>& frames, const std::atomic<int>* stop)
+// reads at that frame: the atomic rename would destroy the input mid-shot. Returns every file
+// read at any frame.
+InputFiles checkOutputsAreNotInputs(const ExecGraph& exec, const Evaluator& eval, const std::vector<int>& frames, const std::atomic<int>* stop)
 {
+    InputFiles all;
     std::vector<int> readers;
     for (size_t i = 0; i < exec.nodes.size(); ++i)
         if (!exec.nodes[i].type->isOutput()) readers.push_back(int(i));
     std::string lastIn;
     for (int f : frames) {
-        if (stopped(stop)) return;  // the frame loop reports it
+        if (stopped(stop)) return all;  // the frame loop reports it
         std::map<std::string, std::string> inputs;  // canonical path -> the node reading it
         for (int r : readers) {
             std::vector<std::string> files;
@@ -79,6 +87,7 @@ void checkOutputsAreNotInputs(const ExecGraph& exec, const Evaluator& eval, cons
             for (const std::string& file : files) inputs.emplace(canonical(file), exec.nodes[size_t(r)].path);
         }
         if (inputs.empty()) continue;
+        for (const auto& input : inputs) all.insert(input.first);
         for (int w : exec.outputs) {
             std::vector<std::string> files;
             try {
@@ -92,17 +101,22 @@ void checkOutputsAreNotInputs(const ExecGraph& exec, const Evaluator& eval, cons
                                 " is the file node '" + it->second + "' reads at that frame: refusing to overwrite an input");
         }
     }
+    return all;
 }
 
 // Refuses, before anything is written, two writes onto one file anywhere in the render: two
 // Write nodes whose files are one path at a frame would write into it at once (a corrupt file),
-// and a Write whose file has no frame token would overwrite it every frame of a range.
-void checkOutputsAreDistinct(const ExecGraph& exec, const Evaluator& eval, const std::vector<int>& frames, const std::atomic<int>* stop)
+// and a Write whose file has no frame token would overwrite it every frame of a range. Returns
+// whether a file written at one frame is among `inputs`, read at another: that frame must be in
+// place before the next one evaluates.
+bool checkOutputsAreDistinct(const ExecGraph& exec, const Evaluator& eval, const std::vector<int>& frames, const std::atomic<int>* stop,
+                             const InputFiles& inputs)
 {
+    bool feeds = false;
     std::map<std::string, std::pair<int, int>> written;  // canonical path -> the node and frame writing it
     for (int f : frames)
         for (int w : exec.outputs) {
-            if (stopped(stop)) return;  // the frame loop reports it
+            if (stopped(stop)) return feeds;  // the frame loop reports it
             std::vector<std::string> files;
             try {
                 files = eval.outputFiles(w, f);
@@ -111,7 +125,10 @@ void checkOutputsAreDistinct(const ExecGraph& exec, const Evaluator& eval, const
             }
             for (const std::string& file : files) {
                 const auto [it, fresh] = written.emplace(canonical(file), std::pair{w, f});
-                if (fresh) continue;
+                if (fresh) {
+                    feeds = feeds || inputs.count(it->first) != 0;
+                    continue;
+                }
                 const auto [other, otherFrame] = it->second;
                 if (other == w && otherFrame == f) continue;  // a frame listed twice: written twice, alike
                 const std::string where = "node '" + exec.nodes[size_t(w)].path + "' at frame " + std::to_string(f) + ": output file " + file;
@@ -122,6 +139,7 @@ void checkOutputsAreDistinct(const ExecGraph& exec, const Evaluator& eval, const
                             ": two Write nodes onto one file");
             }
         }
+    return feeds;
 }
 
 bool allOutputsExist(const ExecGraph& exec, const Evaluator& eval, int frame)
@@ -220,122 +238,170 @@ CachePlan planCache(const ExecGraph& exec, const Evaluator& eval, const std::vec
 
 using FrameFiles = std::vector<std::pair<std::string, Hash>>;
 
-// The frame loop: each frame's graph evaluates while the previous frame's writes run (when
-// overlapping), and a frame's writes start only after the previous frame's succeeded.
+// The frame loop. Up to RenderOptions::framesInFlight frames are worked on at once, each on a
+// thread of its own: a frame's graph evaluates (its Reads decoding) while the frames before it
+// evaluate or encode, and its Write nodes then encode into temporary files (WriteStage), all of a
+// frame's at once. Frames are committed in order on this thread: a frame's files are renamed into
+// place, and the frame reported, only after every earlier frame's were, so a failed frame still
+// stops the render before any later file is in place, and what a render writes does not depend
+// on how many frames were in flight. A frame starts only while the pixels in use are within the
+// budget (or nothing else is in flight), so frames in flight cannot take memory without bound.
 class FrameLoop {
 public:
     FrameLoop(const RenderOptions& options, const ExecGraph& exec, const Evaluator& eval, Cache& cache, const std::vector<int>& frames,
-              const std::function<void(const FrameReport&, size_t, size_t)>& onFrame, RenderSummary& summary)
+              size_t budget, int framesInFlight, const std::function<void(const FrameReport&, size_t, size_t)>& onFrame, RenderSummary& summary)
         : options_(options), exec_(exec), eval_(eval), cache_(cache), frames_(frames), onFrame_(onFrame), summary_(summary),
-          manifest_(options.incremental)
+          manifest_(options.incremental), budget_(budget),
+          inFlight_(options.overlapEncode ? size_t(std::clamp(framesInFlight, 1, maxFramesInFlight)) : 1),
+          policy_(options.overlapEncode ? std::launch::async : std::launch::deferred)
     {
         if (options.planCache) lastNeed_ = planCache(exec, eval, frames, options.stop);
     }
 
     void run()
     {
-        for (size_t index = 0; index < frames_.size(); ++index) {
-            const uint64_t generation = cache_.nextGeneration();
-            if (options_.stop && options_.stop->load() != 0) {
-                summary_.interruptedBy = options_.stop->load();
-                break;
-            }
-            Pending p = prepare(index, generation);
-            if (p.cancelled) {
-                // Stopped within the frame: it is dropped, the previous frame's writes finish.
-                summary_.interruptedBy = options_.stop ? options_.stop->load() : 0;
-                if (!summary_.interruptedBy) {
-                    p.report.ok = false;
-                    p.report.error = "cancelled";
-                    finish(p);
+        size_t next = 0;
+        bool launching = true;
+        for (;;) {
+            while (launching && next < frames_.size() && window_.size() < inFlight_ && roomForAnother()) {
+                if (stopped(options_.stop)) {
+                    summary_.interruptedBy = options_.stop->load();
+                    launching = false;
+                    break;
                 }
-                break;
+                launch(next++);
             }
-            if (inFlight_) {
-                finish(*inFlight_);
-                inFlight_.reset();
+            if (window_.empty()) break;
+            Slot slot = std::move(window_.front());
+            window_.pop_front();
+            if (dropping_) {
+                drop(slot);
+                continue;
             }
-            if (halt_) break;  // the previous frame failed: this one is dropped, as if never begun
-            for (std::function<void()>& w : p.writes)
-                p.running.push_back(std::async(options_.overlapEncode ? std::launch::async : std::launch::deferred, std::move(w)));
-            inFlight_ = std::move(p);
-            if (!options_.overlapEncode || !inFlight_->report.ok) {
-                finish(*inFlight_);
-                inFlight_.reset();
-                if (halt_) break;
+            complete(slot);
+            if (halt_ || cancelled_) {
+                dropping_ = true;  // the frames after it are dropped, as if never begun
+                launching = false;
+            }
+            if (stopped(options_.stop) && launching) {
+                summary_.interruptedBy = options_.stop->load();
+                launching = false;  // the frames already in flight finish
             }
         }
-        // A frame in flight is finished, also when the render stops early: every write is atomic.
-        if (inFlight_) finish(*inFlight_);
         manifest_.flush();
     }
 
 private:
-    // A frame whose writes may still be running.
+    // A frame's work once evaluated and encoded: its files, staged, waiting to be committed.
     struct Pending {
         FrameReport report;
         clock_type::time_point t0;
-        std::vector<std::function<void()>> writes;
-        std::vector<std::future<void>> running;
+        std::vector<std::unique_ptr<WriteStage>> stages;  // one a Write node, in order
         bool cancelled = false;  // RenderOptions::cancel came while the frame evaluated
-        FrameFiles files;        // for the manifest, once written
+        FrameFiles files;        // for the manifest, once committed
+    };
+    struct Slot {
+        size_t index = 0;
+        uint64_t generation = 0;
+        std::optional<Pending> ready;  // a frame skipped at launch
+        std::future<Pending> work;
     };
 
-    // Evaluates the frame's graph and returns its writes, not yet started; then drops from the
-    // cache what no later frame needs.
-    Pending prepare(size_t index, uint64_t generation)
+    // Starts frame `index`: skipped at once when its files are there, else evaluated and encoded
+    // on a thread of its own (or, without overlap, when it is completed).
+    void launch(size_t index)
     {
+        Slot slot;
+        slot.index = index;
+        slot.generation = cache_.nextGeneration();
         const int f = frames_[index];
         Pending p;
         p.report.frame = f;
         p.t0 = clock_type::now();
         if (options_.skipExisting && allOutputsExist(exec_, eval_, f)) {
             p.report.skipped = true;
-            return p;
+            slot.ready = std::move(p);
+        } else {
+            p.files = frameFiles(f);
+            if (options_.incremental && !p.files.empty() &&
+                std::all_of(p.files.begin(), p.files.end(), [&](const auto& file) { return manifest_.current(file.first, file.second); })) {
+                p.report.skipped = p.report.unchanged = true;
+                slot.ready = std::move(p);
+            } else {
+                slot.work = std::async(policy_, [this, p = std::move(p)]() mutable { return work(std::move(p)); });
+            }
         }
-        p.files = frameFiles(f);
-        if (options_.incremental && !p.files.empty() &&
-            std::all_of(p.files.begin(), p.files.end(), [&](const auto& file) { return manifest_.current(file.first, file.second); })) {
-            p.report.skipped = p.report.unchanged = true;
-            return p;
-        }
+        window_.push_back(std::move(slot));
+    }
+
+    // Evaluates the frame's graph, then encodes its Write nodes' files side by side, staged.
+    Pending work(Pending p)
+    {
+        const int f = p.report.frame;
+        std::vector<std::function<void()>> writes;
         try {
             for (int w : exec_.outputs)
-                if (std::function<void()> write = eval_.prepare(w, f))
-                    p.writes.push_back([this, write = std::move(write), path = exec_.nodes[size_t(w)].path] {
+                if (std::function<void()> write = eval_.prepare(w, f)) {
+                    auto& stage = *p.stages.emplace_back(std::make_unique<WriteStage>());
+                    writes.push_back([this, &stage, write = std::move(write), path = exec_.nodes[size_t(w)].path] {
                         const auto t0 = clock_type::now();
-                        write();
+                        {
+                            const WriteStage::Scope scope(stage);
+                            write();
+                        }
                         const std::lock_guard lock(writeSecondsMutex_);
                         summary_.writeSeconds[path] += since(t0);
                     });
+                }
         } catch (const Cancelled&) {
             p.cancelled = true;
-            p.writes.clear();
+            p.stages.clear();
             return p;
         } catch (const Error& e) {
             p.report.ok = false;
             p.report.error = e.what();
-            p.writes.clear();
+            p.stages.clear();
+            return p;
         }
-        if (options_.planCache)
-            cache_.evictIf([&](const Hash& key, uint64_t used) {
-                const auto it = lastNeed_.find(key);
-                return it != lastNeed_.end() ? it->second <= index : used + 1 < generation;
-            });
-        return p;
-    }
-
-    // Waits for the frame's writes and reports it.
-    void finish(Pending& p)
-    {
-        for (std::future<void>& w : p.running) {
+        // The last write runs here; the others beside it.
+        std::vector<std::future<void>> running;
+        for (size_t i = 0; i + 1 < writes.size(); ++i) running.push_back(std::async(policy_, std::move(writes[i])));
+        const auto record = [&](const std::function<void()>& run) {
             try {
-                w.get();
+                run();
             } catch (const Error& e) {
                 if (p.report.ok) p.report.error = e.what();
                 p.report.ok = false;
             }
+        };
+        for (std::future<void>& r : running) record([&] { r.get(); });
+        if (!writes.empty()) record(writes.back());
+        // Kept in write order: a failure is the first Write node's in the graph that failed.
+        return p;
+    }
+
+    // Waits for the oldest frame, commits its files and reports it; then drops from the cache
+    // what no later frame needs.
+    void complete(Slot& slot)
+    {
+        Pending p = slot.ready ? std::move(*slot.ready) : slot.work.get();
+        if (p.cancelled) {
+            // Stopped within the frame: it is dropped, and so is every frame after it.
+            cancelled_ = true;
+            summary_.interruptedBy = options_.stop ? options_.stop->load() : 0;
+            if (summary_.interruptedBy) return;
+            p.report.ok = false;
+            p.report.error = "cancelled";
         }
+        if (p.report.ok && !p.report.skipped) {
+            try {
+                for (auto& stage : p.stages) stage->commit();
+            } catch (const Error& e) {
+                p.report.ok = false;
+                p.report.error = e.what();
+            }
+        }
+        p.stages.clear();  // what a failed frame staged is removed
         if (!p.report.skipped) p.report.seconds = since(p.t0);
         if (p.report.ok && !p.report.skipped) {
             for (const auto& [file, hash] : p.files) manifest_.record(file, hash);
@@ -350,6 +416,38 @@ private:
         ++done_;
         if (onFrame_) onFrame_(p.report, done_, frames_.size());
         if (!p.report.ok && !options_.skipBadFrames) halt_ = true;
+        if (options_.planCache) {
+            // The frames after this one that are in flight need results planned for later
+            // frames, which stay; a result the plan cannot see stays while this frame or the one
+            // before it used it.
+            const size_t index = slot.index;
+            const uint64_t generation = slot.generation;
+            cache_.evictIf([&](const Hash& key, uint64_t used) {
+                const auto it = lastNeed_.find(key);
+                return it != lastNeed_.end() ? it->second <= index : used + 1 < generation;
+            });
+        }
+    }
+
+    // A frame after a failed or cancelled one: it finishes what it was doing and its staged files
+    // are removed, unreported.
+    void drop(Slot& slot)
+    {
+        if (!slot.work.valid() || slot.work.wait_for(std::chrono::seconds(0)) == std::future_status::deferred) return;
+        try {
+            slot.work.get();
+        } catch (...) {
+            // the render already stops for an earlier frame; this one's failure is not reported
+        }
+    }
+
+    // Whether another frame may start: the first always, later ones while the pixels in use
+    // (cached results, frames in flight, blocks kept for reuse) are within the budget.
+    bool roomForAnother() const
+    {
+        if (window_.empty()) return true;
+        const pixel_memory::Stats m = pixel_memory::stats();
+        return m.mappedBytes - m.pooledBytes <= budget_;
     }
 
     // Each file a frame writes, with its Write node's hash at that frame: what the manifest keeps.
@@ -378,11 +476,16 @@ private:
     RenderSummary& summary_;
     CachePlan lastNeed_;
     std::mutex writeSecondsMutex_;  // writes run beside the next frame's evaluation
-    std::optional<Pending> inFlight_;
     Manifest manifest_;
+    const size_t budget_;
+    const size_t inFlight_;
+    const std::launch policy_;
+    std::deque<Slot> window_;  // the frames in flight, oldest first
     clock_type::time_point lastFlush_ = clock_type::now();
     size_t done_ = 0;
-    bool halt_ = false;  // a frame failed and bad frames are not skipped
+    bool halt_ = false;       // a frame failed and bad frames are not skipped
+    bool cancelled_ = false;  // a frame was cancelled while it evaluated
+    bool dropping_ = false;   // the frames left in flight are dropped
 };
 
 } // namespace
@@ -398,8 +501,7 @@ std::vector<PlannedFrame> planRender(const RenderOptions& options)
     eval.setProxy(options.proxy);
     useOutputDir(options, eval);
     const std::vector<int> frames = frameList(options, graph, eval);
-    checkOutputsAreNotInputs(exec, eval, frames, options.stop);
-    checkOutputsAreDistinct(exec, eval, frames, options.stop);
+    checkOutputsAreDistinct(exec, eval, frames, options.stop, checkOutputsAreNotInputs(exec, eval, frames, options.stop));
     std::vector<PlannedFrame> plan;
     plan.reserve(frames.size());
     for (int f : frames) {
@@ -441,13 +543,12 @@ RenderSummary render(const RenderOptions& options, const std::function<void(cons
     useOutputDir(options, eval);
     const std::vector<int> frames = frameList(options, graph, eval);
     // Both checks and the cache plan take seconds over a million frames: each stops when asked.
-    checkOutputsAreNotInputs(exec, eval, frames, options.stop);
-    checkOutputsAreDistinct(exec, eval, frames, options.stop);
+    const bool feeds = checkOutputsAreDistinct(exec, eval, frames, options.stop, checkOutputsAreNotInputs(exec, eval, frames, options.stop));
 
     RenderSummary summary;
     summary.total = frames.size();
     summary.cacheBudgetBytes = budget;  // the whole of it, the pool's part included
-    FrameLoop(options, exec, eval, cache, frames, onFrame, summary).run();
+    FrameLoop(options, exec, eval, cache, frames, budget, feeds ? 1 : options.framesInFlight, onFrame, summary).run();
     summary.seconds = since(start);
     const Cache::Stats s = cache.stats();
     summary.cacheHits = s.hits;

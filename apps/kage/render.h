@@ -11,6 +11,8 @@
 
 namespace kage {
 
+inline constexpr int maxFramesInFlight = 8;
+
 struct RenderOptions {
     std::string graphPath;
     std::vector<std::string> sets;  // NODE.PARAM=VALUE
@@ -33,10 +35,15 @@ struct RenderOptions {
     // Set together with `stop` (a signal handler sets both): the cache plan stops at once and the
     // frame being evaluated is abandoned at its next node (Evaluator::setCancel), not written.
     const std::atomic<bool>* cancel = nullptr;
-    // Encode and write a frame on another thread while the next frame's graph evaluates. The
-    // next frame's writes start only once the previous frame's have succeeded, so a failed frame
-    // still stops the render before anything later is written.
+    // Work on several frames at once (off: one after another, on this thread). Each frame in
+    // flight evaluates, its Reads decoding, and encodes its files on threads of its own, beside
+    // the frames before it; its files are renamed into place only after every earlier frame's
+    // were, so a failed frame still stops the render before any later file is in place, and the
+    // files written are the same with any number of frames in flight. A frame starts only while
+    // the pixels in use are within the cache budget (or no other frame is in flight). A render
+    // in which a frame reads a file another frame writes works on one frame at a time.
     bool overlapEncode = true;
+    int framesInFlight = 2;  // 1 to maxFramesInFlight, with overlapEncode
     // Proxy render (Evaluator::setProxy): 2 or 4 writes every image that many times smaller.
     int proxy = 1;
     // Planned caching: before the first frame the render hashes every frame's graph (without

@@ -117,18 +117,48 @@ TEST_F(Cli, AFailedFrameExitsOneAndSkipBadFramesRendersTheRest)
     EXPECT_TRUE(contains(r.out, "1 failed")) << r.out;
 }
 
-// Writing overlaps the next frame's evaluation, but a frame whose write fails still stops the
-// render before anything of a later frame is written.
+// Frames are worked on side by side (two by default, up to four here: all of frames 2-4 are
+// encoding while frame 1 is), but a frame whose write fails still stops the render before any file
+// of a later frame is in place, and what the later frames had encoded is removed.
 TEST_F(Cli, AFailedWriteStopsTheRenderBeforeTheNextFrameIsWritten)
 {
-    fs::create_directories(out("wfail/preview.0002.png"));  // a folder where frame 2 goes
-    const Outcome r = run("render " + graph() + " --frames 1-4 --output-dir " + out("wfail"));
+    for (const std::string inFlight : {"", " --frames-in-flight 4"}) {
+        const std::string dir = "wfail" + std::to_string(inFlight.size());
+        fs::create_directories(out(dir + "/preview.0002.png"));  // a folder where frame 2 goes
+        const Outcome r = run("render " + graph() + " --frames 1-4 --output-dir " + out(dir) + inFlight);
+        EXPECT_EQ(r.code, 1) << r.out;
+        EXPECT_TRUE(contains(r.out, "frame 2 failed")) << r.out;
+        EXPECT_FALSE(contains(r.out, "frame 3")) << r.out;  // reported as never begun
+        EXPECT_TRUE(fs::exists(out(dir + "/preview.0001.png")));
+        for (const char* later : {"character.0002.png", "character.0003.png", "shadow.0003.png", "preview.0003.png", "layers.0003.exr",
+                                  "preview.0004.png", "layers.0004.exr"})
+            EXPECT_FALSE(fs::exists(out(dir + "/" + later))) << inFlight << ": " << later;
+        for (const auto& e : fs::directory_iterator(out(dir))) EXPECT_FALSE(contains(e.path().string(), "kage-tmp")) << e.path();
+    }
+}
+
+// The same for a frame that fails as it evaluates (its drawing is missing) while the frames after
+// it are already in flight.
+TEST_F(Cli, AFrameFailingToEvaluateStopsTheFramesInFlightAfterIt)
+{
+    const Outcome r = run("render " + graph() + " --frames 1,2,9,3,4 --frames-in-flight 4 --output-dir " + out("efail"));
     EXPECT_EQ(r.code, 1) << r.out;
-    EXPECT_TRUE(contains(r.out, "frame 2 failed")) << r.out;
-    EXPECT_TRUE(fs::exists(out("wfail/preview.0001.png")));
-    for (const char* later : {"character.0003.png", "shadow.0003.png", "preview.0003.png", "layers.0003.exr", "preview.0004.png"})
-        EXPECT_FALSE(fs::exists(out(std::string("wfail/") + later))) << later;
-    for (const auto& e : fs::directory_iterator(out("wfail"))) EXPECT_FALSE(contains(e.path().string(), "kage-tmp")) << e.path();
+    EXPECT_TRUE(contains(r.out, "frame 9")) << r.out;
+    EXPECT_TRUE(fs::exists(out("efail/preview.0001.png")));
+    EXPECT_TRUE(fs::exists(out("efail/layers.0002.exr")));
+    for (const char* later : {"preview.0003.png", "layers.0003.exr", "character.0004.png", "preview.0004.png"})
+        EXPECT_FALSE(fs::exists(out(std::string("efail/") + later))) << later;
+    for (const auto& e : fs::directory_iterator(out("efail"))) EXPECT_FALSE(contains(e.path().string(), "kage-tmp")) << e.path();
+}
+
+TEST_F(Cli, FramesInFlightOutsideOneToEightIsAUsageError)
+{
+    for (const char* n : {"0", "9", "-1", "two"}) {
+        const Outcome r = run("render " + graph() + " --frames 1 --frames-in-flight " + n + " --output-dir " + out("bad-in-flight"));
+        EXPECT_EQ(r.code, 2) << n << ": " << r.out;
+        EXPECT_TRUE(contains(r.out, "--frames-in-flight")) << r.out;
+        EXPECT_FALSE(fs::exists(out("bad-in-flight/preview.0001.png"))) << n;
+    }
 }
 
 TEST_F(Cli, JsonProgressIsOneObjectALine)

@@ -117,12 +117,18 @@ TEST_F(Memory, ATinyBudgetGivesTheSamePixels)
 }
 
 // The cache plan (kage render's default): results no later frame needs are dropped after their
-// frame, so the cache holds about two frames' work instead of growing to the budget, and what a
-// later frame does need (frame 1's drawing, back at frame 7; the constant background) is still
-// found: exactly the hits of a cache that keeps everything.
+// frame, so the cache holds about two frames' work instead of growing to the budget (and one more
+// a frame in flight beyond the first), and what a later frame does need (frame 1's drawing, back
+// at frame 7; the constant background) is still found: exactly the hits of a cache that keeps
+// everything, whether the frames render one at a time or two in flight.
 TEST_F(Memory, ThePlannedCacheKeepsWhatALaterFrameNeedsAndDropsTheRest)
 {
-    const json planned = render("--frames 1-7", "planned", "cycle.kage");
+    const json planned = render("--frames 1-7 --frames-in-flight 1", "planned", "cycle.kage");
+    const json inFlight = render("--frames 1-7 --frames-in-flight 2", "in-flight", "cycle.kage");
+    ASSERT_FALSE(inFlight.is_null());
+    // Two frames that need one result at once compute it once (graph/evaluator.cpp, Computing).
+    EXPECT_EQ(inFlight["cache_misses"].get<int>(), planned["cache_misses"].get<int>());
+    EXPECT_EQ(inFlight["cache_hits"].get<int>(), planned["cache_hits"].get<int>());
     const json kept = render("--frames 1-7 --no-plan-cache", "kept", "cycle.kage");
     ASSERT_FALSE(planned.is_null() || kept.is_null());
     EXPECT_EQ(planned["cache_hits"].get<int>(), kept["cache_hits"].get<int>());
@@ -134,6 +140,10 @@ TEST_F(Memory, ThePlannedCacheKeepsWhatALaterFrameNeedsAndDropsTheRest)
     // seven frames' results kept, against the last two frames' and frame 1's
     const size_t plannedPeak = planned["cache_peak_bytes"].get<size_t>(), keptPeak = kept["cache_peak_bytes"].get<size_t>();
     EXPECT_LT(plannedPeak, keptPeak / 2) << "planned " << plannedPeak << " bytes, kept " << keptPeak;
+    // In flight, three frames' results and frame 1's: 4/7 of keeping all seven, and some slack
+    // for frames of different sizes.
+    const size_t inFlightPeak = inFlight["cache_peak_bytes"].get<size_t>();
+    EXPECT_LT(inFlightPeak, keptPeak * 6 / 10) << "two in flight " << inFlightPeak << " bytes, kept " << keptPeak;
     RecordProperty("cache_peak_planned", std::to_string(plannedPeak));
     RecordProperty("cache_peak_kept", std::to_string(keptPeak));
     std::string why;

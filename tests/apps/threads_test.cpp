@@ -1,7 +1,7 @@
 // Threads change how fast a render goes, never what it writes: the example shot's graph rendered
-// with --threads 1, with --threads 2, and with encoding overlapped with the next frame's
-// evaluation or not, gives the same files (byte for byte, or bit for bit in every pixel where
-// OpenEXR stamps the time of writing).
+// with --threads 1, with --threads 2, with one frame at a time and with up to 8 frames in flight,
+// gives the same files (byte for byte, or bit for bit in every pixel where OpenEXR stamps the
+// time of writing).
 #include <OpenImageIO/imageio.h>
 
 #include "tests/apps/kage_process.h"
@@ -30,13 +30,18 @@ TEST(Threads, OneAndTwoThreadsWriteIdenticalFiles)
  "write_layers": {"type": "Write", "inputs": {"in": "character", "in2": "shadow", "in3": "preview"},
                   "params": {"file": "layers.####.exr", "layers": "character,shadow,preview", "data_type": "float"}}
 }})";
-    const std::map<std::string, std::string> runs = {
-        {"1", "--threads 1"}, {"2", "--threads 2"}, {"2-serial", "--threads 2 --no-overlap-encode"}, {"2-overlap", "--threads 2 --overlap-encode"}};
+    const std::map<std::string, std::string> runs = {{"1", "--threads 1"},
+                                                     {"2", "--threads 2"},
+                                                     {"2-serial", "--threads 2 --no-overlap-encode"},
+                                                     {"2-overlap", "--threads 2 --overlap-encode"},
+                                                     {"2-in-flight-1", "--threads 2 --frames-in-flight 1"},
+                                                     {"2-in-flight-4", "--threads 2 --frames-in-flight 4"},
+                                                     {"2-in-flight-8", "--threads 2 --frames-in-flight 8"}};
     for (const auto& [out, flags] : runs) {
         const Outcome r = runKage("render " + (dir / "shot.kage").string() + " " + flags + " --output-dir " + (dir / out).string(), dir);
         ASSERT_EQ(r.code, 0) << flags << ": " << r.err;
     }
-    for (const char* other : {"2", "2-serial", "2-overlap"}) {
+    for (const char* other : {"2", "2-serial", "2-overlap", "2-in-flight-1", "2-in-flight-4", "2-in-flight-8"}) {
         int compared = 0;
         for (const auto& e : fs::directory_iterator(dir / "1")) {
             std::string why;
