@@ -4,6 +4,8 @@
 // time of writing).
 #include <OpenImageIO/imageio.h>
 
+#include "core/image_io.h"
+#include "graph/testing.h"
 #include "tests/apps/kage_process.h"
 
 #include <gtest/gtest.h>
@@ -49,6 +51,34 @@ TEST(Threads, OneAndTwoThreadsWriteIdenticalFiles)
             ++compared;
         }
         EXPECT_EQ(compared, 12);
+    }
+    fs::remove_all(dir);
+}
+
+// A render in which a frame reads what an earlier frame writes (feedback through files: each
+// frame is the one before at half brightness) works on one frame at a time, whatever
+// --frames-in-flight says: each frame sees the file the frame before it has just put in place,
+// not the stale one that was there when the render began.
+TEST(Threads, AFrameReadingAnEarlierFramesFileWaitsForIt)
+{
+    const fs::path dir = scratch("kage_feedback");
+    const auto grey = [](float v) { return kage::testing::filled(16, 8, {0, 0, 16, 8}, v, v, v, 1.0f); };
+    const auto file = [&](int f) { return (dir / ("feed." + std::to_string(10000 + f).substr(1) + ".exr")).string(); };
+    const kage::Image seed = grey(0.8f), stale = grey(1.0f);  // written as half floats: within 1e-3
+    kage::writeImage(file(0), {{"", &seed}});
+    for (int f = 1; f <= 6; ++f) kage::writeImage(file(f), {{"", &stale}});
+    std::ofstream(dir / "feedback.kage") << R"({"kage": 1, "nodes": {
+ "previous": {"type": "Read", "params": {"file": "feed.####.exr", "frame_offset": -1}},
+ "half": {"type": "Grade", "inputs": {"in": "previous"}, "params": {"multiply": [0.5, 0.5, 0.5]}},
+ "write": {"type": "Write", "inputs": {"in": "half"}, "params": {"file": "feed.####.exr", "data_type": "float"}}
+}})";
+    const Outcome r = runKage("render " + (dir / "feedback.kage").string() + " --frames 1-6 --frames-in-flight 4 --output-dir " + dir.string(), dir);
+    ASSERT_EQ(r.code, 0) << r.err;
+    float expected = 0.8f;
+    for (int f = 1; f <= 6; ++f) {
+        expected *= 0.5f;
+        const kage::Image img = kage::readImage(file(f));
+        EXPECT_NEAR(img.pixel(4, 4)[0], expected, expected * 1e-3) << "frame " << f;
     }
     fs::remove_all(dir);
 }
