@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # batch and io-floor, side by side in one run: a 48-frame 1920 x 1080 shot (PNG drawings in; per
 # frame a three-part OpenEXR of character, shadow and preview and a PNG preview out), rendered by
-# `kage render` with encoding overlapped with the next frame's evaluation (the default) and without
-# (--no-overlap-encode) and without the cache plan (--no-plan-cache: results kept until the budget
-# is full), and the same frames only decoded and encoded (kage_iofloor, no graph). Prints each
+# `kage render` with two frames in flight (the default), four, one (a frame's files still encoded
+# side by side), one after the other on one thread (--no-overlap-encode) and without the cache
+# plan (--no-plan-cache: results kept until the budget is full), and the same frames only decoded
+# and encoded (kage_iofloor, no graph). Prints each
 # one's frames per second and kage's ratio to the floor; then linearity: the median of three
 # renders of a quarter, half and all the frames, as time per frame; then memory.
 #
@@ -45,6 +46,8 @@ mkdir -p "$work/out-floor"
 floor=$(seconds "$bin/bench/kage_iofloor" "$work/frames" "$work/out-floor" "$frames")
 render_json() { "$bin/apps/kage/kage" render "$work/batch.kage" --frames "1-$frames" --output-dir "$work/out-overlap" --json > "$work/summary.jsonl"; }
 overlap=$(seconds render_json)
+four=$(seconds "$bin/apps/kage/kage" render "$work/batch.kage" --frames "1-$frames" --output-dir "$work/out-four" --frames-in-flight 4)
+one=$(seconds "$bin/apps/kage/kage" render "$work/batch.kage" --frames "1-$frames" --output-dir "$work/out-one" --frames-in-flight 1)
 serial=$(seconds "$bin/apps/kage/kage" render "$work/batch.kage" --frames "1-$frames" --output-dir "$work/out-serial" --no-overlap-encode)
 nocache_json() { "$bin/apps/kage/kage" render "$work/batch.kage" --frames "1-$frames" --output-dir "$work/out-nocache" --no-plan-cache --json > "$work/summary-nocache.jsonl"; }
 nocache=$(seconds nocache_json)
@@ -52,6 +55,8 @@ nocache=$(seconds nocache_json)
 echo "batch, $frames frames of $width x $height on $(nproc) cores ($(date -u '+%F %H:%M UTC'), load $(cut -d' ' -f1-3 /proc/loadavg)):"
 printf '  %-34s %7.2f s  %6s frames/s\n' "io-floor (decode + encode only)" "$floor" "$(fps "$floor")"
 printf '  %-34s %7.2f s  %6s frames/s  %s x the floor'"'"'s time\n' "kage render" "$overlap" "$(fps "$overlap")" "$(ratio "$overlap" "$floor")"
+printf '  %-34s %7.2f s  %6s frames/s  %s x the floor'"'"'s time\n' "kage render --frames-in-flight 4" "$four" "$(fps "$four")" "$(ratio "$four" "$floor")"
+printf '  %-34s %7.2f s  %6s frames/s  %s x the floor'"'"'s time\n' "kage render --frames-in-flight 1" "$one" "$(fps "$one")" "$(ratio "$one" "$floor")"
 printf '  %-34s %7.2f s  %6s frames/s  %s x the floor'"'"'s time\n' "kage render --no-overlap-encode" "$serial" "$(fps "$serial")" "$(ratio "$serial" "$floor")"
 printf '  %-34s %7.2f s  %6s frames/s  %s x the floor'"'"'s time\n' "kage render --no-plan-cache" "$nocache" "$(fps "$nocache")" "$(ratio "$nocache" "$floor")"
 

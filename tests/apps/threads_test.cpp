@@ -1,7 +1,6 @@
 // Threads change how fast a render goes, never what it writes: the example shot's graph rendered
 // with --threads 1, with --threads 2, with one frame at a time and with up to 8 frames in flight,
-// gives the same files (byte for byte, or bit for bit in every pixel where OpenEXR stamps the
-// time of writing).
+// gives the same files, byte for byte.
 #include <OpenImageIO/imageio.h>
 
 #include "core/image_io.h"
@@ -46,8 +45,8 @@ TEST(Threads, OneAndTwoThreadsWriteIdenticalFiles)
     for (const char* other : {"2", "2-serial", "2-overlap", "2-in-flight-1", "2-in-flight-4", "2-in-flight-8"}) {
         int compared = 0;
         for (const auto& e : fs::directory_iterator(dir / "1")) {
-            std::string why;
-            EXPECT_TRUE(sameImages(e.path(), dir / other / e.path().filename(), why)) << other << "/" << e.path().filename() << ": " << why;
+            // Byte for byte: a frame's bytes depend on its pixels and parameters alone.
+            EXPECT_TRUE(slurp(e.path()) == slurp(dir / other / e.path().filename())) << other << "/" << e.path().filename();
             ++compared;
         }
         EXPECT_EQ(compared, 12);
