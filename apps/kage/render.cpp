@@ -374,9 +374,9 @@ private:
                 p.report.ok = false;
             }
         };
+        // Waited for in the graph's order: the error reported is the first failing Write node's.
         for (std::future<void>& r : running) record([&] { r.get(); });
         if (!writes.empty()) record(writes.back());
-        // Kept in write order: a failure is the first Write node's in the graph that failed.
         return p;
     }
 
@@ -442,7 +442,8 @@ private:
     }
 
     // Whether another frame may start: the first always, later ones while the pixels in use
-    // (cached results, frames in flight, blocks kept for reuse) are within the budget.
+    // (cached results and the frames in flight; not the freed blocks kept for reuse) are within
+    // the budget.
     bool roomForAnother() const
     {
         if (window_.empty()) return true;

@@ -918,10 +918,12 @@ private:
 
 py::dict renderFrames(const std::string& graphPath, const std::string& frames, const std::vector<std::string>& sets,
                       const std::string& outputDir, int proxy, double cacheMb, int threads, bool skipExisting, bool skipBadFrames,
-                      const py::object& progress)
+                      const py::object& progress, int framesInFlight)
 {
     checkProxy(proxy);
     checkThreads(threads);
+    if (framesInFlight < 1 || framesInFlight > maxFramesInFlight)
+        throw Error("frames_in_flight " + std::to_string(framesInFlight) + " is out of range [1, " + std::to_string(maxFramesInFlight) + "]");
     RenderOptions o;
     o.graphPath = graphPath;
     o.frames = frames;
@@ -931,6 +933,7 @@ py::dict renderFrames(const std::string& graphPath, const std::string& frames, c
     o.cacheBytes = cacheMb == 0 ? 0 : budgetBytes(cacheMb);
     o.skipExisting = skipExisting;
     o.skipBadFrames = skipBadFrames;
+    o.framesInFlight = framesInFlight;
     if (threads == 1) o.overlapEncode = false;
 
     // The callback's exception, kept until the render has stopped.
@@ -1267,7 +1270,9 @@ class Error(Exception):
     m.def("render", &renderFrames, py::arg("graph"), py::arg("frames") = "", py::arg("sets") = std::vector<std::string>{},
           py::arg("output_dir") = "", py::arg("proxy") = 1, py::arg("cache_mb") = 0.0, py::arg("threads") = 0,
           py::arg("skip_existing") = false, py::arg("skip_bad_frames") = false, py::arg("progress") = py::none(),
+          py::arg("frames_in_flight") = RenderOptions{}.framesInFlight,
           "Renders a saved graph's Write nodes over a frame list, exactly as `kage render` does. sets: ['NODE.PARAM=VALUE'].\n"
+          "frames_in_flight: how many frames at most are worked on at once (1 to 8), as --frames-in-flight.\n"
           "progress(frame, done, total) is called after each frame. Returns a summary dict (frames, seconds, failed, ...).\n"
           "A failing frame raises kage.Error (its frame field set) unless skip_bad_frames; Ctrl-C stops it within a node\n"
           "(nothing half-written is left) and raises KeyboardInterrupt.");

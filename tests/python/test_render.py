@@ -21,11 +21,14 @@ def test_render_writes_what_the_cli_writes(shot, tmp_path):
     assert summary["failed"] == 0 and [f["frame"] for f in summary["frames"]] == [1, 2, 3]
     subprocess.run([os.environ["KAGE_BINARY"], "render", str(shot), "--frames", "1-3", "--output-dir", str(tmp_path / "cli")],
                    check=True, capture_output=True)
+    kage.render(str(shot), frames="1-3", output_dir=str(tmp_path / "py4"), frames_in_flight=4)
     names = sorted(os.listdir(tmp_path / "cli"))
-    assert names == sorted(os.listdir(tmp_path / "py")) and len(names) == 12
-    # Byte for byte, the OpenEXR files too (kage writes no time of writing into a header).
+    assert names == sorted(os.listdir(tmp_path / "py")) == sorted(os.listdir(tmp_path / "py4")) and len(names) == 12
+    # Byte for byte, the OpenEXR files too (kage writes no time of writing into a header), with
+    # any number of frames in flight.
     for n in names:
         assert (tmp_path / "py" / n).read_bytes() == (tmp_path / "cli" / n).read_bytes(), n
+        assert (tmp_path / "py4" / n).read_bytes() == (tmp_path / "cli" / n).read_bytes(), n
 
 
 def test_sets_proxy_and_skip_existing(shot, tmp_path):
@@ -58,6 +61,8 @@ def test_bad_calls_raise_kage_errors(shot, tmp_path):
         (lambda: kage.render(str(shot), sets=["shadow.opacity=7"]), "out of range"),
         (lambda: kage.render(str(shot), proxy=5), "proxy 5"),
         (lambda: kage.render(str(shot), threads=5000), "threads"),
+        (lambda: kage.render(str(shot), frames_in_flight=0), "frames_in_flight 0"),
+        (lambda: kage.render(str(shot), frames_in_flight=9), "frames_in_flight 9"),
     ]:
         with pytest.raises(kage.Error) as e:
             call()
