@@ -20,6 +20,21 @@ std::shared_ptr<const void> Cache::find(const Hash& key, const Box2i& region)
     return nullptr;
 }
 
+Cache::Part Cache::findOverlapping(const Hash& key, const Box2i& region)
+{
+    std::lock_guard lock(mutex_);
+    const auto it = index_.find(key);
+    if (it == index_.end()) return {};
+    Iterator best = lru_.end();
+    long long bestArea = 0;
+    for (const Iterator& e : it->second)
+        if (const long long a = intersect(e->region, region).area(); a > bestArea) bestArea = a, best = e;
+    if (best == lru_.end()) return {};
+    best->used = generation_;
+    lru_.splice(lru_.begin(), lru_, best);
+    return {best->value, best->region};
+}
+
 void Cache::insert(const Hash& key, const Box2i& region, std::shared_ptr<const void> value, size_t bytes)
 {
     std::lock_guard lock(mutex_);

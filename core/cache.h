@@ -9,7 +9,9 @@
 // An image is kept with the region it is valid over (the region of interest it was computed
 // for): a request for a region inside it is served by it, so a smaller view of what was computed
 // costs nothing, and inserting a result makes the ones it covers redundant (they are dropped).
-// A result without a region (a side result) is valid everywhere.
+// A result without a region (a side result) is valid everywhere. A request that no result
+// contains can still find the one that overlaps it most (findOverlapping): a pan moves the
+// region by a few pixels, and the caller computes only what is new.
 #include "core/box.h"
 #include "core/hash.h"
 
@@ -34,6 +36,14 @@ public:
     void insert(const Hash& key, std::shared_ptr<const void> value, size_t bytes) { insert(key, Box2i::everything(), std::move(value), bytes); }
     // The result of `key` valid over a region that contains `region`, or null.
     std::shared_ptr<const void> find(const Hash& key, const Box2i& region);
+    // The result of `key` whose region overlaps `region` most (over the largest area), with that
+    // region; null when none overlaps. It is used as a hit is (it becomes the most recent), but
+    // counted in no statistic: the caller has counted its find.
+    struct Part {
+        std::shared_ptr<const void> value;
+        Box2i region;
+    };
+    Part findOverlapping(const Hash& key, const Box2i& region);
     // Keeps a result valid over `region`; results of the same key over regions inside it go.
     void insert(const Hash& key, const Box2i& region, std::shared_ptr<const void> value, size_t bytes);
     void clear();

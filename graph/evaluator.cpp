@@ -1,11 +1,13 @@
 #include "graph/evaluator.h"
 
 #include "core/error.h"
+#include "core/parallel.h"
 #include "graph/frames.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <unordered_map>
@@ -268,6 +270,43 @@ Evaluator::Leaf Evaluator::passThroughSource(HashMemo& memo, Source s, double fr
 namespace {
 // The time the inputs of the node computing on this thread took (Evaluator::pull).
 thread_local double inputSecondsOnThisThread = 0;
+
+// The parts of `region` outside `kept` (a box inside it): the bands above and below `kept`
+// across the region, and those beside it over its rows. Disjoint, and with `kept` they tile it.
+std::vector<Box2i> remainder(const Box2i& region, const Box2i& kept)
+{
+    std::vector<Box2i> parts;
+    for (const Box2i& b : {Box2i{region.x0, region.y0, region.x1, kept.y0}, Box2i{region.x0, kept.y1, region.x1, region.y1},
+                           Box2i{region.x0, kept.y0, kept.x0, kept.y1}, Box2i{kept.x1, kept.y0, region.x1, kept.y1}})
+        if (!b.empty()) parts.push_back(b);
+    return parts;
+}
+
+// One image over the union of the images' data windows, each image's pixels taken over its own
+// box (the boxes disjoint): a result made of a cached one and the parts computed beside it.
+Result stitch(const std::vector<std::pair<const Image*, Box2i>>& images)
+{
+    std::vector<std::pair<const Image*, Box2i>> parts;
+    Box2i window;
+    int64_t covered = 0;
+    for (const auto& [img, box] : images) {
+        const Box2i part = intersect(img->dataWindow(), box);
+        if (part.empty()) continue;
+        parts.push_back({img, part});
+        window = unite(window, part);
+        covered += part.area();
+    }
+    const Box2i frame = images.front().first->frame();
+    // Where the parts fill the window (an opaque plate's do) every pixel is written below, and
+    // zeroing the image first would be a pass over it for nothing.
+    Image out = covered == window.area() ? Image::uninitialized(frame, window) : Image(frame, window);
+    kage::parallelFor(window.y0, window.y1, [&](int y) {
+        for (const auto& [img, part] : parts)
+            if (y >= part.y0 && y < part.y1)
+                std::memcpy(out.pixel(part.x0, y), img->pixel(part.x0, y), size_t(part.width()) * Image::channels * sizeof(float));
+    });
+    return Result::image(std::move(out));
+}
 } // namespace
 
 Hash Evaluator::hash(Source s, double frame) const
@@ -332,13 +371,36 @@ Result Evaluator::pull(HashMemo& memo, Source s, double frame, const Box2i& regi
     if (auto hit = cache_.find(key, at.region)) return {hit, 0, std::nullopt};
     if (cancel_ && cancel_->load(std::memory_order_relaxed)) throw Cancelled();
     const ExecNode& n = graph_.nodes[size_t(leaf.node)];
+    // A pan moves the region a few pixels: the result kept for the region before covers most of
+    // this one, and only the rest is computed, beside it. A node's result over a part of a region
+    // is its result over the whole there, to the bit (tests/nodes/regions_test.cpp checks every
+    // type), so the stitched image is what one compute would give. Only where the kept part is
+    // at least half the region: each part costs a compute's fixed work (a filter's reach, the
+    // inputs' pulls) again, and a copy of the kept pixels is not free either.
+    Cache::Part kept;
+    if (n.type->outputs()[size_t(leaf.output)].type == imagePort && at.region != Box2i::everything()) {
+        kept = cache_.findOverlapping(key, at.region);
+        kept.region = intersect(kept.region, at.region);
+        if (!kept.value || 2 * kept.region.area() < at.region.area()) kept = {};
+    }
+    const auto computeOver = [&](const Box2i& region) { return n.type->compute(Context(*this, memo, leaf.node, at.frame, region), leaf.output); };
+    const auto computeBeside = [&]() {
+        std::vector<Result> parts;
+        std::vector<std::pair<const Image*, Box2i>> images{{static_cast<const Image*>(kept.value.get()), kept.region}};
+        for (const Box2i& part : remainder(at.region, kept.region)) {
+            parts.push_back(computeOver(part));
+            if (parts.back().valid && parts.back().valid->contains(at.region)) return parts.back();  // right everywhere: it alone
+            images.push_back({static_cast<const Image*>(parts.back().data.get()), part});
+        }
+        return stitch(images);
+    };
     Result out;
     // A node's own time: its inputs are pulled inside compute (on this thread), so what they took
     // is subtracted.
     const double outerInputs = std::exchange(inputSecondsOnThisThread, 0.0);
     const auto start = std::chrono::steady_clock::now();
     try {
-        out = n.type->compute(Context(*this, memo, leaf.node, at.frame, at.region), leaf.output);
+        out = kept.value ? computeBeside() : computeOver(at.region);
     } catch (const Error&) {
         inputSecondsOnThisThread = outerInputs;
         throw;

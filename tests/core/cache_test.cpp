@@ -96,3 +96,21 @@ TEST(Cache, EntriesRememberTheGenerationTheyWereLastUsedIn)
     EXPECT_EQ(c.entries(), 2u);
     EXPECT_EQ(c.stats().evictions, 1u);
 }
+
+// A pan's region: no result contains it, and the one overlapping it most is found (with its
+// region), not one that touches it less or one of another key.
+TEST(Cache, FindsTheResultOverlappingARegionMost)
+{
+    Cache c(1000);
+    c.insert(key(1), Box2i{0, 0, 100, 100}, value(1), 10);
+    c.insert(key(1), Box2i{60, 0, 160, 100}, value(2), 10);
+    c.insert(key(2), Box2i{80, 0, 180, 100}, value(3), 10);
+    const Box2i moved{90, 0, 190, 100};
+    EXPECT_FALSE(c.find(key(1), moved));
+    const Cache::Part p = c.findOverlapping(key(1), moved);
+    ASSERT_TRUE(p.value);
+    EXPECT_EQ(*std::static_pointer_cast<const int>(p.value), 2);
+    EXPECT_EQ(p.region, (Box2i{60, 0, 160, 100}));
+    EXPECT_FALSE(c.findOverlapping(key(1), Box2i{200, 0, 300, 100}).value);
+    EXPECT_FALSE(c.findOverlapping(key(3), moved).value);
+}

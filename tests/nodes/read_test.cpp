@@ -500,6 +500,25 @@ TEST_F(ReadTest, ARegionOfATiledExrDecodesTheTilesUnderIt)
     EXPECT_EQ(compare(*img, all->windowed(region)).maxAbs, 0.0);
 }
 
+// A pan: a region moved 40 pixels right of one read before decodes only the tiles under the
+// part it had not read (tile columns 5 and 6 of 32, rows 2-4), and gives what a fresh read of
+// the moved region gives.
+TEST_F(ReadTest, ARegionMovedAcrossATiledExrDecodesOnlyTheTilesItAdds)
+{
+    writeExr(file("tiled.exr"), 256, 256, {"R", "G", "B", "A"}, 32);
+    NodeHarness n("Read"), fresh("Read");
+    n.set("file", file("tiled.exr"));
+    fresh.set("file", file("tiled.exr"));
+    (void)n.evaluateRegion({40, 70, 160, 130});
+    const Box2i moved{80, 70, 200, 130};
+    const ReadStats before = readStats();
+    const ImagePtr img = n.evaluateRegion(moved);
+    EXPECT_EQ(readStats().pixels - before.pixels, 64 * 96);
+    EXPECT_EQ(img->dataWindow(), moved);
+    EXPECT_EQ(n.computeCount(), 2);
+    EXPECT_EQ(compare(*img, *fresh.evaluateRegion(moved)).maxAbs, 0.0);
+}
+
 // PNG has no random access to its rows: it is decoded whole, and that result serves every later
 // region without another read.
 TEST_F(ReadTest, APngIsDecodedWholeAndServesEveryRegion)

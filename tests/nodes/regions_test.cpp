@@ -1,6 +1,6 @@
 // Regions of interest, for every node type: a node asked for part of its output computes that
-// part exactly as it is in the whole picture, and a result kept for a larger region serves a
-// smaller one. The table below must name every built-in type that computes an image, so a new
+// part exactly as it is in the whole picture, a result kept for a larger region serves a
+// smaller one, and one kept for a region a pan moved from serves the part they share. The table below must name every built-in type that computes an image, so a new
 // node type is checked here from the day it is added.
 #include "core/image_io.h"
 #include "graph/registry.h"
@@ -165,5 +165,30 @@ TEST(Regions, AResultKeptForALargerRegionServesASmallerOne)
         EXPECT_EQ(n.computeCount(), computed) << name << ": the frame's result covers the region";
         (void)n.evaluate(1, 8);
         EXPECT_EQ(n.computeCount(), computed + 1) << name << ": a larger region is computed";
+    }
+}
+
+// A pan: the region moves by a few pixels, and what the result kept for the region before covers
+// of it is reused, the rest computed beside it (Evaluator::pull): the image is the same as in the
+// whole picture, to the bit as a part of it is, and takes one compute.
+TEST(Regions, AResultForARegionAPanMovedFromServesThePartTheyShare)
+{
+    const Box2i before{4, 2, 44, 36}, after{9, 6, 49, 40};
+    for (const auto& [name, setup] : setups()) {
+        if (setup.passes) continue;
+        NodeHarness whole(name), panned(name);
+        feed(whole, *Registry::global().find(name), setup);
+        feed(panned, *Registry::global().find(name), setup);
+        const ImagePtr all = whole.evaluate(1, 32);
+        (void)panned.evaluateRegion(before);
+        const int computed = panned.computeCount();
+        const ImagePtr img = panned.evaluateRegion(after);
+        EXPECT_LE(panned.computeCount(), 2 * computed) << name << ": each node once more, at most";
+        double worst = 0;
+        for (int y = after.y0; y < after.y1; ++y)
+            for (int x = after.x0; x < after.x1; ++x)
+                for (int c = 0; c < 4; ++c) worst = std::max(worst, double(std::abs(img->at(x, y, c) - all->at(x, y, c))));
+        EXPECT_LE(worst, setup.tolerance) << name;
+        EXPECT_TRUE(after.contains(img->dataWindow())) << name;
     }
 }
