@@ -216,6 +216,77 @@ bool wholePixelMove(const Affine& m)
            std::abs(m.f) < 1e9;
 }
 
+// The taps of one output column (or row) through an axis-aligned map: the input pixels whose
+// centres lie within the filter's reach of the point u it comes from, and their weights divided by
+// their sum (as the general path divides), cut to the input's span [lo, hi): taps off the data
+// window weigh in as zeros, not renormalised.
+struct AxisTaps {
+    int first = 0;
+    std::vector<float> weights;
+};
+
+AxisTaps axisTaps(Filter f, double u, double footprint, int lo, int hi)
+{
+    const double r = filterRadius(f) * footprint;
+    const int i0 = toInt(std::ceil(u - 0.5 - r)), i1 = toInt(std::floor(u - 0.5 + r));
+    std::vector<double> w;
+    double sum = 0;
+    for (int i = i0; i <= i1; ++i) sum += w.emplace_back(filterWeight(f, (i + 0.5 - u) / footprint));
+    AxisTaps t{std::max(i0, lo), {}};
+    if (sum == 0) return t;
+    for (int i = t.first; i <= std::min(i1, hi - 1); ++i) t.weights.push_back(float(w[size_t(i - i0)] / sum));
+    return t;
+}
+
+// A map without rotation or shear (a scale and a move: Multiplane's layers, Transform's zoom) is
+// separable: an output pixel's weights are a column's times a row's, so it is filtered along rows
+// into an intermediate of the output's width and then along columns, as resample() does, with
+// the weights worked out once a column and once a row. The general path weighs every tap of
+// every pixel again (16 for cubic, 36 for lanczos3); this one reads 2 x 4 (2 x 6), which is what
+// makes a pan across a plate fit a display refresh.
+Image resampleAxisAligned(const Image& in, const Affine& inv, Filter f, const Box2i& win, Image& out)
+{
+    const auto fp = footprint(inv, f);
+    const Box2i src = in.dataWindow();
+    std::vector<AxisTaps> cols, rows;
+    for (int x = win.x0; x < win.x1; ++x) cols.push_back(axisTaps(f, inv.a * (x + 0.5) + inv.c, fp[0], src.x0, src.x1));
+    for (int y = win.y0; y < win.y1; ++y) rows.push_back(axisTaps(f, inv.e * (y + 0.5) + inv.f, fp[1], src.y0, src.y1));
+    int r0 = INT_MAX, r1 = INT_MIN;
+    for (const AxisTaps& t : rows)
+        if (!t.weights.empty()) r0 = std::min(r0, t.first), r1 = std::max(r1, t.first + int(t.weights.size()));
+    const size_t width = size_t(win.width()) * 4;
+    PixelVector mid(r1 > r0 ? size_t(r1 - r0) * width : 0);
+    kage::parallelFor(std::min(r0, r1), r1, [&](int j) {
+        float* m = mid.data() + size_t(j - r0) * width;
+        for (const AxisTaps& t : cols) {
+            float acc[4] = {0, 0, 0, 0};
+            const float* p = t.weights.empty() ? nullptr : in.pixel(t.first, j);
+            for (size_t k = 0; k < t.weights.size(); ++k, p += 4)
+                for (int c = 0; c < 4; ++c) acc[c] += t.weights[k] * p[c];
+            for (int c = 0; c < 4; ++c) *m++ = acc[c];
+        }
+    });
+    // Each output row a span at a time, every tap summed into the span before it is stored: one
+    // write of the row instead of one a tap.
+    constexpr size_t span = 64;
+    kage::parallelFor(win.y0, win.y1, [&](int y) {
+        const AxisTaps& t = rows[size_t(y - win.y0)];
+        float* o = out.row(y);
+        const float* m = t.weights.empty() ? nullptr : mid.data() + size_t(t.first - r0) * width;
+        for (size_t i0 = 0; i0 < width; i0 += span) {
+            const size_t n = std::min(span, width - i0);
+            float acc[span] = {};
+            for (size_t k = 0; k < t.weights.size(); ++k) {
+                const float w = t.weights[k];
+                const float* mk = m + k * width + i0;
+                for (size_t i = 0; i < n; ++i) acc[i] += w * mk[i];
+            }
+            std::copy(acc, acc + n, o + i0);
+        }
+    });
+    return std::move(out);
+}
+
 } // namespace
 
 Affine Affine::operator*(const Affine& m) const
@@ -279,6 +350,7 @@ Image resampleAffine(const Image& in, const Affine& m, Filter f, const Box2i& fr
         return out;
     }
     const Affine inv = m.inverse();
+    if (f != Filter::Impulse && m.b == 0 && m.d == 0) return resampleAxisAligned(in, inv, f, win, out);
     const auto fp = footprint(inv, f);
     const double rx = filterRadius(f) * fp[0], ry = filterRadius(f) * fp[1];
     const Box2i src = in.dataWindow();
