@@ -127,6 +127,9 @@ public:
         for (const Layer& l : ls) {
             key.append(l.input).append(ctx.inputHash(l.input));
             for (const Affine& m : l.maps) key.append(m.a).append(m.b).append(m.c).append(m.d).append(m.e).append(m.f);
+            // A layer the region does not see (a pan has left it behind) adds nothing: the
+            // composite behind it stands for the composite with it, not a copy of it.
+            if (below && seesNothingOf(ctx, l, region)) continue;
             below = ctx.memo<Image>(key.finish(), [&] {
                 Image layer = resampled(l);
                 if (!below) return layer;
@@ -193,6 +196,16 @@ private:
         const double ox = std::floor(0.5 * ((frame.x0 + frame.x1) - (in.x0 + in.x1)));
         const double oy = std::floor(0.5 * ((frame.y0 + frame.y1) - (in.y0 + in.y1)));
         return Affine{s, 0, cx + s * (ox - cx - pan[0]), 0, s, cy + s * (oy - cy - pan[1])};
+    }
+
+    // Whether `region` sees none of the layer's pixels: its input is zero over what the region
+    // reads of it (Context::inputImage's result, cached, so a layer that is seen is read once).
+    bool seesNothingOf(const Context& ctx, const Layer& l, const Box2i& region) const
+    {
+        const ImagePtr in = ctx.inputImage(l.input, ctx.frame(), layerRegion(ctx, l));
+        for (const Affine& m : l.maps)
+            if (!intersect(affineWindow(m, ctx.get(filter_), in->dataWindow()), region).empty()) return false;
+        return true;
     }
 
     Box2i layerRegion(const Context& ctx, const Layer& l) const
