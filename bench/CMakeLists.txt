@@ -1,6 +1,6 @@
 # Benchmarks (Google Benchmark). Speed claims in the README come from these, never from tests.
 add_executable(kage_bench interactive_bench.cpp memory_bench.cpp blur_bench.cpp)
-target_link_libraries(kage_bench PRIVATE kage_engine kage_viewmodel benchmark::benchmark)
+target_link_libraries(kage_bench PRIVATE kage_engine kage_viewmodel benchmark::benchmark PkgConfig::OpenImageIO)
 target_compile_definitions(kage_bench PRIVATE KAGE_MAKE_CHARACTER="$<TARGET_FILE:make_character>" KAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(kage_bench PRIVATE -Wall -Wextra)
 add_dependencies(kage_bench make_character)

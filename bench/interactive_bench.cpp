@@ -18,6 +18,12 @@
 // requestRegion, as the app calls them), the frame fitted to the window or at 1:1 zoom on its
 // centre, at 1920 x 1080, 3840 x 2160 and 7680 x 4320.
 //   build/release/bench/kage_bench --benchmark_filter=viewer
+// pan: the multiplane example with its far plate a 16384 x 4096 tiled half-float OpenEXR, the
+// camera panned across the whole plate in steps of a drag of its pan at display rate, each step
+// pulled over kage-view's request for the camera's frame fitted to a 1600 x 1000 window, the
+// cache the viewer's. Reports each step's median and 90th-percentile time, the plate's pixels
+// decoded per step, the cache's bytes against its budget and the process's peak resident memory.
+//   build/release/bench/kage_bench --benchmark_filter=pan
 #include "core/cache.h"
 #include "core/image_io.h"
 #include "core/pixel_memory.h"
@@ -28,18 +34,23 @@
 
 #include "apps/kage-view/model/view_region.h"
 
+#include <OpenImageIO/imageio.h>
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <numeric>
 #include <optional>
 #include <vector>
+
+#include <sys/resource.h>
 
 namespace fs = std::filesystem;
 using namespace kage;
@@ -215,6 +226,159 @@ std::string multiplaneExample()
     return graph.string();
 }
 
+// A 16384 x 4096 far plate (snow hills under a sky, with grain so that it compresses as a
+// painted or shot plate does), written once as a tiled half-float ZIP OpenEXR of 64 x 64 tiles,
+// a row of tiles at a time: kage's writer writes scanlines only.
+constexpr int plateWidth = 16384, plateHeight = 4096;
+std::string widePlate()
+{
+    const fs::path file = fs::temp_directory_path() / "kage_bench_plate_16384x4096.exr";
+    if (fs::exists(file)) return file.string();
+    const fs::path partial = fs::temp_directory_path() / "kage_bench_plate_16384x4096.partial.exr";
+    constexpr int tile = 64;
+    OIIO::ImageSpec spec(plateWidth, plateHeight, 4, OIIO::TypeDesc::HALF);
+    spec.tile_width = spec.tile_height = tile;
+    spec.attribute("compression", "zip");
+    auto out = OIIO::ImageOutput::create(partial.string());
+    if (!out || !out->open(partial.string(), spec)) throw std::runtime_error("cannot write " + partial.string() + ": " + OIIO::geterror());
+    std::vector<float> band(size_t(plateWidth) * tile * 4);
+    uint32_t grain = 12345;
+    for (int y0 = 0; y0 < plateHeight; y0 += tile) {
+        for (int y = y0; y < y0 + tile; ++y)
+            for (int x = 0; x < plateWidth; ++x) {
+                const double u = double(x) / plateWidth, v = double(y) / plateHeight;
+                const double hill = 0.55 + 0.08 * std::sin(u * 40) + 0.05 * std::sin(u * 97 + 1.3) + 0.02 * std::sin(u * 301);
+                grain = grain * 1664525u + 1013904223u;
+                const float n = float(grain >> 8) / float(1 << 24) * 0.02f;
+                float* p = &band[(size_t(y - y0) * plateWidth + size_t(x)) * 4];
+                if (v > hill) p[0] = 0.8f + n, p[1] = 0.85f + n, p[2] = 0.9f + n;
+                else p[0] = float(0.25 + 0.3 * v) + n, p[1] = float(0.35 + 0.3 * v) + n, p[2] = 0.7f + n;
+                p[3] = 1;
+            }
+        if (!out->write_tiles(0, plateWidth, y0, y0 + tile, 0, 1, OIIO::TypeDesc::FLOAT, band.data()))
+            throw std::runtime_error("cannot write " + partial.string() + ": " + out->geterror());
+    }
+    if (!out->close()) throw std::runtime_error("cannot write " + partial.string() + ": " + out->geterror());
+    fs::rename(partial, file);
+    return file.string();
+}
+
+// The CPU time the process has used, on all its threads: what a step costs apart from what the
+// machine's other work takes of its cores.
+double cpuSeconds()
+{
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+// The process's resident memory now and at its peak (VmRSS, VmHWM), in bytes.
+std::pair<double, double> residentBytes()
+{
+    std::ifstream status("/proc/self/status");
+    double rss = 0, hwm = 0;
+    for (std::string line; std::getline(status, line);) {
+        if (line.rfind("VmRSS:", 0) == 0) rss = std::stod(line.substr(6)) * 1024;
+        if (line.rfind("VmHWM:", 0) == 0) hwm = std::stod(line.substr(6)) * 1024;
+    }
+    return {rss, hwm};
+}
+
+// range(0) x range(1): the camera's frame (and Tux's layer and the vignette with it, as
+// multiplane_light's). The camera's pan is dragged at frame 12 in steps of 24 pixels at the image
+// plane (1440 pixels a second at 60 steps a second: the plate crossed in about ten seconds), from
+// the plate's left edge to its right: the far layer (distance 300, seen at 1000 / 1300 of its
+// size) moves 18.5 of its pixels a step. The nearer plates (3400 and 4608 wide) and Tux leave the
+// view early in the pan: most steps show the far plate alone. kage-view shows the frame fitted,
+// as it opens a graph (0.96 of the window, viewer_panel.cpp): 1280 x 720 at zoom 1.2 and
+// 1920 x 1080 at 0.8, both at proxy 1; a step asks for what that request asks for.
+void pan(benchmark::State& state)
+{
+    const int w = int(state.range(0)), h = int(state.range(1));
+    Graph graph = loadGraph(multiplaneExample(), Registry::global());
+    const auto set = [&](const std::string& a) { applySet(graph, Registry::global(), a); };
+    set("far.file=" + widePlate());
+    if (w != 1280 || h != 720) {
+        for (const char* node : {"camera", "tux_canvas"}) {
+            set(std::string(node) + ".width=" + std::to_string(w));
+            set(std::string(node) + ".height=" + std::to_string(h));
+        }
+        set("vignette.center=[" + std::to_string(w / 2.0) + ", " + std::to_string(h / 2.0) + "]");
+        set("vignette.radius=" + std::to_string(900.0 * h / 720));
+    }
+    constexpr int windowW = 1600, windowH = 1000;
+    const Box2i frame{0, 0, w, h};
+    const float zoom = std::min(float(windowW) / w, float(windowH) / h) * 0.96f;
+    const int proxy = view::proxyForZoom(zoom);
+    const int vw = int(std::ceil(windowW / zoom)), vh = int(std::ceil(windowH / zoom));
+    const Box2i visible{(w - vw) / 2, (h - vh) / 2, (w - vw) / 2 + vw, (h - vh) / 2 + vh};
+    const Box2i region = view::atProxy(view::requestRegion(visible, frame), proxy);
+    // The pan that puts the far layer's view at the plate's edge: the view is w (plus the
+    // request's band beyond the frame) over 1000 / 1300 (at zoom 1; the keyed zoom is larger, so
+    // less) of the plate's pixels wide, centred on the plate at pan 0.
+    const double k = 1000.0 / 1300.0;
+    const int reach = int((plateWidth - region.width() / k) / 2) - 8;
+    constexpr int step = 24;
+    Cache cache(size_t(1) << 30);  // the viewer's budget (RenderWorker)
+    ExecGraph exec;
+    std::map<std::string, double> nodeSeconds;
+    std::vector<double> cpuMs;  // the process's CPU time a pull, on every thread
+    const auto pull = [&](int p) {
+        set("camera.pan=[" + std::to_string(p) + ", 0]");
+        exec = compile(graph, Registry::global());
+        const double cpuStart = cpuSeconds();
+        const auto start = std::chrono::steady_clock::now();
+        Evaluator e(exec, cache);
+        e.setProxy(proxy);
+        benchmark::DoNotOptimize(e.pullImage(*exec.resolve("picture"), 12, region));
+        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        cpuMs.push_back(1e3 * (cpuSeconds() - cpuStart));
+        for (const auto& [path, seconds] : e.computeSeconds()) nodeSeconds[path] += seconds;
+        return s;
+    };
+    std::vector<double> ms, decoded;
+    // Resident memory before the pan (the picture on screen) and its largest over each quarter
+    // of the pan: a pan whose memory is bounded stops growing once the cache is full, however
+    // far it goes.
+    double rssStart = 0;
+    std::array<double, 4> rssQuarter{};
+    for (auto _ : state) {
+        // The pan starts with the picture on screen: the first pull is not a step.
+        pull(-reach);
+        rssStart = residentBytes().first;
+        for (int p = -reach + step; p <= reach; p += step) {
+            const long long before = readStats().pixels;
+            const double s = pull(p);
+            ms.push_back(s * 1e3);
+            decoded.push_back(double(readStats().pixels - before));
+            double& rss = rssQuarter[std::min<size_t>(3, size_t(4.0 * (p + reach) / (2.0 * reach)))];
+            rss = std::max(rss, residentBytes().first);
+        }
+        state.SetIterationTime(std::accumulate(ms.begin(), ms.end(), 0.0) / 1e3);
+    }
+    const auto percentile = [](std::vector<double> v, int pc) {
+        std::sort(v.begin(), v.end());
+        return v[v.size() * size_t(pc) / 100];
+    };
+    for (const auto& [path, seconds] : nodeSeconds) state.counters[path + "_ms"] = 1e3 * seconds / double(ms.size() + 1);
+    state.counters["steps"] = double(ms.size());
+    state.counters["step_median_ms"] = percentile(ms, 50);
+    state.counters["step_p90_ms"] = percentile(ms, 90);
+    cpuMs.erase(cpuMs.begin());  // the pull before the pan
+    state.counters["step_cpu_median_ms"] = percentile(cpuMs, 50);
+    state.counters["step_max_ms"] = percentile(ms, 100 - 1);
+    state.counters["decoded_px_median"] = percentile(decoded, 50);
+    state.counters["decoded_px_mean"] = std::accumulate(decoded.begin(), decoded.end(), 0.0) / double(decoded.size());
+    state.counters["region_pixels"] = double(region.area());
+    state.counters["cache_MiB"] = double(cache.bytes()) / (1 << 20);
+    state.counters["cache_peak_MiB"] = double(cache.stats().peakBytes) / (1 << 20);
+    state.counters["cache_budget_MiB"] = double(cache.budget()) / (1 << 20);
+    state.counters["pool_MiB"] = double(pixel_memory::stats().pooledBytes) / (1 << 20);
+    state.counters["rss_start_MiB"] = rssStart / (1 << 20);
+    for (size_t q = 0; q < 4; ++q) state.counters["rss_max_q" + std::to_string(q + 1) + "_MiB"] = rssQuarter[q] / (1 << 20);
+    state.counters["peak_rss_MiB"] = residentBytes().second / (1 << 20);
+}
+
 // range(0) x range(1): the camera's frame; at 1920 x 1080 Tux's layer and the vignette grow with it
 // (the plates are what they are: the camera sees more of them).
 void multiplane_light(benchmark::State& state)
@@ -333,6 +497,7 @@ BENCHMARK_CAPTURE(interactive, light_azimuth_threads, std::string("light_azimuth
 BENCHMARK(viewer)
     ->Args({1920, 1080, 0})->Args({3840, 2160, 0})->Args({7680, 4320, 0})->Args({3840, 2160, 1})->Args({7680, 4320, 1})
     ->ArgNames({"w", "h", "one_to_one"})->Iterations(40)->Unit(benchmark::kMillisecond)->UseManualTime();
+BENCHMARK(pan)->Args({1280, 720})->Args({1920, 1080})->ArgNames({"w", "h"})->Iterations(1)->Unit(benchmark::kMillisecond)->UseManualTime();
 BENCHMARK(multiplane_light)->Args({1280, 720})->Args({1920, 1080})->ArgNames({"w", "h"})->Iterations(40)->Unit(benchmark::kMillisecond)->UseManualTime();
 
 BENCHMARK_MAIN();
