@@ -255,7 +255,11 @@ Image resampleAxisAligned(const Image& in, const Affine& inv, Filter f, const Bo
     for (const AxisTaps& t : rows)
         if (!t.weights.empty()) r0 = std::min(r0, t.first), r1 = std::max(r1, t.first + int(t.weights.size()));
     const size_t width = size_t(win.width()) * 4;
-    PixelVector mid(r1 > r0 ? size_t(r1 - r0) * width : 0);
+    // A span's worth of zeros after the last row (the column pass below reads whole spans).
+    constexpr size_t span = 64;
+    const size_t midFloats = r1 > r0 ? size_t(r1 - r0) * width : 0;
+    PixelVector mid(midFloats + span);
+    std::fill(mid.begin() + std::ptrdiff_t(midFloats), mid.end(), 0.0f);
     kage::parallelFor(std::min(r0, r1), r1, [&](int j) {
         float* m = mid.data() + size_t(j - r0) * width;
         for (const AxisTaps& t : cols) {
@@ -267,8 +271,8 @@ Image resampleAxisAligned(const Image& in, const Affine& inv, Filter f, const Bo
         }
     });
     // Each output row a span at a time, every tap summed into the span before it is stored: one
-    // write of the row instead of one a tap.
-    constexpr size_t span = 64;
+    // write of the row instead of one a tap. The span is summed whole, past the row's end at the
+    // last one, so that its loop has a fixed count, which the compiler vectorises at -O2.
     kage::parallelFor(win.y0, win.y1, [&](int y) {
         const AxisTaps& t = rows[size_t(y - win.y0)];
         float* o = out.row(y);
@@ -279,7 +283,7 @@ Image resampleAxisAligned(const Image& in, const Affine& inv, Filter f, const Bo
             for (size_t k = 0; k < t.weights.size(); ++k) {
                 const float w = t.weights[k];
                 const float* mk = m + k * width + i0;
-                for (size_t i = 0; i < n; ++i) acc[i] += w * mk[i];
+                for (size_t i = 0; i < span; ++i) acc[i] += w * mk[i];
             }
             std::copy(acc, acc + n, o + i0);
         }
