@@ -366,7 +366,7 @@ void pan(benchmark::State& state)
     state.counters["step_p90_ms"] = percentile(ms, 90);
     cpuMs.erase(cpuMs.begin());  // the pull before the pan
     state.counters["step_cpu_median_ms"] = percentile(cpuMs, 50);
-    state.counters["step_max_ms"] = percentile(ms, 100 - 1);
+    state.counters["step_max_ms"] = *std::max_element(ms.begin(), ms.end());
     state.counters["decoded_px_median"] = percentile(decoded, 50);
     state.counters["decoded_px_mean"] = std::accumulate(decoded.begin(), decoded.end(), 0.0) / double(decoded.size());
     state.counters["region_pixels"] = double(region.area());
