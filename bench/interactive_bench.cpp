@@ -363,6 +363,14 @@ void pan(benchmark::State& state)
     for (const auto& [path, seconds] : nodeSeconds) state.counters[path + "_ms"] = 1e3 * seconds / double(ms.size() + 1);
     state.counters["steps"] = double(ms.size());
     state.counters["step_median_ms"] = percentile(ms, 50);
+    // And each quarter's: until the cache is full every result takes memory the kernel has not
+    // given the process before (pixel_memory.h), so the first quarters are slower than the pan's
+    // steady state.
+    for (size_t q = 0; q < 4; ++q) {
+        const std::vector<double> part(ms.begin() + std::ptrdiff_t(ms.size() * q / 4), ms.begin() + std::ptrdiff_t(ms.size() * (q + 1) / 4));
+        state.counters["step_median_q" + std::to_string(q + 1) + "_ms"] = percentile(part, 50);
+        state.counters["step_p90_q" + std::to_string(q + 1) + "_ms"] = percentile(part, 90);
+    }
     state.counters["step_p90_ms"] = percentile(ms, 90);
     cpuMs.erase(cpuMs.begin());  // the pull before the pan
     state.counters["step_cpu_median_ms"] = percentile(cpuMs, 50);
