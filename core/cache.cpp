@@ -7,6 +7,19 @@ namespace kage {
 std::shared_ptr<const void> Cache::find(const Hash& key, const Box2i& region)
 {
     std::lock_guard lock(mutex_);
+    if (auto hit = findLocked(key, region)) return hit;
+    ++stats_.misses;
+    return nullptr;
+}
+
+std::shared_ptr<const void> Cache::findIfKept(const Hash& key, const Box2i& region)
+{
+    std::lock_guard lock(mutex_);
+    return findLocked(key, region);
+}
+
+std::shared_ptr<const void> Cache::findLocked(const Hash& key, const Box2i& region)
+{
     const auto it = index_.find(key);
     if (it != index_.end())
         for (const Iterator& e : it->second)
@@ -16,7 +29,6 @@ std::shared_ptr<const void> Cache::find(const Hash& key, const Box2i& region)
                 lru_.splice(lru_.begin(), lru_, e);
                 return e->value;
             }
-    ++stats_.misses;
     return nullptr;
 }
 

@@ -36,6 +36,10 @@ public:
     void insert(const Hash& key, std::shared_ptr<const void> value, size_t bytes) { insert(key, Box2i::everything(), std::move(value), bytes); }
     // The result of `key` valid over a region that contains `region`, or null.
     std::shared_ptr<const void> find(const Hash& key, const Box2i& region);
+    // As find, but a result not found is not counted as a miss (a hit is counted): for a caller
+    // that looks first without waiting and then, having waited for another thread computing the
+    // result, looks again with find, so that each request counts once.
+    std::shared_ptr<const void> findIfKept(const Hash& key, const Box2i& region);
     // The result of `key` whose region overlaps `region` most (over the largest area), with that
     // region; null when none overlaps. It is used as a hit is (it becomes the most recent), but
     // counted in no statistic: the caller has counted its find.
@@ -67,6 +71,7 @@ public:
 
 private:
     void evictTo(size_t limit);  // with mutex_ held
+    std::shared_ptr<const void> findLocked(const Hash& key, const Box2i& region);  // a hit counted; with mutex_ held
 
     struct Entry {
         Hash key;

@@ -112,14 +112,18 @@ public:
     void release(const Cache* cache, const Hash& key, const Box2i& region)
     {
         const std::thread::id me = std::this_thread::get_id();
+        bool anyWaiting = false;
         {
             std::lock_guard lock(mutex_);
             const auto it = inProgress_.find({cache, key});
             auto& list = it->second;
             list.erase(std::find_if(list.begin(), list.end(), [&](const Claim& c) { return c.region == region && c.thread == me; }));
             if (list.empty()) inProgress_.erase(it);
+            // A waiter registers under the lock before it waits, so none is missed: with none,
+            // a release (nearly every one, outside frames in flight) wakes nobody.
+            anyWaiting = !waitingOn_.empty();
         }
-        done_.notify_all();
+        if (anyWaiting) done_.notify_all();
     }
 
 private:
@@ -307,6 +311,7 @@ std::string Context::outputPath(const std::string& file) const
 std::shared_ptr<const void> Context::memoImpl(const Hash& key, const std::function<Result()>& make) const
 {
     // Claimed as pull claims a result: frames in flight that share a side result make it once.
+    if (auto hit = eval_->cache_.findIfKept(key, Box2i::everything())) return hit;
     const Claimed claimed(eval_->cache_, key, Box2i::everything());
     if (auto hit = eval_->cache_.find(key)) return hit;
     Result r = make();
@@ -488,8 +493,11 @@ Result Evaluator::pull(HashMemo& memo, Source s, double frame, const Box2i& regi
     const Leaf at = passThroughSource(memo, s, frame, region);
     const Source leaf = at.source;
     const Hash key = hash(memo, leaf, at.frame);
-    // Claimed before the cache is asked, so that a pull on another thread that is computing it
-    // is waited for (a result too large to keep is then computed again here).
+    // A kept result is taken without a claim. Otherwise the result is claimed, which waits for a
+    // pull on another thread computing it, and the cache asked again: a miss is counted only
+    // then, so a pull that waited counts as one hit (and a result too large to keep is computed
+    // again here).
+    if (auto hit = cache_.findIfKept(key, at.region)) return {hit, 0, std::nullopt};
     const Claimed claimed(cache_, key, at.region);
     if (auto hit = cache_.find(key, at.region)) return {hit, 0, std::nullopt};
     if (cancel_ && cancel_->load(std::memory_order_relaxed)) throw Cancelled();

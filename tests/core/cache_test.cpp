@@ -114,3 +114,24 @@ TEST(Cache, FindsTheResultOverlappingARegionMost)
     EXPECT_FALSE(c.findOverlapping(key(1), Box2i{200, 0, 300, 100}).value);
     EXPECT_FALSE(c.findOverlapping(key(3), moved).value);
 }
+
+// findIfKept counts a hit as find does but not a miss, and a result it finds becomes the most
+// recent, as with find.
+TEST(Cache, FindIfKeptCountsAHitButNoMiss)
+{
+    Cache c(1000);
+    c.insert(key(1), Box2i{0, 0, 100, 100}, value(1), 400);
+    c.insert(key(2), value(2), 400);
+    EXPECT_FALSE(c.findIfKept(key(1), Box2i{0, 0, 101, 100}));
+    EXPECT_FALSE(c.findIfKept(key(3), Box2i::everything()));
+    EXPECT_EQ(c.stats().misses, 0u);
+    EXPECT_EQ(c.stats().hits, 0u);
+    const auto v = c.findIfKept(key(1), Box2i{10, 10, 50, 50});
+    ASSERT_TRUE(v);
+    EXPECT_EQ(*std::static_pointer_cast<const int>(v), 1);
+    EXPECT_EQ(c.stats().hits, 1u);
+    EXPECT_EQ(c.stats().misses, 0u);
+    c.insert(key(3), value(3), 400);  // 2 is now the least recent
+    EXPECT_TRUE(c.find(key(1), Box2i{0, 0, 100, 100}));
+    EXPECT_FALSE(c.find(key(2)));
+}
