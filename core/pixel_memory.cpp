@@ -2,6 +2,7 @@
 
 #include <tbb/scalable_allocator.h>
 
+#include <atomic>
 #include <cstdint>
 #include <cstdlib>
 #include <map>
@@ -25,6 +26,22 @@ constexpr bool pooled = true;
 #endif
 
 size_t roundUp(size_t bytes) { return (bytes + hugePage - 1) / hugePage * hugePage; }
+
+// What is in use, counted apart from the pool's statistics (which see only large blocks, and
+// nothing under the sanitizers): an atomic add a block, beside an allocation's own cost.
+std::atomic<size_t> inUseTotal{0}, inUsePeak{0};
+
+void countIn(size_t bytes)
+{
+    const size_t now = inUseTotal.fetch_add(bytes, std::memory_order_relaxed) + bytes;
+    size_t peak = inUsePeak.load(std::memory_order_relaxed);
+    while (now > peak && !inUsePeak.compare_exchange_weak(peak, now, std::memory_order_relaxed)) {
+    }
+}
+void countOut(size_t bytes) { inUseTotal.fetch_sub(bytes, std::memory_order_relaxed); }
+
+void* allocateBlock(size_t bytes);
+void deallocateBlock(void* p, size_t bytes) noexcept;
 
 struct Pool {
     struct Block {
@@ -83,6 +100,26 @@ void* mapFresh(size_t size)
 
 void* allocate(size_t bytes)
 {
+    void* p = allocateBlock(bytes);
+    countIn(bytes);
+    return p;
+}
+
+void deallocate(void* p, size_t bytes) noexcept
+{
+    if (!p) return;
+    countOut(bytes);
+    deallocateBlock(p, bytes);
+}
+
+size_t inUseBytes() { return inUseTotal.load(std::memory_order_relaxed); }
+size_t peakInUseBytes() { return inUsePeak.load(std::memory_order_relaxed); }
+void resetPeakInUse() { inUsePeak.store(inUseTotal.load(std::memory_order_relaxed), std::memory_order_relaxed); }
+
+namespace {
+
+void* allocateBlock(size_t bytes)
+{
     if (!pooled) {
         void* p = std::malloc(bytes ? bytes : 1);
         if (!p) throw std::bad_alloc();
@@ -116,9 +153,8 @@ void* allocate(size_t bytes)
     return p;
 }
 
-void deallocate(void* p, size_t bytes) noexcept
+void deallocateBlock(void* p, size_t bytes) noexcept
 {
-    if (!p) return;
     if (!pooled) return std::free(p);
     if (bytes < largeBlock) return scalable_free(p);
     Pool& pl = pool();
@@ -135,6 +171,8 @@ void deallocate(void* p, size_t bytes) noexcept
     pl.stats.pooledBytes += size;
     pl.shrinkTo(pl.limit);
 }
+
+} // namespace
 
 Stats stats()
 {

@@ -32,6 +32,13 @@ struct Stats {
 };
 Stats stats();
 
+// The bytes of pixel blocks allocated and not yet freed, as asked for (every block, large or
+// small, pooled or not: under the sanitizers too), and the most there have been at once since
+// resetPeakInUse (or the start). A batch render measures a frame's pixels with them.
+size_t inUseBytes();
+size_t peakInUseBytes();
+void resetPeakInUse();  // the peak starts again from what is in use now
+
 // At most this many bytes of freed blocks are kept; a smaller limit returns the excess now.
 void setPoolLimit(size_t bytes);
 size_t poolLimit();

@@ -351,7 +351,8 @@ int cmdRender(RenderOptions options, int threads, bool jsonProgress)
     if (jsonProgress) {
         json j{{"event", "summary"}, {"frames", rendered}, {"failed", failed}, {"skipped", skipped}, {"unchanged", unchanged}, {"total", s.total},
                {"seconds", s.seconds}, {"cache_hits", s.cacheHits}, {"cache_misses", s.cacheMisses}, {"cache_peak_bytes", s.cachePeakBytes},
-               {"cache_budget_bytes", s.cacheBudgetBytes}, {"peak_rss_bytes", peakRssBytes()}};
+               {"cache_budget_bytes", s.cacheBudgetBytes}, {"peak_rss_bytes", peakRssBytes()},
+               {"most_frames_in_flight", s.mostFramesInFlight}};
         j["interrupted"] = s.interruptedBy ? json(signalName(s.interruptedBy)) : json(nullptr);
         j["node_seconds"] = s.nodeSeconds;
         j["write_seconds"] = s.writeSeconds;

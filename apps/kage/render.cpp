@@ -244,8 +244,9 @@ using FrameFiles = std::vector<std::pair<std::string, Hash>>;
 // frame's at once. Frames are committed in order on this thread: a frame's files are renamed into
 // place, and the frame reported, only after every earlier frame's were, so a failed frame still
 // stops the render before any later file is in place, and what a render writes does not depend
-// on how many frames were in flight. A frame starts only while the pixels in use are within the
-// budget (or nothing else is in flight), so frames in flight cannot take memory without bound.
+// on how many frames were in flight. A frame starts only while the pixels in use and one frame's
+// more are within the budget (or nothing else is in flight; roomForAnother), so frames in flight
+// cannot take memory past it.
 class FrameLoop {
 public:
     FrameLoop(const RenderOptions& options, const ExecGraph& exec, const Evaluator& eval, Cache& cache, const std::vector<int>& frames,
@@ -303,6 +304,9 @@ private:
     struct Slot {
         size_t index = 0;
         uint64_t generation = 0;
+        // Started alone before any frame's pixels were measured: its peak is the measure, from
+        // the pixels in use when it started.
+        std::optional<size_t> measureFrom;
         std::optional<Pending> ready;  // a frame skipped at launch
         std::future<Pending> work;
     };
@@ -328,10 +332,15 @@ private:
                 p.report.skipped = p.report.unchanged = true;
                 slot.ready = std::move(p);
             } else {
+                if (!frameBytes_ && window_.empty()) {
+                    pixel_memory::resetPeakInUse();
+                    slot.measureFrom = pixel_memory::inUseBytes();
+                }
                 slot.work = std::async(policy_, [this, p = std::move(p)]() mutable { return work(std::move(p)); });
             }
         }
         window_.push_back(std::move(slot));
+        summary_.mostFramesInFlight = std::max(summary_.mostFramesInFlight, window_.size());
     }
 
     // Evaluates the frame's graph, then encodes its Write nodes' files side by side, staged.
@@ -385,6 +394,10 @@ private:
     void complete(Slot& slot)
     {
         Pending p = slot.ready ? std::move(*slot.ready) : slot.work.get();
+        if (slot.measureFrom && p.report.ok && !p.cancelled) {
+            const size_t peak = pixel_memory::peakInUseBytes();
+            frameBytes_ = peak > *slot.measureFrom ? peak - *slot.measureFrom : 0;
+        }
         if (p.cancelled) {
             // Stopped within the frame: it is dropped, and so is every frame after it.
             cancelled_ = true;
@@ -441,14 +454,16 @@ private:
         }
     }
 
-    // Whether another frame may start: the first always, later ones while the pixels in use
-    // (cached results and the frames in flight; not the freed blocks kept for reuse) are within
-    // the budget.
+    // Whether another frame may start: one always, when none is in flight; another only once a
+    // frame rendered alone has measured what a frame takes (the most pixels it had in use at
+    // once, beyond what was in use before it), and while the pixels in use (cached results and
+    // the frames in flight; not the freed blocks kept for reuse) and one frame more would be
+    // within the budget. So the first frame renders alone, and a budget smaller than two frames
+    // keeps the render to one frame at a time.
     bool roomForAnother() const
     {
         if (window_.empty()) return true;
-        const pixel_memory::Stats m = pixel_memory::stats();
-        return m.mappedBytes - m.pooledBytes <= budget_;
+        return frameBytes_ && pixel_memory::inUseBytes() + *frameBytes_ <= budget_;
     }
 
     // Each file a frame writes, with its Write node's hash at that frame: what the manifest keeps.
@@ -482,6 +497,7 @@ private:
     const size_t inFlight_;
     const std::launch policy_;
     std::deque<Slot> window_;  // the frames in flight, oldest first
+    std::optional<size_t> frameBytes_;  // the pixels a frame takes, once measured (roomForAnother)
     clock_type::time_point lastFlush_ = clock_type::now();
     size_t done_ = 0;
     bool halt_ = false;       // a frame failed and bad frames are not skipped

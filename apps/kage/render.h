@@ -40,7 +40,8 @@ struct RenderOptions {
     // the frames before it; its files are renamed into place only after every earlier frame's
     // were, so a failed frame still stops the render before any later file is in place, and the
     // files written are the same with any number of frames in flight. A frame starts only while
-    // the pixels in use are within the cache budget (or no other frame is in flight). A render
+    // the pixels in use and one frame more are within the cache budget (or no other frame is in
+    // flight); the first frame renders alone, to measure what one takes. A render
     // in which a frame reads a file another frame writes works on one frame at a time.
     bool overlapEncode = true;
     int framesInFlight = 2;  // 1 to maxFramesInFlight, with overlapEncode
@@ -76,6 +77,8 @@ struct RenderSummary {
     // frames' evaluation time.
     std::map<std::string, double> writeSeconds;
     size_t total = 0;       // frames asked for
+    // The most frames worked on at once (RenderOptions::framesInFlight, as the budget allowed).
+    size_t mostFramesInFlight = 0;
     int interruptedBy = 0;  // the signal that stopped the render early, or 0
     int failed() const;
     int skipped() const;    // unchanged ones included

@@ -998,6 +998,7 @@ py::dict renderFrames(const std::string& graphPath, const std::string& frames, c
     d["cache_hits"] = summary.cacheHits;
     d["cache_misses"] = summary.cacheMisses;
     d["cache_peak_bytes"] = summary.cachePeakBytes;
+    d["most_frames_in_flight"] = summary.mostFramesInFlight;
     d["node_seconds"] = summary.nodeSeconds;
     return d;
 }

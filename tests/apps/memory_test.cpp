@@ -116,6 +116,29 @@ TEST_F(Memory, ATinyBudgetGivesTheSamePixels)
     EXPECT_EQ(compared, 16);
 }
 
+// Frames in flight take memory only within the budget (FrameLoop::roomForAnother): the first
+// frame renders alone and measures what a frame takes (pixel_memory's peak in use); another
+// starts only while what is in use and one frame more fit. With room for many frames, four are
+// in flight; with a 1 MiB budget, less than one frame's pixels at 320 x 180, one at a time. The
+// files are the same either way. (The pixels are counted under the sanitizers too.)
+TEST_F(Memory, FramesInFlightStayWithinTheBudget)
+{
+    const json roomy = render("--frames 1-8 --frames-in-flight 4 --cache-mb 256", "roomy", "big.kage");
+    const json tight = render("--frames 1-8 --frames-in-flight 4 --cache-mb 1", "tight", "big.kage");
+    ASSERT_FALSE(roomy.is_null() || tight.is_null());
+    EXPECT_EQ(roomy["most_frames_in_flight"].get<int>(), 4);
+    EXPECT_EQ(tight["most_frames_in_flight"].get<int>(), 1);
+    int compared = 0;
+    for (const auto& e : fs::directory_iterator(dir / "roomy")) {
+        const fs::path other = dir / "tight" / e.path().filename();
+        ASSERT_TRUE(fs::exists(other)) << other;
+        std::string why;
+        EXPECT_TRUE(sameImages(e.path(), other, why)) << e.path().filename() << " differs one frame at a time: " << why;
+        ++compared;
+    }
+    EXPECT_EQ(compared, 16);
+}
+
 // The cache plan (kage render's default): results no later frame needs are dropped after their
 // frame, so the cache holds about two frames' work instead of growing to the budget (and one more
 // a frame in flight beyond the first), and what a later frame does need (frame 1's drawing, back

@@ -147,3 +147,25 @@ TEST(PixelMemoryTest, ALargerBlockHandedOutComesBackWholeWhenFreed)
     pm::trim();
     EXPECT_EQ(pm::stats().mappedBytes, s0.mappedBytes - 16 * mib) << "trim gives the whole mapping back";
 }
+
+// What is in use, and its peak, counted for every block, large or small, pooled or not (a batch
+// render measures a frame's pixels with them, under the sanitizers too).
+TEST(PixelMemoryTest, CountsThePixelsInUseAndTheirPeak)
+{
+    const size_t before = pm::inUseBytes();
+    pm::resetPeakInUse();
+    EXPECT_EQ(pm::peakInUseBytes(), before);
+    const size_t large = 3 * mib + 5, small = 1000;
+    void* a = pm::allocate(large);
+    void* b = pm::allocate(small);
+    EXPECT_EQ(pm::inUseBytes(), before + large + small);
+    pm::deallocate(a, large);
+    EXPECT_EQ(pm::inUseBytes(), before + small);
+    void* c = pm::allocate(small);
+    EXPECT_EQ(pm::peakInUseBytes(), before + large + small);  // the most at once, not the last
+    pm::deallocate(b, small);
+    pm::deallocate(c, small);
+    EXPECT_EQ(pm::inUseBytes(), before);
+    pm::resetPeakInUse();
+    EXPECT_EQ(pm::peakInUseBytes(), before);
+}

@@ -21,7 +21,9 @@ def test_render_writes_what_the_cli_writes(shot, tmp_path):
     assert summary["failed"] == 0 and [f["frame"] for f in summary["frames"]] == [1, 2, 3]
     subprocess.run([os.environ["KAGE_BINARY"], "render", str(shot), "--frames", "1-3", "--output-dir", str(tmp_path / "cli")],
                    check=True, capture_output=True)
-    kage.render(str(shot), frames="1-3", output_dir=str(tmp_path / "py4"), frames_in_flight=4)
+    four = kage.render(str(shot), frames="1-3", output_dir=str(tmp_path / "py4"), frames_in_flight=4)
+    # The first frame renders alone (it measures what a frame takes), the other two then at once.
+    assert four["most_frames_in_flight"] == 2
     names = sorted(os.listdir(tmp_path / "cli"))
     assert names == sorted(os.listdir(tmp_path / "py")) == sorted(os.listdir(tmp_path / "py4")) and len(names) == 12
     # Byte for byte, the OpenEXR files too (kage writes no time of writing into a header), with
