@@ -9,6 +9,7 @@
 // further away is drawn smaller), --start is where the walk begins, in percent of the width
 // (default 22), and NAME the files' prefix (default walk): a second character for
 // examples/two_characters.kage.
+#include <CLI/CLI.hpp>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -80,38 +81,33 @@ std::vector<Capsule> pose(int f, int frames, int jumpFrom, double W, double H, c
 
 int main(int argc, char** argv)
 {
-    if (argc < 2) {
-        std::cerr << "usage: make_character OUTDIR [--frames N] [--width W] [--height H] [--jump-from F] [--name NAME] [--feet ROW] "
-                     "[--size PERCENT] [--start PERCENT]\n";
-        return 2;
-    }
-    const std::string dir = argv[1];
-    int frames = 24, W = 960, H = 540, jumpFrom = -1;
+    constexpr int maxPixels = 1 << 16;  // a side, a row or a frame count: far past any example
+    std::string dir;
+    int frames = 24, W = 960, H = 540, jumpFrom = -1, size = 0, startAt = 0;
     std::string name = "walk";
     Placement at;
-    for (int i = 2; i + 1 < argc; i += 2) {
-        const std::string k = argv[i];
-        if (k == "--name") {
-            name = argv[i + 1];
-            continue;
-        }
-        const int v = std::atoi(argv[i + 1]);
-        if (v <= 0) {
-            std::cerr << "make_character: " << k << " needs a positive number\n";
-            return 2;
-        }
-        if (k == "--frames") frames = v;
-        else if (k == "--width") W = v;
-        else if (k == "--height") H = v;
-        else if (k == "--jump-from") jumpFrom = v;
-        else if (k == "--feet") at.feet = v;
-        else if (k == "--size") at.size = v / 100.0;
-        else if (k == "--start") at.start = v / 100.0;
-        else {
-            std::cerr << "make_character: unknown option " << k << "\n";
-            return 2;
-        }
+    CLI::App app("make_character: draws the example character's walk (and jump) as a PNG sequence OUTDIR/NAME.####.png");
+    app.add_option("OUTDIR", dir, "the folder the frames go into (made when missing)")->required();
+    app.add_option("--frames", frames, "how many frames (24)")->check(CLI::Range(1, maxPixels));
+    app.add_option("--width", W, "the frame's width in pixels (960)")->check(CLI::Range(1, maxPixels));
+    app.add_option("--height", H, "the frame's height in pixels (540)")->check(CLI::Range(1, maxPixels));
+    app.add_option("--jump-from", jumpFrom, "the frame the jump starts at (two thirds of the way)")->check(CLI::Range(1, maxPixels));
+    app.add_option("--name", name, "the files' name before the frame number (walk)")->check([](const std::string& v) {
+        return v.empty() || v.find('/') != std::string::npos ? std::string("a file name without '/'") : std::string();
+    });
+    app.add_option("--feet", at.feet, "the row the feet stand on")->check(CLI::Range(1, maxPixels));
+    app.add_option("--size", size, "the figure's scale, in percent (100; a character further away is drawn smaller)")->check(CLI::Range(1, 1000));
+    app.add_option("--start", startAt, "where the walk starts, in percent of the frame's width")->check(CLI::Range(1, 100));
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        app.exit(e);
+        return 2;  // a usage error, as kage's own
     }
+    if (size) at.size = size / 100.0;
+    if (startAt) at.start = startAt / 100.0;
     if (jumpFrom < 0) jumpFrom = std::max(1, frames * 2 / 3);
     std::filesystem::create_directories(dir);
     constexpr int ss = 4;  // 4 x 4 samples a pixel for the anti-aliased edge

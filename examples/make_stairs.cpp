@@ -7,6 +7,7 @@
 //
 // The camera is the model's default distance, 3 H; the floor lies at the ground row and the first
 // riser 40 pixels behind the layer plane, then eight steps 36 deep and 24 high rise away.
+#include <CLI/CLI.hpp>
 #include <OpenImageIO/imageio.h>
 
 #include <cmath>
@@ -63,27 +64,22 @@ bool write(const std::string& path, int W, int H, const std::vector<float>& px, 
 
 int main(int argc, char** argv)
 {
-    if (argc < 2) {
-        std::cerr << "usage: make_stairs OUTDIR [--width W] [--height H] [--horizon-row R] [--ground-row G]\n";
-        return 2;
-    }
-    const std::string dir = argv[1];
+    constexpr int maxPixels = 1 << 16;  // a side, a row or a frame count: far past any example
+    std::string dir;
     int W = 960, H = 540, horizon = 60, groundRow = 468;
-    for (int i = 2; i + 1 < argc; i += 2) {
-        const std::string k = argv[i];
-        const int v = std::atoi(argv[i + 1]);
-        if (v <= 0) {
-            std::cerr << "make_stairs: " << k << " needs a positive number\n";
-            return 2;
-        }
-        if (k == "--width") W = v;
-        else if (k == "--height") H = v;
-        else if (k == "--horizon-row") horizon = v;
-        else if (k == "--ground-row") groundRow = v;
-        else {
-            std::cerr << "make_stairs: unknown option " << k << "\n";
-            return 2;
-        }
+    CLI::App app("make_stairs: renders the stairs plate and its depth for examples/stairs.kage into OUTDIR");
+    app.add_option("OUTDIR", dir, "the folder the plate and the depth go into (made when missing)")->required();
+    app.add_option("--width", W, "the plate's width in pixels (960)")->check(CLI::Range(1, maxPixels));
+    app.add_option("--height", H, "the plate's height in pixels (540)")->check(CLI::Range(1, maxPixels));
+    app.add_option("--horizon-row", horizon, "the image row of the horizon (60)")->check(CLI::Range(1, maxPixels));
+    app.add_option("--ground-row", groundRow, "the image row of the ground at the front (468)")->check(CLI::Range(1, maxPixels));
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        app.exit(e);
+        return 2;  // a usage error, as kage's own
     }
     const double D = 3.0 * H, cy = H / 2.0 - horizon, yg = H / 2.0 - groundRow;
     std::vector<float> depth(size_t(W) * H * 4), plate(depth.size());

@@ -20,9 +20,9 @@ struct Outcome {
     std::string out;  // stdout and stderr together
 };
 
-Outcome run(const std::string& args)
+Outcome run(const std::string& args, const std::string& binary = KAGE_BINARY)
 {
-    const std::string cmd = std::string(KAGE_BINARY) + " " + args + " 2>&1";
+    const std::string cmd = binary + " " + args + " 2>&1";
     Outcome r;
     FILE* p = popen(cmd.c_str(), "r");
     std::array<char, 4096> buf;
@@ -268,4 +268,32 @@ TEST(Docs, NodesMarkdownIsCurrent)
         ++rows;
     }
     EXPECT_GT(rows, 100) << "the parameter tables";
+}
+
+// The example generator's arguments are checked as kage's are: --help prints its usage (and makes
+// no folder called --help), a number with junk after it or out of range, an option without its
+// value and a missing OUTDIR are each one message naming it and exit 2, with nothing drawn.
+TEST_F(Cli, TheExampleCharactersArgumentsAreChecked)
+{
+    const fs::path dir = shot / "generated";
+    const Outcome help = run("--help", KAGE_MAKE_CHARACTER);
+    EXPECT_EQ(help.code, 0) << help.out;
+    EXPECT_TRUE(contains(help.out, "OUTDIR")) << help.out;
+    EXPECT_FALSE(fs::exists("--help"));
+    for (const auto& [args, words] : std::vector<std::pair<std::string, std::string>>{
+             {dir.string() + " --frames 12abc", "--frames"},
+             {dir.string() + " --width 0", "--width"},
+             {dir.string() + " --frames", "--frames"},
+             {dir.string() + " --size 5000", "--size"},
+             {"--frames 2", "OUTDIR"},
+         }) {
+        const Outcome r = run(args, KAGE_MAKE_CHARACTER);
+        EXPECT_EQ(r.code, 2) << args << ": " << r.out;
+        EXPECT_TRUE(contains(r.out, words)) << args << ": " << r.out;
+        EXPECT_FALSE(fs::exists(dir)) << args;
+    }
+    const Outcome ok = run(dir.string() + " --frames 2 --width 64 --height 48 --name far --size 84 --start 45", KAGE_MAKE_CHARACTER);
+    EXPECT_EQ(ok.code, 0) << ok.out;
+    EXPECT_TRUE(fs::exists(dir / "far.0002.png"));
+    EXPECT_FALSE(fs::exists(dir / "far.0003.png"));
 }
