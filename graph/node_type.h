@@ -175,8 +175,10 @@ public:
         return {};
     }
     // The files this node reads (Read) or writes (Write) at ctx.frame(), as resolved paths: what
-    // a render checks for --skip-existing and to refuse overwriting one of its own inputs. May
-    // throw kage::Error when the files cannot be resolved (a missing frame).
+    // a render checks for --skip-existing, to refuse overwriting one of its own inputs and to
+    // find a frame that reads another's file. A Read holding a missing frame lists the missing
+    // file after the one it holds. May throw kage::Error when the files cannot be resolved (a
+    // missing frame).
     virtual std::vector<std::string> inputFiles(const Context&) const { return {}; }
     virtual std::vector<std::string> outputFiles(const Context&) const { return {}; }
 

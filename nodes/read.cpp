@@ -104,8 +104,9 @@ Hash fileFingerprint(const std::string& path)
 }
 
 struct Resolved {
-    std::string path;   // the file to read
-    bool black = false; // a missing frame under the "black" policy: `path` gives the size
+    std::string path;     // the file to read
+    bool black = false;   // a missing frame under the "black" policy: `path` gives the size
+    std::string expected; // for a missing frame, the file that is missing
 };
 
 class Read final : public NodeType {
@@ -175,7 +176,15 @@ public:
         }
     }
 
-    std::vector<std::string> inputFiles(const Context& ctx) const override { return {resolve(ctx).path}; }
+    // The file read, and for a missing frame held (or black) the file that would be read once
+    // it is there: a render in which another frame writes it must wait for that frame.
+    std::vector<std::string> inputFiles(const Context& ctx) const override
+    {
+        Resolved r = resolve(ctx);
+        std::vector<std::string> files{std::move(r.path)};
+        if (!r.expected.empty()) files.push_back(std::move(r.expected));
+        return files;
+    }
 
     std::optional<FrameRange> frameRange(const Context& ctx) const override
     {
@@ -235,11 +244,11 @@ private:
     Resolved resolve(const Context& ctx) const
     {
         const std::string pattern = filePattern(ctx);
-        if (!hasFramePattern(pattern)) return {pattern, false};
+        if (!hasFramePattern(pattern)) return {pattern, false, {}};
         const int fileFrame = ctx.frameNumber(std::round(ctx.frame()) + ctx.get(frameOffset_), "the file's frame (the frame plus frame_offset),");
         const std::string path = expandFramePattern(pattern, fileFrame);
         std::error_code ec;
-        if (fs::exists(path, ec)) return {path, false};
+        if (fs::exists(path, ec)) return {path, false, {}};
         const Missing policy = ctx.get(missing_);
         const std::set<int> frames = scanSequence(pattern).frames;
         if (policy == Missing::Error || frames.empty())
@@ -248,7 +257,7 @@ private:
         // Hold: the nearest earlier frame, or the first one when the gap is before the sequence.
         auto it = frames.upper_bound(fileFrame);
         const int held = it == frames.begin() ? *frames.begin() : *std::prev(it);
-        return {expandFramePattern(pattern, held), policy == Missing::Black};
+        return {expandFramePattern(pattern, held), policy == Missing::Black, path};
     }
 };
 

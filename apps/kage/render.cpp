@@ -61,8 +61,12 @@ std::string canonical(const std::string& path)
     return ec ? std::filesystem::absolute(path).lexically_normal().string() : p.string();
 }
 
-// Every file a Read reads at some frame of the render (canonical paths).
-using InputFiles = std::unordered_set<std::string>;
+// Every file a Read reads at some frame of the render (canonical paths), and whether some frame's
+// could not be resolved (a missing frame: another frame of the render may be what writes it).
+struct InputFiles {
+    std::unordered_set<std::string> paths;
+    bool unresolved = false;
+};
 
 // Refuses, before anything is written, a Write that at some frame would replace a file a Read
 // reads at that frame: the atomic rename would destroy the input mid-shot. Returns every file
@@ -82,12 +86,13 @@ InputFiles checkOutputsAreNotInputs(const ExecGraph& exec, const Evaluator& eval
             try {
                 files = eval.inputFiles(r, f);
             } catch (const Error&) {
-                continue;  // a missing frame: the render reports it at that frame
+                all.unresolved = true;  // a missing frame: the render reports it at that frame
+                continue;
             }
             for (const std::string& file : files) inputs.emplace(canonical(file), exec.nodes[size_t(r)].path);
         }
         if (inputs.empty()) continue;
-        for (const auto& input : inputs) all.insert(input.first);
+        for (const auto& input : inputs) all.paths.insert(input.first);
         for (int w : exec.outputs) {
             std::vector<std::string> files;
             try {
@@ -107,12 +112,14 @@ InputFiles checkOutputsAreNotInputs(const ExecGraph& exec, const Evaluator& eval
 // Refuses, before anything is written, two writes onto one file anywhere in the render: two
 // Write nodes whose files are one path at a frame would write into it at once (a corrupt file),
 // and a Write whose file has no frame token would overwrite it every frame of a range. Returns
-// whether a file written at one frame is among `inputs`, read at another: that frame must be in
-// place before the next one evaluates.
+// whether a file written at one frame is among `inputs`, read at another (that frame must be in
+// place before the next one evaluates), or may be (some input could not be resolved).
 bool checkOutputsAreDistinct(const ExecGraph& exec, const Evaluator& eval, const std::vector<int>& frames, const std::atomic<int>* stop,
                              const InputFiles& inputs)
 {
-    bool feeds = false;
+    // A frame whose input is missing now may read a file an earlier frame writes; which one is
+    // not known, so the render works on one frame at a time when it writes anything.
+    bool feeds = inputs.unresolved && !exec.outputs.empty();
     std::map<std::string, std::pair<int, int>> written;  // canonical path -> the node and frame writing it
     for (int f : frames)
         for (int w : exec.outputs) {
@@ -126,7 +133,7 @@ bool checkOutputsAreDistinct(const ExecGraph& exec, const Evaluator& eval, const
             for (const std::string& file : files) {
                 const auto [it, fresh] = written.emplace(canonical(file), std::pair{w, f});
                 if (fresh) {
-                    feeds = feeds || inputs.count(it->first) != 0;
+                    feeds = feeds || inputs.paths.count(it->first) != 0;
                     continue;
                 }
                 const auto [other, otherFrame] = it->second;

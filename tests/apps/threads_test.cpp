@@ -81,3 +81,32 @@ TEST(Threads, AFrameReadingAnEarlierFramesFileWaitsForIt)
     }
     fs::remove_all(dir);
 }
+
+// The same feedback with only the seed there when the render starts: the files the frames read
+// do not exist yet, so which frame writes them cannot be matched. A frame whose input is missing
+// (the Read's missing frame an error, as by default) or held (missing: hold lists the file it
+// holds for) still waits for the frames before it, and the chain comes out as it does one frame
+// at a time.
+TEST(Threads, AFrameReadingAFileAnEarlierFrameCreatesWaitsForIt)
+{
+    for (const std::string missing : {"error", "hold"}) {
+        const fs::path dir = scratch("kage_feedback_" + missing);
+        const auto file = [&](int f) { return (dir / ("feed." + std::to_string(10000 + f).substr(1) + ".exr")).string(); };
+        const kage::Image seed = kage::testing::filled(16, 8, {0, 0, 16, 8}, 0.8f, 0.8f, 0.8f, 1.0f);
+        kage::writeImage(file(0), {{"", &seed}});
+        std::ofstream(dir / "feedback.kage") << R"({"kage": 1, "nodes": {
+ "previous": {"type": "Read", "params": {"file": "feed.####.exr", "frame_offset": -1, "missing": ")" << missing << R"("}},
+ "half": {"type": "Grade", "inputs": {"in": "previous"}, "params": {"multiply": [0.5, 0.5, 0.5]}},
+ "write": {"type": "Write", "inputs": {"in": "half"}, "params": {"file": "feed.####.exr", "data_type": "float"}}
+}})";
+        const Outcome r = runKage("render " + (dir / "feedback.kage").string() + " --frames 1-6 --frames-in-flight 4 --output-dir " + dir.string(), dir);
+        ASSERT_EQ(r.code, 0) << missing << ": " << r.err;
+        float expected = 0.8f;
+        for (int f = 1; f <= 6; ++f) {
+            expected *= 0.5f;
+            const kage::Image img = kage::readImage(file(f));
+            EXPECT_NEAR(img.pixel(4, 4)[0], expected, expected * 1e-3) << missing << ", frame " << f;
+        }
+        fs::remove_all(dir);
+    }
+}
