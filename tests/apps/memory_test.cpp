@@ -68,6 +68,21 @@ protected:
         return summary;
     }
 
+    // Compares every file of render `a` with render `b`'s of its name (pixels, bit for bit);
+    // returns how many there were.
+    static int compareRenders(const std::string& a, const std::string& b)
+    {
+        int compared = 0;
+        for (const auto& e : fs::directory_iterator(dir / a)) {
+            const fs::path other = dir / b / e.path().filename();
+            std::string why;
+            EXPECT_TRUE(fs::exists(other)) << other;
+            EXPECT_TRUE(fs::exists(other) && sameImages(e.path(), other, why)) << e.path().filename() << " differs in " << b << ": " << why;
+            ++compared;
+        }
+        return compared;
+    }
+
     static fs::path dir;
 };
 fs::path Memory::dir;
@@ -105,15 +120,7 @@ TEST_F(Memory, ATinyBudgetGivesTheSamePixels)
     // The tiny budget really did change the caching: results were evicted and computed again.
     EXPECT_LE(tiny["cache_peak_bytes"].get<size_t>(), size_t(1) << 20);
     EXPECT_GT(tiny["cache_misses"].get<int>(), normal["cache_misses"].get<int>());
-    int compared = 0;
-    for (const auto& e : fs::directory_iterator(dir / "normal")) {
-        const fs::path other = dir / "tiny" / e.path().filename();
-        ASSERT_TRUE(fs::exists(other)) << other;
-        std::string why;
-        EXPECT_TRUE(sameImages(e.path(), other, why)) << e.path().filename() << " differs with --cache-mb 1: " << why;
-        ++compared;
-    }
-    EXPECT_EQ(compared, 16);
+    EXPECT_EQ(compareRenders("normal", "tiny"), 16);
 }
 
 // Frames in flight take memory only within the budget (FrameLoop::roomForAnother): the first
@@ -128,15 +135,7 @@ TEST_F(Memory, FramesInFlightStayWithinTheBudget)
     ASSERT_FALSE(roomy.is_null() || tight.is_null());
     EXPECT_EQ(roomy["most_frames_in_flight"].get<int>(), 4);
     EXPECT_EQ(tight["most_frames_in_flight"].get<int>(), 1);
-    int compared = 0;
-    for (const auto& e : fs::directory_iterator(dir / "roomy")) {
-        const fs::path other = dir / "tight" / e.path().filename();
-        ASSERT_TRUE(fs::exists(other)) << other;
-        std::string why;
-        EXPECT_TRUE(sameImages(e.path(), other, why)) << e.path().filename() << " differs one frame at a time: " << why;
-        ++compared;
-    }
-    EXPECT_EQ(compared, 16);
+    EXPECT_EQ(compareRenders("roomy", "tight"), 16);
 }
 
 // The cache plan (kage render's default): results no later frame needs are dropped after their
