@@ -118,8 +118,8 @@ bool checkOutputsAreDistinct(const ExecGraph& exec, const Evaluator& eval, const
                              const InputFiles& inputs)
 {
     // A frame whose input is missing now may read a file an earlier frame writes; which one is
-    // not known, so the render works on one frame at a time when it writes anything.
-    bool feeds = inputs.unresolved && !exec.outputs.empty();
+    // not known, so the render works on one frame at a time.
+    bool feeds = inputs.unresolved;
     std::map<std::string, std::pair<int, int>> written;  // canonical path -> the node and frame writing it
     for (int f : frames)
         for (int w : exec.outputs) {
