@@ -1,8 +1,16 @@
 #include "core/cache.h"
 
 #include <algorithm>
+#include <atomic>
 
 namespace kage {
+
+namespace {
+// The order entries were found or inserted in, counted across every cache in the process: a
+// counter in the Cache would change its size, which the SDK keeps within a plugin API version.
+std::atomic<uint64_t> stamps{0};
+uint64_t nextStamp() { return stamps.fetch_add(1, std::memory_order_relaxed) + 1; }
+} // namespace
 
 std::shared_ptr<const void> Cache::find(const Hash& key, const Box2i& region)
 {
@@ -26,6 +34,7 @@ std::shared_ptr<const void> Cache::findLocked(const Hash& key, const Box2i& regi
             if (e->region.contains(region)) {
                 ++stats_.hits;
                 e->used = generation_;
+                e->stamp = nextStamp();
                 lru_.splice(lru_.begin(), lru_, e);
                 return e->value;
             }
@@ -43,8 +52,20 @@ Cache::Part Cache::findOverlapping(const Hash& key, const Box2i& region)
         if (const long long a = intersect(e->region, region).area(); a > bestArea) bestArea = a, best = e;
     if (best == lru_.end()) return {};
     best->used = generation_;
+    best->stamp = nextStamp();
     lru_.splice(lru_.begin(), lru_, best);
     return {best->value, best->region};
+}
+
+void Cache::refresh(const std::vector<Hash>& keys)
+{
+    std::lock_guard lock(mutex_);
+    for (const Hash& key : keys) {
+        const auto it = index_.find(key);
+        if (it == index_.end()) continue;
+        const Iterator last = *std::max_element(it->second.begin(), it->second.end(), [](const Iterator& a, const Iterator& b) { return a->stamp < b->stamp; });
+        lru_.splice(lru_.begin(), lru_, last);
+    }
 }
 
 void Cache::insert(const Hash& key, const Box2i& region, std::shared_ptr<const void> value, size_t bytes)
@@ -58,7 +79,7 @@ void Cache::insert(const Hash& key, const Box2i& region, std::shared_ptr<const v
         for (const Iterator& e : covered) erase(e);
     }
     evictTo(budget_ - bytes);
-    lru_.push_front({key, region, std::move(value), bytes, generation_});
+    lru_.push_front({key, region, std::move(value), bytes, generation_, nextStamp()});
     index_[key].push_back(lru_.begin());
     bytes_ += bytes;
     stats_.peakBytes = std::max(stats_.peakBytes, bytes_);

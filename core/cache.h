@@ -48,6 +48,13 @@ public:
         Box2i region;
     };
     Part findOverlapping(const Hash& key, const Box2i& region);
+    // Makes each key's entry used last (found or inserted) the most recent again, counted in no
+    // statistic: what a result just used is made of. The evaluator calls it with every key a pull
+    // hashed, so that a result that keeps being served from the cache (a plate's Crop a pan asks
+    // for again) does not let what it was computed from (the plate, decoded whole) age out under
+    // it and be decoded again when the Crop next needs a new region. A key's other regions age
+    // as they did.
+    void refresh(const std::vector<Hash>& keys);
     // Keeps a result valid over `region`; results of the same key over regions inside it go.
     void insert(const Hash& key, const Box2i& region, std::shared_ptr<const void> value, size_t bytes);
     void clear();
@@ -79,6 +86,7 @@ private:
         std::shared_ptr<const void> value;
         size_t bytes;
         uint64_t used;
+        uint64_t stamp;  // when last found or inserted, in the order of those events (cache.cpp)
     };
     using Iterator = std::list<Entry>::iterator;
     void erase(Iterator it);  // with mutex_ held

@@ -473,10 +473,15 @@ Box2i Evaluator::format(HashMemo& memo, Source s, double frame) const
     return out;
 }
 
+// After a pull, everything it hashed (what its result is made of) is made recent in the cache
+// (Cache::refresh): a result served from the cache pull after pull would otherwise let its
+// inputs age out under it.
 Result Evaluator::pull(Source s, double frame, const Box2i& region) const
 {
     HashMemo memo;
-    return pull(memo, s, frame, region);
+    Result out = pull(memo, s, frame, region);
+    cache_.refresh(memo.hashes());
+    return out;
 }
 
 Result Evaluator::pull(Source s, double frame, int overscan) const
@@ -484,8 +489,10 @@ Result Evaluator::pull(Source s, double frame, int overscan) const
     HashMemo memo;
     // Data that is not an image (a user type's port) has no frame: it is asked for whole.
     const ExecNode& n = graph_.nodes[size_t(s.node)];
-    if (n.type->outputs()[size_t(s.output)].type != imagePort) return pull(memo, s, frame, Box2i::everything());
-    return pull(memo, s, frame, format(memo, s, frame).grown(overscan));
+    Result out = n.type->outputs()[size_t(s.output)].type != imagePort ? pull(memo, s, frame, Box2i::everything())
+                                                                       : pull(memo, s, frame, format(memo, s, frame).grown(overscan));
+    cache_.refresh(memo.hashes());
+    return out;
 }
 
 Result Evaluator::pull(HashMemo& memo, Source s, double frame, const Box2i& region) const

@@ -135,3 +135,28 @@ TEST(Cache, FindIfKeptCountsAHitButNoMiss)
     EXPECT_TRUE(c.find(key(1), Box2i{0, 0, 100, 100}));
     EXPECT_FALSE(c.find(key(2)));
 }
+
+// refresh makes each key's entry used last the most recent, whatever was used after it, and
+// counts nothing; a key's other regions, and keys it is not given, age as before.
+TEST(Cache, RefreshMakesEachKeysEntryUsedLastTheMostRecent)
+{
+    Cache c(1000);
+    c.insert(key(1), Box2i{0, 0, 100, 100}, value(1), 200);    // a pan's old region of a plate
+    c.insert(key(1), Box2i{50, 0, 150, 100}, value(2), 200);   // and the region it is at now
+    c.insert(key(2), value(3), 200);                            // a plate read whole
+    c.insert(key(3), value(4), 200);                            // a Crop of it, served again and again
+    c.insert(key(4), value(5), 200);
+    EXPECT_TRUE(c.find(key(3)));
+    const Cache::Stats before = c.stats();
+    c.refresh({key(1), key(2), key(9)});
+    EXPECT_EQ(c.stats().hits, before.hits);
+    EXPECT_EQ(c.stats().misses, before.misses);
+    // Least recent first now: key 1's old region, 4, 3, then 1's region now and 2.
+    c.insert(key(5), value(6), 200);
+    EXPECT_FALSE(c.findIfKept(key(1), Box2i{0, 0, 100, 100}));
+    c.insert(key(6), value(7), 200);
+    EXPECT_FALSE(c.findIfKept(key(4), Box2i::everything()));
+    EXPECT_TRUE(c.findIfKept(key(1), Box2i{50, 0, 150, 100}));
+    EXPECT_TRUE(c.findIfKept(key(2), Box2i::everything()));
+    EXPECT_TRUE(c.findIfKept(key(3), Box2i::everything()));
+}

@@ -261,3 +261,26 @@ TEST_F(EvaluatorTest, AnErrorNamesTheNodeAndFrame)
         EXPECT_NE(std::string(e.what()).find("walk.009.exr"), std::string::npos) << e.what();
     }
 }
+
+// What a result served from the cache is made of stays in the cache with it (Cache::refresh): a
+// preview pulled again and again (a hit each time) while other work fills the cache does not let
+// the character and background it was computed from age out under it, so a light edit after
+// that takes them from the cache.
+TEST_F(EvaluatorTest, AResultServedAgainAndAgainKeepsWhatItIsMadeOf)
+{
+    (void)pull("preview", 3);
+    (void)computed();
+    const size_t filler = cache.bytes() / 4 + 1;
+    cache.setBudget(cache.bytes() + filler);
+    for (int i = 0; i < 12; ++i) {
+        (void)pull("preview", 3);
+        cache.insert(Hasher().append("other work").append(i).finish(), std::make_shared<const int>(i), filler);
+    }
+    EXPECT_EQ(computed(), Counts{}) << "every pull of the preview was a hit";
+    set("shadow.light_azimuth=70");
+    (void)pull("preview", 3);
+    const Counts c = computed();
+    EXPECT_EQ(c.count("character"), 0u);
+    EXPECT_EQ(c.count("background"), 0u);
+    EXPECT_EQ(c.at("preview"), 1);
+}
