@@ -89,8 +89,9 @@ public:
         }
     }
 
-    // A layer takes what the region sees of it, mapped back and grown by the filter's reach; the
-    // format input only its frame.
+    // A layer takes what the region sees of it, mapped back, grown by the filter's reach and out
+    // to the grid (resample.h's snappedToGrid: a pan asks for the same region again); the format
+    // input only its frame.
     Box2i inputRegion(const Context& ctx, int input) const override
     {
         if (input == kFormatInput || ctx.region().empty()) return {};
@@ -212,7 +213,7 @@ private:
     {
         Box2i r;
         for (const Affine& m : l.maps) r = unite(r, affineInputRegion(m, ctx.get(filter_), ctx.region()));
-        return r;
+        return snappedToGrid(r);
     }
 
     // out = layer over out, over the layer's data window (outside it the layer is zero).

@@ -305,6 +305,21 @@ Affine Affine::inverse() const
     return {ia, ib, -(ia * c + ib * f), id, ie, -(id * c + ie * f)};
 }
 
+Box2i snappedToGrid(const Box2i& region)
+{
+    if (region.empty()) return region;
+    // Each axis on its own grid: a power of two at least a quarter of the region's side there.
+    const auto gridFor = [](int side) {
+        int grid = 32;
+        while (grid < 512 && grid < side / 4) grid *= 2;
+        return grid;
+    };
+    const int gx = gridFor(region.width()), gy = gridFor(region.height());
+    const auto down = [](int v, int grid) { return v >= 0 ? v / grid * grid : -((-v + grid - 1) / grid) * grid; };
+    const auto up = [&](int v, int grid) { return -down(-v, grid); };
+    return intersect(Box2i{down(region.x0, gx), down(region.y0, gy), up(region.x1, gx), up(region.y1, gy)}, Box2i::everything());
+}
+
 Box2i affineInputRegion(const Affine& m, Filter f, const Box2i& region)
 {
     const Affine inv = m.inverse();

@@ -78,6 +78,16 @@ constexpr double kMaxFootprint = 16;
 // The input region that the output region `region` reads through m (input pixels to output
 // pixels): the region mapped back, grown by the filter's reach.
 Box2i affineInputRegion(const Affine& m, Filter f, const Box2i& region);
+// `region` widened outward to a grid: along each axis, its edges moved out to multiples of a
+// power of two from 32 to 512, at least a quarter of the region's side along that axis. What
+// Transform and Multiplane ask of their input (the region mapped back): a pan then asks for the
+// same input region step after step (512 pixels of a plate are 21 steps of the pan benchmark's
+// 24), which the cache serves as it is, instead of a region a few pixels over, whose stitch
+// copies the whole input region again each step and decodes and grades a strip. The price is
+// paid when the region is computed anew: up to twice the grid more pixels along each axis (the
+// grid on average), about half as much again as the region for a small one.
+Box2i snappedToGrid(const Box2i& region);
+
 // The output pixels that can be non-zero when the input is non-zero only inside `window`.
 Box2i affineWindow(const Affine& m, Filter f, const Box2i& window);
 // `in` resampled through m into an image of frame `frame`, over `region` (its data window is

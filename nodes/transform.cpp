@@ -69,7 +69,7 @@ public:
         if (passThrough(ctx)) return ctx.region();
         Box2i r;
         for (double t : times(ctx)) r = unite(r, affineInputRegion(matrix(ctx, ParamsAt(ctx, t)), ctx.get(filter_), ctx.region()));
-        return r;
+        return snappedToGrid(r);
     }
 
     Result compute(const Context& ctx, int) const override
@@ -135,12 +135,13 @@ private:
         return c;
     }
 
-    // What of the source the region takes: the region mapped back, grown by the filter's reach.
+    // What of the source the region takes: the region mapped back, grown by the filter's reach,
+    // out to the grid (resample.h's snappedToGrid: a pan asks for the same region again).
     Box2i sourceRegion(const Context& ctx, const Chain& c) const
     {
         Box2i r;
         for (const Affine& m : c.matrices) r = unite(r, affineInputRegion(m, ctx.get(filter_), ctx.region()));
-        return r;
+        return snappedToGrid(r);
     }
 };
 

@@ -164,12 +164,49 @@ TEST(Multiplane, APlateWiderThanTheFrameIsReadOnlyWhereTheCameraLooks)
     Evaluator e(exec, cache);
     platePixels = 0;
     const ImagePtr out = e.pullImage(*exec.resolve("camera"), 1);
-    // The frame's pixels and the filter's reach (a pixel or two a side): about an eighth.
+    // The frame's pixels and the filter's reach (a pixel or two a side), out to the 32-pixel grid
+    // (resample.h's snappedToGrid): columns [384, 512), a quarter of the plate.
     EXPECT_GE(platePixels, W * H);
-    EXPECT_LE(platePixels, (W + 4) * H);
+    EXPECT_LE(platePixels, 2 * W * H);
     const Image whole = plate(8 * W);
     EXPECT_EQ(out->dataWindow(), (Box2i{0, 0, W, H}));
     EXPECT_LT(worstShifted(*out, whole, 416, {0, 0, W, H}), 1e-6);
+}
+
+// A pan of a few pixels a step asks the plate for the region the step before asked for (snapped
+// to the grid), which the cache serves: the plate computes nothing, the camera moves, and the
+// image is the plate shifted as before.
+TEST(Multiplane, APanOfAFewPixelsTakesThePlateFromTheCache)
+{
+    Registry registry(&Registry::global());
+    registry.add(std::make_unique<CountingPlate>());
+    Graph g = parseGraph(R"({"kage": 1, "nodes": {
+      "plate": {"type": "test_CountingPlate"},
+      "camera": {"type": "Multiplane", "inputs": {"layer0": "plate"},
+                 "params": {"width": 64, "height": 48, "filter": "bilinear", "pan": [192, 0]}}}})",
+                         "wide.kage", registry);
+    Cache cache;
+    platePixels = 0;
+    {
+        const ExecGraph exec = compile(g, registry);
+        (void)Evaluator(exec, cache).pullImage(*exec.resolve("camera"), 1);
+    }
+    const long first = platePixels;
+    const Image whole = plate(8 * W);
+    for (int pan : {196, 200, 204}) {
+        applySet(g, registry, "camera.pan=[" + std::to_string(pan) + ", 0]");
+        const ExecGraph exec = compile(g, registry);
+        Evaluator e(exec, cache);
+        const ImagePtr out = e.pullImage(*exec.resolve("camera"), 1);
+        EXPECT_EQ(platePixels, first) << "pan " << pan;
+        EXPECT_EQ(e.computeCounts().at("camera"), 1) << "pan " << pan;
+        EXPECT_LT(worstShifted(*out, whole, 416 + pan - 192, {0, 0, W, H}), 1e-6) << "pan " << pan;
+    }
+    // Back past the grid line (plate columns before 384), the plate computes the columns it adds.
+    applySet(g, registry, "camera.pan=[150, 0]");
+    const ExecGraph exec = compile(g, registry);
+    (void)Evaluator(exec, cache).pullImage(*exec.resolve("camera"), 1);
+    EXPECT_GT(platePixels, first);
 }
 
 TEST(Multiplane, AnEditOfTheNearestLayerTakesTheLayersBehindItFromTheCache)
