@@ -112,12 +112,19 @@ public:
         const Filter f = ctx.get(filter_);
         const std::vector<Layer> ls = layers(ctx);
         const Box2i region = ctx.region();
-        // Layer i resampled over the part of the region its pixels reach.
+        // Layer i resampled over the part of the region its pixels reach. Its pass along columns
+        // is kept (resample.h's KeptPass): a pan, which moves every layer along x, filters the
+        // layers along rows alone.
         const auto resampled = [&](const Layer& l) {
             const ImagePtr in = ctx.inputImage(l.input, ctx.frame(), layerRegion(ctx, l));
             Box2i win;
             for (const Affine& m : l.maps) win = unite(win, affineWindow(m, f, in->dataWindow()));
-            return resampleAffine(*in, l.maps, f, frame, intersect(win, region));
+            const KeptPass keep = [&](const Hash& pass, const std::function<Image()>& make) {
+                Hasher key;
+                key.append("Multiplane: a layer's column pass").append(version()).append(ctx.proxy()).append(ctx.inputHash(l.input)).append(pass);
+                return ctx.memo<Image>(key.finish(), make);
+            };
+            return resampleAffine(*in, l.maps, f, frame, intersect(win, region), keep);
         };
         if (ls.empty()) return Result::image(Image(frame, Box2i{}));
         if (ls.size() == 1) return Result::image(resampled(ls[0]));

@@ -1,6 +1,6 @@
 // Filtered resampling (resample.h): separable, in the manner of OpenImageIO's resize and Gaffer's
-// Resample (a row pass into an intermediate of the output's width, then a column pass), and
-// through an affine map, pixel by pixel.
+// Resample (a row pass into an intermediate of the output's width, then a column pass; through a
+// scale and a move, the columns first), and through an affine map, pixel by pixel.
 #include "nodes/resample.h"
 
 #include "core/parallel.h"
@@ -239,53 +239,79 @@ AxisTaps axisTaps(Filter f, double u, double footprint, int lo, int hi)
 }
 
 // A map without rotation or shear (a scale and a move: Multiplane's layers, Transform's zoom) is
-// separable: an output pixel's weights are a column's times a row's, so it is filtered along rows
-// into an intermediate of the output's width and then along columns, as resample() does, with
-// the weights worked out once a column and once a row. The general path weighs every tap of
+// separable: an output pixel's weights are a column's times a row's, so it is filtered along
+// columns into an intermediate of the input's columns and the output's rows, and then along rows,
+// with the weights worked out once a row and once a column. The general path weighs every tap of
 // every pixel again (16 for cubic, 36 for lanczos3); this one reads 2 x 4 (2 x 6), which is what
-// makes a pan across a plate fit a display refresh.
-Image resampleAxisAligned(const Image& in, const Affine& inv, Filter f, const Box2i& win, Image& out)
+// makes a pan across a plate fit a display refresh. The column pass comes first because a move
+// along x (a camera's pan, the usual move of a multiplane stand) leaves it as it is: given `keep`,
+// it is made over every column of the input and kept, and a pan step filters along rows alone.
+Image resampleAxisAligned(const Image& in, const Affine& inv, Filter f, const Box2i& win, Image& out, const KeptPass& keep)
 {
     const auto fp = footprint(inv, f);
     const Box2i src = in.dataWindow();
     std::vector<AxisTaps> cols, rows;
     for (int x = win.x0; x < win.x1; ++x) cols.push_back(axisTaps(f, inv.a * (x + 0.5) + inv.c, fp[0], src.x0, src.x1));
     for (int y = win.y0; y < win.y1; ++y) rows.push_back(axisTaps(f, inv.e * (y + 0.5) + inv.f, fp[1], src.y0, src.y1));
-    int r0 = INT_MAX, r1 = INT_MIN;
-    for (const AxisTaps& t : rows)
-        if (!t.weights.empty()) r0 = std::min(r0, t.first), r1 = std::max(r1, t.first + int(t.weights.size()));
-    const size_t width = size_t(win.width()) * 4;
-    // A span's worth of zeros after the last row (the column pass below reads whole spans).
-    constexpr size_t span = 64;
-    const size_t midFloats = r1 > r0 ? size_t(r1 - r0) * width : 0;
-    PixelVector mid(midFloats + span);
-    std::fill(mid.begin() + std::ptrdiff_t(midFloats), mid.end(), 0.0f);
-    kage::parallelFor(std::min(r0, r1), r1, [&](int j) {
-        float* m = mid.data() + size_t(j - r0) * width;
+    // The input columns the row pass reads: those the taps reach, or, to be kept, all of them.
+    int c0 = INT_MAX, c1 = INT_MIN;
+    for (const AxisTaps& t : cols)
+        if (!t.weights.empty()) c0 = std::min(c0, t.first), c1 = std::max(c1, t.first + int(t.weights.size()));
+    if (keep) c0 = src.x0, c1 = src.x1;
+    if (c0 >= c1) {
+        kage::parallelFor(win.y0, win.y1, [&](int y) { std::fill(out.row(y), out.row(y) + out.rowFloats(), 0.0f); });
+        return std::move(out);
+    }
+    // The column pass: row y of the intermediate is output row y, over input columns [c0, c1).
+    // Each row a span at a time, every tap summed into the span before it is stored: one write
+    // of the row instead of one a tap, in a loop of fixed count that the compiler vectorises.
+    const Box2i midWindow{c0, win.y0, c1, win.y1};
+    const auto columnPass = [&] {
+        Image mid = Image::uninitialized(midWindow, midWindow);
+        const size_t width = size_t(c1 - c0) * 4;
+        constexpr size_t span = 64;
+        kage::parallelFor(win.y0, win.y1, [&](int y) {
+            const AxisTaps& t = rows[size_t(y - win.y0)];
+            float* m = mid.row(y);
+            for (size_t i0 = 0; i0 < width; i0 += span) {
+                const size_t n = std::min(span, width - i0);
+                float acc[span] = {};
+                for (size_t k = 0; k < t.weights.size(); ++k) {
+                    const float w = t.weights[k];
+                    const float* p = in.pixel(c0, t.first + int(k)) + i0;
+                    if (n == span)
+                        for (size_t i = 0; i < span; ++i) acc[i] += w * p[i];
+                    else
+                        for (size_t i = 0; i < n; ++i) acc[i] += w * p[i];
+                }
+                std::copy(acc, acc + n, m + i0);
+            }
+        });
+        return mid;
+    };
+    std::shared_ptr<const Image> kept;
+    Image made;
+    if (keep) {
+        // What the pass is made of besides the input (the caller's part of the key): the filter
+        // and the map along y, the rows it is made for and the input's window.
+        Hasher key;
+        key.append("resample: the column pass").append(int(f)).append(inv.e).append(inv.f).append(fp[1]);
+        for (const Box2i& b : {midWindow, src}) key.append(b.x0).append(b.y0).append(b.x1).append(b.y1);
+        kept = keep(key.finish(), columnPass);
+    } else {
+        made = columnPass();
+    }
+    const Image& mid = kept ? *kept : made;
+    // The row pass: each output pixel its column's taps along the intermediate's row.
+    kage::parallelFor(win.y0, win.y1, [&](int y) {
+        const float* m = mid.row(y);
+        float* o = out.row(y);
         for (const AxisTaps& t : cols) {
             float acc[4] = {0, 0, 0, 0};
-            const float* p = t.weights.empty() ? nullptr : in.pixel(t.first, j);
+            const float* p = m + size_t(t.first - c0) * 4;
             for (size_t k = 0; k < t.weights.size(); ++k, p += 4)
                 for (int c = 0; c < 4; ++c) acc[c] += t.weights[k] * p[c];
-            for (int c = 0; c < 4; ++c) *m++ = acc[c];
-        }
-    });
-    // Each output row a span at a time, every tap summed into the span before it is stored: one
-    // write of the row instead of one a tap. The span is summed whole, past the row's end at the
-    // last one, so that its loop has a fixed count, which the compiler vectorises at -O2.
-    kage::parallelFor(win.y0, win.y1, [&](int y) {
-        const AxisTaps& t = rows[size_t(y - win.y0)];
-        float* o = out.row(y);
-        const float* m = t.weights.empty() ? nullptr : mid.data() + size_t(t.first - r0) * width;
-        for (size_t i0 = 0; i0 < width; i0 += span) {
-            const size_t n = std::min(span, width - i0);
-            float acc[span] = {};
-            for (size_t k = 0; k < t.weights.size(); ++k) {
-                const float w = t.weights[k];
-                const float* mk = m + k * width + i0;
-                for (size_t i = 0; i < span; ++i) acc[i] += w * mk[i];
-            }
-            std::copy(acc, acc + n, o + i0);
+            for (int c = 0; c < 4; ++c) *o++ = acc[c];
         }
     });
     return std::move(out);
@@ -356,7 +382,7 @@ Box2i affineWindow(const Affine& m, Filter f, const Box2i& window)
                      Box2i::everything());
 }
 
-Image resampleAffine(const Image& in, const Affine& m, Filter f, const Box2i& frame, const Box2i& region)
+Image resampleAffine(const Image& in, const Affine& m, Filter f, const Box2i& frame, const Box2i& region, const KeptPass& keep)
 {
     const Box2i win = intersect(affineWindow(m, f, in.dataWindow()), region);
     Image out = Image::uninitialized(frame, win);
@@ -369,7 +395,7 @@ Image resampleAffine(const Image& in, const Affine& m, Filter f, const Box2i& fr
         return out;
     }
     const Affine inv = m.inverse();
-    if (f != Filter::Impulse && m.b == 0 && m.d == 0) return resampleAxisAligned(in, inv, f, win, out);
+    if (f != Filter::Impulse && m.b == 0 && m.d == 0) return resampleAxisAligned(in, inv, f, win, out, keep);
     const auto fp = footprint(inv, f);
     const double rx = filterRadius(f) * fp[0], ry = filterRadius(f) * fp[1];
     const Box2i src = in.dataWindow();
@@ -414,16 +440,16 @@ Image resampleAffine(const Image& in, const Affine& m, Filter f, const Box2i& fr
     return out;
 }
 
-Image resampleAffine(const Image& in, std::span<const Affine> samples, Filter f, const Box2i& frame, const Box2i& region)
+Image resampleAffine(const Image& in, std::span<const Affine> samples, Filter f, const Box2i& frame, const Box2i& region, const KeptPass& keep)
 {
-    if (samples.size() == 1) return resampleAffine(in, samples[0], f, frame, region);
+    if (samples.size() == 1) return resampleAffine(in, samples[0], f, frame, region, keep);
     Box2i win;
     for (const Affine& m : samples) win = unite(win, affineWindow(m, f, in.dataWindow()));
     win = intersect(win, region);
     Image out(frame, win);
     const float w = 1.0f / float(samples.size());
     for (const Affine& m : samples) {
-        const Image s = resampleAffine(in, m, f, frame, win);
+        const Image s = resampleAffine(in, m, f, frame, win, keep);
         const Box2i sw = s.dataWindow();
         kage::parallelFor(sw.y0, sw.y1, [&](int y) {
             const float* p = s.row(y);

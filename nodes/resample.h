@@ -9,9 +9,12 @@
 // 1 / scale, so every input pixel contributes and a downscale does not alias; an impulse filter
 // takes the nearest pixel whatever the scale. Pixels outside the input's data window are zero
 // (transparent black), as everywhere in kage.
+#include "core/hash.h"
 #include "core/image.h"
 
 #include <array>
+#include <functional>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -90,11 +93,20 @@ Box2i snappedToGrid(const Box2i& region);
 
 // The output pixels that can be non-zero when the input is non-zero only inside `window`.
 Box2i affineWindow(const Affine& m, Filter f, const Box2i& window);
+// Where a resampling may keep what a later one can use again: a map without rotation or shear
+// is filtered along columns first, into an intermediate (the input's columns, the output's rows)
+// that a move along x alone leaves as it is (a multiplane camera's pan). Given one, the
+// resampler makes that pass over every column of the input and asks for it by a key of what it
+// is made of besides `in` itself (the filter, the map along y, the rows, the input's window):
+// the caller adds what identifies `in` (its input's hash) and keeps it (Context::memo).
+using KeptPass = std::function<std::shared_ptr<const Image>(const Hash& key, const std::function<Image()>& make)>;
+
 // `in` resampled through m into an image of frame `frame`, over `region` (its data window is
 // affineWindow(in's) within the region).
-Image resampleAffine(const Image& in, const Affine& m, Filter f, const Box2i& frame, const Box2i& region);
+Image resampleAffine(const Image& in, const Affine& m, Filter f, const Box2i& frame, const Box2i& region, const KeptPass& keep = {});
 // The mean of `in` resampled through each of `samples` (a motion blur's shutter samples; one is a
 // plain resampling), each filtered once.
-Image resampleAffine(const Image& in, std::span<const Affine> samples, Filter f, const Box2i& frame, const Box2i& region);
+Image resampleAffine(const Image& in, std::span<const Affine> samples, Filter f, const Box2i& frame, const Box2i& region,
+                     const KeptPass& keep = {});
 
 } // namespace kage

@@ -209,6 +209,43 @@ TEST(Multiplane, APanOfAFewPixelsTakesThePlateFromTheCache)
     EXPECT_GT(platePixels, first);
 }
 
+TEST(Multiplane, APanAlongXKeepsEachLayersPassAlongColumns)
+{
+    // A far plate (at distance 300: scaled, so resampled, not copied) panned by fractions of a
+    // pixel, within one cell of the grid its region is asked on (the plate computes nothing
+    // again): a step filters along rows the pass along columns the first pull kept, so it adds
+    // one entry to the cache (the picture) and no pass, and the picture is a cold cache's, bit
+    // for bit.
+    Registry registry(&Registry::global());
+    registry.add(std::make_unique<CountingPlate>());
+    Graph g = parseGraph(R"({"kage": 1, "nodes": {
+      "plate": {"type": "test_CountingPlate"},
+      "camera": {"type": "Multiplane", "inputs": {"layer0": "plate"},
+                 "params": {"width": 64, "height": 48, "filter": "cubic", "distance_0": 300, "pan": [190.25, 0]}}}})",
+                         "wide.kage", registry);
+    Cache cache;
+    platePixels = 0;
+    {
+        const ExecGraph exec = compile(g, registry);
+        (void)Evaluator(exec, cache).pullImage(*exec.resolve("camera"), 1);
+    }
+    long first = platePixels;
+    size_t entries = cache.entries();
+    for (const char* pan : {"190.75", "191.5", "192.125"}) {
+        applySet(g, registry, std::string("camera.pan=[") + pan + ", 0]");
+        const ExecGraph exec = compile(g, registry);
+        const ImagePtr out = Evaluator(exec, cache).pullImage(*exec.resolve("camera"), 1);
+        ASSERT_EQ(platePixels, first) << "pan " << pan << " left the grid's cell: the test asks nothing of the pass";
+        EXPECT_EQ(cache.entries(), entries + 1) << "pan " << pan;
+        entries = cache.entries();
+        Cache cold;
+        const ImagePtr fresh = Evaluator(exec, cold).pullImage(*exec.resolve("camera"), 1);
+        first = platePixels;  // what the cold cache computed
+        ASSERT_EQ(out->dataWindow(), fresh->dataWindow());
+        EXPECT_EQ(compare(*out, *fresh).maxAbs, 0.0) << "pan " << pan;
+    }
+}
+
 TEST(Multiplane, AnEditOfTheNearestLayerTakesTheLayersBehindItFromTheCache)
 {
     // The plate behind, a soft ellipse in front: moving the ellipse composites it over the plate's

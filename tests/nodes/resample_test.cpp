@@ -1,11 +1,14 @@
-// The affine resampler's fast path: a map without rotation or shear is filtered along rows and
-// then columns (nodes/resample.cpp). It must give what the general path, which weighs every tap
-// of every pixel, gives for the same map.
+// The affine resampler's fast path: a map without rotation or shear is filtered along columns and
+// then rows (nodes/resample.cpp). It must give what the general path, which weighs every tap of
+// every pixel, gives for the same map, and a column pass kept for a move along x must give, moved,
+// what the pass made afresh gives.
 #include "nodes/resample.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <map>
 
 using namespace kage;
 
@@ -46,4 +49,51 @@ TEST(ResampleAffine, AScaleAndMoveGivesWhatTheGeneralPathGives)
             // Float rounding only: the general path sums in double, this one in float.
             EXPECT_LT(worst, 2e-6) << "filter " << int(f) << " scale " << s;
         }
+}
+
+namespace {
+
+bool samePixels(const Image& a, const Image& b)
+{
+    if (a.dataWindow() != b.dataWindow() || a.frame() != b.frame()) return false;
+    for (int y = a.dataWindow().y0; y < a.dataWindow().y1; ++y)
+        if (std::memcmp(a.row(y), b.row(y), a.rowFloats() * sizeof(float)) != 0) return false;
+    return true;
+}
+
+} // namespace
+
+// A pan moves a layer along x: the pass along columns is the same at every step and is made once;
+// the pixels are those the resampler gives without keeping anything, bit for bit. A move along y,
+// or another scale, makes another.
+TEST(ResampleAffine, AMoveAlongXFiltersAlongRowsAloneWithTheColumnPassKept)
+{
+    const Image in = plate();
+    std::map<Hash, std::shared_ptr<const Image>> kept;
+    int made = 0;
+    const KeptPass keep = [&](const Hash& key, const std::function<Image()>& make) {
+        auto& slot = kept[key];
+        if (!slot) slot = std::make_shared<const Image>(make()), ++made;
+        return slot;
+    };
+    const Box2i frame{0, 0, 90, 70}, region{-4, 2, 85, 66};
+    for (const Filter f : {Filter::Bilinear, Filter::Cubic, Filter::Lanczos3}) {
+        kept.clear(), made = 0;
+        for (const double x : {3.3, 5.8, -7.25, 11.0}) {
+            const Affine m{0.77, 0, x, 0, 0.77, -2.6};
+            const Image fresh = resampleAffine(in, m, f, frame, region), reused = resampleAffine(in, m, f, frame, region, keep);
+            ASSERT_FALSE(fresh.dataWindow().empty());
+            EXPECT_TRUE(samePixels(fresh, reused)) << "filter " << int(f) << " x " << x;
+        }
+        EXPECT_EQ(made, 1) << "filter " << int(f);
+        (void)resampleAffine(in, Affine{0.77, 0, 3.3, 0, 0.77, 1.4}, f, frame, region, keep);
+        EXPECT_EQ(made, 2) << "a move along y";
+        (void)resampleAffine(in, Affine{0.77, 0, 3.3, 0, 0.9, -2.6}, f, frame, region, keep);
+        EXPECT_EQ(made, 3) << "another scale along y";
+        // A region of other rows is another pass; one of other columns is not.
+        (void)resampleAffine(in, Affine{0.77, 0, 3.3, 0, 0.77, -2.6}, f, frame, Box2i{10, 2, 40, 66}, keep);
+        EXPECT_EQ(made, 3) << "other columns";
+        (void)resampleAffine(in, Affine{0.77, 0, 3.3, 0, 0.77, -2.6}, f, frame, Box2i{-4, 10, 85, 30}, keep);
+        EXPECT_EQ(made, 4) << "other rows";
+    }
 }
