@@ -113,15 +113,24 @@ public:
         const std::vector<Layer> ls = layers(ctx);
         const Box2i region = ctx.region();
         // Layer i resampled over the part of the region its pixels reach. Its pass along columns
-        // is kept (resample.h's KeptPass): a pan, which moves every layer along x, filters the
-        // layers along rows alone.
+        // is kept (resample.h's KeptPass) from the second time the same pass is asked for: a
+        // pan, which moves every layer along x, then filters the layers along rows alone, while
+        // an edited layer (a character's shadow, new at every step of a drag) takes no room in
+        // the cache for a pass nothing will ask for again. The first time leaves a mark, a cache
+        // entry of no pixels (as a cache admits on a second request).
         const auto resampled = [&](const Layer& l) {
             const ImagePtr in = ctx.inputImage(l.input, ctx.frame(), layerRegion(ctx, l));
             Box2i win;
             for (const Affine& m : l.maps) win = unite(win, affineWindow(m, f, in->dataWindow()));
-            const KeptPass keep = [&](const Hash& pass, const std::function<Image()>& make) {
+            const KeptPass keep = [&](const Hash& pass, const std::function<Image()>& make) -> std::shared_ptr<const Image> {
                 Hasher key;
                 key.append("Multiplane: a layer's column pass").append(version()).append(ctx.proxy()).append(ctx.inputHash(l.input)).append(pass);
+                bool first = false;
+                (void)ctx.memo<AskedBefore>(Hasher(key).append("asked before").finish(), [&] {
+                    first = true;
+                    return AskedBefore{};
+                });
+                if (first) return nullptr;
                 return ctx.memo<Image>(key.finish(), make);
             };
             return resampleAffine(*in, l.maps, f, frame, intersect(win, region), keep);
@@ -150,6 +159,11 @@ public:
     }
 
 private:
+    // The mark of a pass asked for once (see compute): no pixels.
+    struct AskedBefore {
+        size_t bytes() const { return 0; }
+    };
+
     // A connected layer: its input, and its maps from its pixels to the output's (one per
     // shutter sample).
     struct Layer {

@@ -253,22 +253,21 @@ Image resampleAxisAligned(const Image& in, const Affine& inv, Filter f, const Bo
     std::vector<AxisTaps> cols, rows;
     for (int x = win.x0; x < win.x1; ++x) cols.push_back(axisTaps(f, inv.a * (x + 0.5) + inv.c, fp[0], src.x0, src.x1));
     for (int y = win.y0; y < win.y1; ++y) rows.push_back(axisTaps(f, inv.e * (y + 0.5) + inv.f, fp[1], src.y0, src.y1));
-    // The input columns the row pass reads: those the taps reach, or, to be kept, all of them.
+    // The input columns the row pass reads.
     int c0 = INT_MAX, c1 = INT_MIN;
     for (const AxisTaps& t : cols)
         if (!t.weights.empty()) c0 = std::min(c0, t.first), c1 = std::max(c1, t.first + int(t.weights.size()));
-    if (keep) c0 = src.x0, c1 = src.x1;
     if (c0 >= c1) {
         kage::parallelFor(win.y0, win.y1, [&](int y) { std::fill(out.row(y), out.row(y) + out.rowFloats(), 0.0f); });
         return std::move(out);
     }
-    // The column pass: row y of the intermediate is output row y, over input columns [c0, c1).
+    // The column pass over input columns [x0, x1): row y of the intermediate is output row y.
     // Each row a span at a time, every tap summed into the span before it is stored: one write
     // of the row instead of one a tap, in a loop of fixed count that the compiler vectorises.
-    const Box2i midWindow{c0, win.y0, c1, win.y1};
-    const auto columnPass = [&] {
-        Image mid = Image::uninitialized(midWindow, midWindow);
-        const size_t width = size_t(c1 - c0) * 4;
+    const auto columnPass = [&](int x0, int x1) {
+        const Box2i window{x0, win.y0, x1, win.y1};
+        Image mid = Image::uninitialized(window, window);
+        const size_t width = size_t(x1 - x0) * 4;
         constexpr size_t span = 64;
         kage::parallelFor(win.y0, win.y1, [&](int y) {
             const AxisTaps& t = rows[size_t(y - win.y0)];
@@ -278,7 +277,7 @@ Image resampleAxisAligned(const Image& in, const Affine& inv, Filter f, const Bo
                 float acc[span] = {};
                 for (size_t k = 0; k < t.weights.size(); ++k) {
                     const float w = t.weights[k];
-                    const float* p = in.pixel(c0, t.first + int(k)) + i0;
+                    const float* p = in.pixel(x0, t.first + int(k)) + i0;
                     if (n == span)
                         for (size_t i = 0; i < span; ++i) acc[i] += w * p[i];
                     else
@@ -289,19 +288,19 @@ Image resampleAxisAligned(const Image& in, const Affine& inv, Filter f, const Bo
         });
         return mid;
     };
+    // Kept, the pass is made over every column of the input, for whatever move along x comes
+    // next; its key is what it is made of besides the input (the caller's part): the filter and
+    // the map along y, the rows it is made for and the input's window.
     std::shared_ptr<const Image> kept;
-    Image made;
     if (keep) {
-        // What the pass is made of besides the input (the caller's part of the key): the filter
-        // and the map along y, the rows it is made for and the input's window.
         Hasher key;
         key.append("resample: the column pass").append(int(f)).append(inv.e).append(inv.f).append(fp[1]);
-        for (const Box2i& b : {midWindow, src}) key.append(b.x0).append(b.y0).append(b.x1).append(b.y1);
-        kept = keep(key.finish(), columnPass);
-    } else {
-        made = columnPass();
+        key.append(win.y0).append(win.y1).append(src.x0).append(src.y0).append(src.x1).append(src.y1);
+        kept = keep(key.finish(), [&] { return columnPass(src.x0, src.x1); });
     }
+    const Image made = kept ? Image() : columnPass(c0, c1);
     const Image& mid = kept ? *kept : made;
+    c0 = mid.dataWindow().x0;
     // The row pass: each output pixel its column's taps along the intermediate's row.
     kage::parallelFor(win.y0, win.y1, [&](int y) {
         const float* m = mid.row(y);

@@ -96,9 +96,11 @@ Box2i affineWindow(const Affine& m, Filter f, const Box2i& window);
 // Where a resampling may keep what a later one can use again: a map without rotation or shear
 // is filtered along columns first, into an intermediate (the input's columns, the output's rows)
 // that a move along x alone leaves as it is (a multiplane camera's pan). Given one, the
-// resampler makes that pass over every column of the input and asks for it by a key of what it
-// is made of besides `in` itself (the filter, the map along y, the rows, the input's window):
-// the caller adds what identifies `in` (its input's hash) and keeps it (Context::memo).
+// resampler asks it for that pass by a key of what it is made of besides `in` itself (the
+// filter, the map along y, the rows, the input's window), with how to make it over every column
+// of the input: the caller adds what identifies `in` (its input's hash) and keeps it
+// (Context::memo), or returns null not to keep it (the resampler then makes the pass over the
+// columns it reads, for this call alone).
 using KeptPass = std::function<std::shared_ptr<const Image>(const Hash& key, const std::function<Image()>& make)>;
 
 // `in` resampled through m into an image of frame `frame`, over `region` (its data window is

@@ -213,9 +213,9 @@ TEST(Multiplane, APanAlongXKeepsEachLayersPassAlongColumns)
 {
     // A far plate (at distance 300: scaled, so resampled, not copied) panned by fractions of a
     // pixel, within one cell of the grid its region is asked on (the plate computes nothing
-    // again): a step filters along rows the pass along columns the first pull kept, so it adds
-    // one entry to the cache (the picture) and no pass, and the picture is a cold cache's, bit
-    // for bit.
+    // again). The first pull marks the plate's pass along columns as asked for, the second keeps
+    // it, and from then on a step filters it along rows: it adds one entry to the cache (the
+    // picture) and no pass. Every picture is a cold cache's, bit for bit.
     Registry registry(&Registry::global());
     registry.add(std::make_unique<CountingPlate>());
     Graph g = parseGraph(R"({"kage": 1, "nodes": {
@@ -231,12 +231,13 @@ TEST(Multiplane, APanAlongXKeepsEachLayersPassAlongColumns)
     }
     long first = platePixels;
     size_t entries = cache.entries();
-    for (const char* pan : {"190.75", "191.5", "192.125"}) {
+    for (const char* pan : {"190.5", "190.75", "191.5", "192.125"}) {
         applySet(g, registry, std::string("camera.pan=[") + pan + ", 0]");
         const ExecGraph exec = compile(g, registry);
         const ImagePtr out = Evaluator(exec, cache).pullImage(*exec.resolve("camera"), 1);
         ASSERT_EQ(platePixels, first) << "pan " << pan << " left the grid's cell: the test asks nothing of the pass";
-        EXPECT_EQ(cache.entries(), entries + 1) << "pan " << pan;
+        const bool keeps = std::string(pan) == "190.5";  // the pass asked for a second time
+        EXPECT_EQ(cache.entries(), entries + (keeps ? 2 : 1)) << "pan " << pan;
         entries = cache.entries();
         Cache cold;
         const ImagePtr fresh = Evaluator(exec, cold).pullImage(*exec.resolve("camera"), 1);

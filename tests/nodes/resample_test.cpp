@@ -90,6 +90,11 @@ TEST(ResampleAffine, AMoveAlongXFiltersAlongRowsAloneWithTheColumnPassKept)
         EXPECT_EQ(made, 2) << "a move along y";
         (void)resampleAffine(in, Affine{0.77, 0, 3.3, 0, 0.9, -2.6}, f, frame, region, keep);
         EXPECT_EQ(made, 3) << "another scale along y";
+        // Not kept (the keeper returns null): the pass is made for the call alone, and the pixels
+        // are the same.
+        const KeptPass none = [&](const Hash&, const std::function<Image()>&) { return std::shared_ptr<const Image>(); };
+        const Affine m{0.77, 0, 4.1, 0, 0.77, -2.6};
+        EXPECT_TRUE(samePixels(resampleAffine(in, m, f, frame, region, none), resampleAffine(in, m, f, frame, region)));
         // A region of other rows is another pass; one of other columns is not.
         (void)resampleAffine(in, Affine{0.77, 0, 3.3, 0, 0.77, -2.6}, f, frame, Box2i{10, 2, 40, 66}, keep);
         EXPECT_EQ(made, 3) << "other columns";
