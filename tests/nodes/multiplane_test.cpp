@@ -77,6 +77,24 @@ public:
     }
 };
 
+// A camera of 64 x 48 over the counting plate, with these parameters besides (JSON members).
+Graph cameraOverThePlate(const Registry& registry, const std::string& params)
+{
+    return parseGraph(R"({"kage": 1, "nodes": {
+      "plate": {"type": "test_CountingPlate"},
+      "camera": {"type": "Multiplane", "inputs": {"layer0": "plate"}, "params": {"width": 64, "height": 48, )" +
+                          params + "}}}}",
+                      "wide.kage", registry);
+}
+
+// The camera pulled once with the plate's count reset: the picture on screen before a pan.
+void pullCamera(const Graph& g, const Registry& registry, Cache& cache)
+{
+    platePixels = 0;
+    const ExecGraph exec = compile(g, registry);
+    (void)Evaluator(exec, cache).pullImage(*exec.resolve("camera"), 1);
+}
+
 } // namespace
 
 TEST(Multiplane, OneLayerAtTheImagePlaneIsItsInput)
@@ -180,17 +198,9 @@ TEST(Multiplane, APanOfAFewPixelsTakesThePlateFromTheCache)
 {
     Registry registry(&Registry::global());
     registry.add(std::make_unique<CountingPlate>());
-    Graph g = parseGraph(R"({"kage": 1, "nodes": {
-      "plate": {"type": "test_CountingPlate"},
-      "camera": {"type": "Multiplane", "inputs": {"layer0": "plate"},
-                 "params": {"width": 64, "height": 48, "filter": "bilinear", "pan": [192, 0]}}}})",
-                         "wide.kage", registry);
+    Graph g = cameraOverThePlate(registry, R"("filter": "bilinear", "pan": [192, 0])");
     Cache cache;
-    platePixels = 0;
-    {
-        const ExecGraph exec = compile(g, registry);
-        (void)Evaluator(exec, cache).pullImage(*exec.resolve("camera"), 1);
-    }
+    pullCamera(g, registry, cache);
     const long first = platePixels;
     const Image whole = plate(8 * W);
     for (int pan : {196, 200, 204}) {
@@ -218,17 +228,9 @@ TEST(Multiplane, APanAlongXKeepsEachLayersPassAlongColumns)
     // picture) and no pass. Every picture is a cold cache's, bit for bit.
     Registry registry(&Registry::global());
     registry.add(std::make_unique<CountingPlate>());
-    Graph g = parseGraph(R"({"kage": 1, "nodes": {
-      "plate": {"type": "test_CountingPlate"},
-      "camera": {"type": "Multiplane", "inputs": {"layer0": "plate"},
-                 "params": {"width": 64, "height": 48, "filter": "cubic", "distance_0": 300, "pan": [190.25, 0]}}}})",
-                         "wide.kage", registry);
+    Graph g = cameraOverThePlate(registry, R"("filter": "cubic", "distance_0": 300, "pan": [190.25, 0])");
     Cache cache;
-    platePixels = 0;
-    {
-        const ExecGraph exec = compile(g, registry);
-        (void)Evaluator(exec, cache).pullImage(*exec.resolve("camera"), 1);
-    }
+    pullCamera(g, registry, cache);
     long first = platePixels;
     size_t entries = cache.entries();
     for (const char* pan : {"190.5", "190.75", "191.5", "192.125"}) {
