@@ -119,10 +119,11 @@ public:
         // the cache for a pass nothing will ask for again. The first time leaves a mark, a cache
         // entry of no pixels (as a cache admits on a second request).
         const auto resampled = [&](const Layer& l) {
-            const ImagePtr in = ctx.inputImage(l.input, ctx.frame(), layerRegion(ctx, l));
+            const Box2i asked = layerRegion(ctx, l);
+            const ImagePtr in = ctx.inputImage(l.input, ctx.frame(), asked);
             Box2i win;
             for (const Affine& m : l.maps) win = unite(win, affineWindow(m, f, in->dataWindow()));
-            const KeptPass keep = [&](const Hash& pass, const std::function<Image()>& make) -> std::shared_ptr<const Image> {
+            const auto keepSecond = [&](const Hash& pass, const std::function<Image()>& make) -> std::shared_ptr<const Image> {
                 Hasher key;
                 key.append("Multiplane: a layer's column pass").append(version()).append(ctx.proxy()).append(ctx.inputHash(l.input)).append(pass);
                 bool first = false;
@@ -133,7 +134,13 @@ public:
                 if (first) return nullptr;
                 return ctx.memo<Image>(key.finish(), make);
             };
-            return resampleAffine(*in, l.maps, f, frame, intersect(win, region), keep);
+            // Over the layer's data window as far as the columns asked of it (on the grid) and as
+            // many again on either side: a plate decoded whole, far wider than the view, keeps
+            // a bounded part about the view, while a result a little wider than what was asked
+            // (served from a larger one in the cache) keeps its pass as long as it is served.
+            const int reach = asked.width();
+            const KeptPass keep{keepSecond, intersect(Box2i{asked.x0 - reach, asked.y0, asked.x1 + reach, asked.y1}, Box2i::everything())};
+            return resampleAffine(*in, l.maps, f, frame, intersect(win, region), &keep);
         };
         if (ls.empty()) return Result::image(Image(frame, Box2i{}));
         if (ls.size() == 1) return Result::image(resampled(ls[0]));

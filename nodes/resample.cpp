@@ -245,8 +245,9 @@ AxisTaps axisTaps(Filter f, double u, double footprint, int lo, int hi)
 // every pixel again (16 for cubic, 36 for lanczos3); this one reads 2 x 4 (2 x 6), which is what
 // makes a pan across a plate fit a display refresh. The column pass comes first because a move
 // along x (a camera's pan, the usual move of a multiplane stand) leaves it as it is: given `keep`,
-// it is made over every column of the input and kept, and a pan step filters along rows alone.
-Image resampleAxisAligned(const Image& in, const Affine& inv, Filter f, const Box2i& win, Image& out, const KeptPass& keep)
+// it is made over the columns the caller asked of the input and kept, and a pan step filters
+// along rows alone.
+Image resampleAxisAligned(const Image& in, const Affine& inv, Filter f, const Box2i& win, Image& out, const KeptPass* keep)
 {
     const auto fp = footprint(inv, f);
     const Box2i src = in.dataWindow();
@@ -288,15 +289,17 @@ Image resampleAxisAligned(const Image& in, const Affine& inv, Filter f, const Bo
         });
         return mid;
     };
-    // Kept, the pass is made over every column of the input, for whatever move along x comes
-    // next; its key is what it is made of besides the input (the caller's part): the filter and
-    // the map along y, the rows it is made for and the input's window.
+    // Kept, the pass is made over the columns the caller asked of the input, for whatever move
+    // along x within them comes next; its key is what it is made of besides the input (the
+    // caller's part): the filter and the map along y, the rows and columns it is made for and
+    // the input's window.
     std::shared_ptr<const Image> kept;
-    if (keep) {
+    if (keep && keep->keep) {
+        const int k0 = std::min(c0, std::max(src.x0, keep->over.x0)), k1 = std::max(c1, std::min(src.x1, keep->over.x1));
         Hasher key;
         key.append("resample: the column pass").append(int(f)).append(inv.e).append(inv.f).append(fp[1]);
-        key.append(win.y0).append(win.y1).append(src.x0).append(src.y0).append(src.x1).append(src.y1);
-        kept = keep(key.finish(), [&] { return columnPass(src.x0, src.x1); });
+        key.append(win.y0).append(win.y1).append(k0).append(k1).append(src.x0).append(src.y0).append(src.x1).append(src.y1);
+        kept = keep->keep(key.finish(), [&] { return columnPass(k0, k1); });
     }
     const Image made = kept ? Image() : columnPass(c0, c1);
     const Image& mid = kept ? *kept : made;
@@ -381,7 +384,7 @@ Box2i affineWindow(const Affine& m, Filter f, const Box2i& window)
                      Box2i::everything());
 }
 
-Image resampleAffine(const Image& in, const Affine& m, Filter f, const Box2i& frame, const Box2i& region, const KeptPass& keep)
+Image resampleAffine(const Image& in, const Affine& m, Filter f, const Box2i& frame, const Box2i& region, const KeptPass* keep)
 {
     const Box2i win = intersect(affineWindow(m, f, in.dataWindow()), region);
     Image out = Image::uninitialized(frame, win);
@@ -439,7 +442,7 @@ Image resampleAffine(const Image& in, const Affine& m, Filter f, const Box2i& fr
     return out;
 }
 
-Image resampleAffine(const Image& in, std::span<const Affine> samples, Filter f, const Box2i& frame, const Box2i& region, const KeptPass& keep)
+Image resampleAffine(const Image& in, std::span<const Affine> samples, Filter f, const Box2i& frame, const Box2i& region, const KeptPass* keep)
 {
     if (samples.size() == 1) return resampleAffine(in, samples[0], f, frame, region, keep);
     Box2i win;

@@ -96,19 +96,23 @@ Box2i affineWindow(const Affine& m, Filter f, const Box2i& window);
 // Where a resampling may keep what a later one can use again: a map without rotation or shear
 // is filtered along columns first, into an intermediate (the input's columns, the output's rows)
 // that a move along x alone leaves as it is (a multiplane camera's pan). Given one, the
-// resampler asks it for that pass by a key of what it is made of besides `in` itself (the
-// filter, the map along y, the rows, the input's window), with how to make it over every column
-// of the input: the caller adds what identifies `in` (its input's hash) and keeps it
-// (Context::memo), or returns null not to keep it (the resampler then makes the pass over the
-// columns it reads, for this call alone).
-using KeptPass = std::function<std::shared_ptr<const Image>(const Hash& key, const std::function<Image()>& make)>;
+// resampler asks `keep` for that pass by a key of what it is made of besides `in` itself (the
+// filter, the map along y, the rows, the columns, the input's window), with how to make it over
+// the columns of `over` within the input's data window (those the caller expects the moves to
+// come to read; never fewer than this call reads): the caller adds
+// what identifies `in` (its input's hash) and keeps it (Context::memo), or returns null not to
+// keep it (the resampler then makes the pass over the columns it reads, for this call alone).
+struct KeptPass {
+    std::function<std::shared_ptr<const Image>(const Hash& key, const std::function<Image()>& make)> keep;
+    Box2i over;
+};
 
 // `in` resampled through m into an image of frame `frame`, over `region` (its data window is
 // affineWindow(in's) within the region).
-Image resampleAffine(const Image& in, const Affine& m, Filter f, const Box2i& frame, const Box2i& region, const KeptPass& keep = {});
+Image resampleAffine(const Image& in, const Affine& m, Filter f, const Box2i& frame, const Box2i& region, const KeptPass* keep = nullptr);
 // The mean of `in` resampled through each of `samples` (a motion blur's shutter samples; one is a
 // plain resampling), each filtered once.
 Image resampleAffine(const Image& in, std::span<const Affine> samples, Filter f, const Box2i& frame, const Box2i& region,
-                     const KeptPass& keep = {});
+                     const KeptPass* keep = nullptr);
 
 } // namespace kage

@@ -71,34 +71,49 @@ TEST(ResampleAffine, AMoveAlongXFiltersAlongRowsAloneWithTheColumnPassKept)
     const Image in = plate();
     std::map<Hash, std::shared_ptr<const Image>> kept;
     int made = 0;
-    const KeptPass keep = [&](const Hash& key, const std::function<Image()>& make) {
-        auto& slot = kept[key];
-        if (!slot) slot = std::make_shared<const Image>(make()), ++made;
-        return slot;
-    };
+    const KeptPass keep{[&](const Hash& key, const std::function<Image()>& make) {
+                            auto& slot = kept[key];
+                            if (!slot) slot = std::make_shared<const Image>(make()), ++made;
+                            return slot;
+                        },
+                        Box2i::everything()};
     const Box2i frame{0, 0, 90, 70}, region{-4, 2, 85, 66};
     for (const Filter f : {Filter::Bilinear, Filter::Cubic, Filter::Lanczos3}) {
         kept.clear(), made = 0;
         for (const double x : {3.3, 5.8, -7.25, 11.0}) {
             const Affine m{0.77, 0, x, 0, 0.77, -2.6};
-            const Image fresh = resampleAffine(in, m, f, frame, region), reused = resampleAffine(in, m, f, frame, region, keep);
+            const Image fresh = resampleAffine(in, m, f, frame, region), reused = resampleAffine(in, m, f, frame, region, &keep);
             ASSERT_FALSE(fresh.dataWindow().empty());
             EXPECT_TRUE(samePixels(fresh, reused)) << "filter " << int(f) << " x " << x;
         }
         EXPECT_EQ(made, 1) << "filter " << int(f);
-        (void)resampleAffine(in, Affine{0.77, 0, 3.3, 0, 0.77, 1.4}, f, frame, region, keep);
+        (void)resampleAffine(in, Affine{0.77, 0, 3.3, 0, 0.77, 1.4}, f, frame, region, &keep);
         EXPECT_EQ(made, 2) << "a move along y";
-        (void)resampleAffine(in, Affine{0.77, 0, 3.3, 0, 0.9, -2.6}, f, frame, region, keep);
+        (void)resampleAffine(in, Affine{0.77, 0, 3.3, 0, 0.9, -2.6}, f, frame, region, &keep);
         EXPECT_EQ(made, 3) << "another scale along y";
         // Not kept (the keeper returns null): the pass is made for the call alone, and the pixels
         // are the same.
-        const KeptPass none = [&](const Hash&, const std::function<Image()>&) { return std::shared_ptr<const Image>(); };
+        const KeptPass none{[&](const Hash&, const std::function<Image()>&) { return std::shared_ptr<const Image>(); }, Box2i::everything()};
         const Affine m{0.77, 0, 4.1, 0, 0.77, -2.6};
-        EXPECT_TRUE(samePixels(resampleAffine(in, m, f, frame, region, none), resampleAffine(in, m, f, frame, region)));
+        EXPECT_TRUE(samePixels(resampleAffine(in, m, f, frame, region, &none), resampleAffine(in, m, f, frame, region)));
         // A region of other rows is another pass; one of other columns is not.
-        (void)resampleAffine(in, Affine{0.77, 0, 3.3, 0, 0.77, -2.6}, f, frame, Box2i{10, 2, 40, 66}, keep);
+        (void)resampleAffine(in, Affine{0.77, 0, 3.3, 0, 0.77, -2.6}, f, frame, Box2i{10, 2, 40, 66}, &keep);
         EXPECT_EQ(made, 3) << "other columns";
-        (void)resampleAffine(in, Affine{0.77, 0, 3.3, 0, 0.77, -2.6}, f, frame, Box2i{-4, 10, 85, 30}, keep);
+        (void)resampleAffine(in, Affine{0.77, 0, 3.3, 0, 0.77, -2.6}, f, frame, Box2i{-4, 10, 85, 30}, &keep);
         EXPECT_EQ(made, 4) << "other rows";
     }
+    // The pass covers the columns the caller asked of the input (`over`, within the input's
+    // window: -5 to 70), and never fewer than the call reads (from -5 here), not the whole input.
+    Box2i passWindow;
+    const KeptPass narrow{[&](const Hash&, const std::function<Image()>& make) {
+                              auto pass = std::make_shared<const Image>(make());
+                              passWindow = pass->dataWindow();
+                              return pass;
+                          },
+                          Box2i{0, 0, 40, 60}};
+    const Affine m{0.77, 0, 3.3, 0, 0.77, -2.6};
+    const Box2i left{0, 2, 20, 66};
+    EXPECT_TRUE(samePixels(resampleAffine(in, m, Filter::Cubic, frame, left, &narrow), resampleAffine(in, m, Filter::Cubic, frame, left)));
+    EXPECT_EQ(passWindow.x0, -5);
+    EXPECT_EQ(passWindow.x1, 40);
 }
