@@ -77,6 +77,24 @@ public:
     }
 };
 
+// A plate as a PNG is read: decoded whole whatever region is asked, far wider than the view. It
+// keeps the region it was last asked for.
+Box2i wholePlateAsked;
+class WholePlate final : public NodeType {
+public:
+    static constexpr int width = 64 * W;
+    WholePlate() : NodeType("test_WholePlate", 1, "a wide plate computed whole for any region")
+    {
+        addOutput({"out", imagePort, false, "the plate"});
+    }
+    Box2i format(const Context&) const override { return {0, 0, width, H}; }
+    Result compute(const Context& ctx, int) const override
+    {
+        wholePlateAsked = ctx.region();
+        return Result::image(plate(width));
+    }
+};
+
 // A camera of 64 x 48 over the counting plate, with these parameters besides (JSON members).
 Graph cameraOverThePlate(const Registry& registry, const std::string& params)
 {
@@ -246,6 +264,71 @@ TEST(Multiplane, APanAlongXKeepsEachLayersPassAlongColumns)
         first = platePixels;  // what the cold cache computed
         ASSERT_EQ(out->dataWindow(), fresh->dataWindow());
         EXPECT_EQ(compare(*out, *fresh).maxAbs, 0.0) << "pan " << pan;
+    }
+}
+
+// A plate decoded whole (64 frames wide) keeps a pass along columns of the columns asked of it
+// and as many again on either side, not of its whole width: the second pull's new bytes are the
+// picture and that bounded pass.
+TEST(Multiplane, APlateDecodedWholeKeepsAPassAboutTheView)
+{
+    Registry registry(&Registry::global());
+    registry.add(std::make_unique<WholePlate>());
+    Graph g = parseGraph(R"({"kage": 1, "nodes": {
+      "plate": {"type": "test_WholePlate"},
+      "camera": {"type": "Multiplane", "inputs": {"layer0": "plate"},
+                 "params": {"width": 64, "height": 48, "filter": "cubic", "distance_0": 300, "pan": [190.25, 0]}}}})",
+                       "whole.kage", registry);
+    Cache cache;
+    const auto pull = [&] {
+        const ExecGraph exec = compile(g, registry);
+        return Evaluator(exec, cache).pullImage(*exec.resolve("camera"), 1);
+    };
+    (void)pull();  // the plate decoded, its pass marked as asked for
+    const Box2i asked = wholePlateAsked;
+    ASSERT_LT(3 * asked.width(), WholePlate::width) << "the bound would be the plate's width: the test shows nothing";
+    const size_t entries = cache.entries(), bytes = cache.bytes();
+    applySet(g, registry, "camera.pan=[190.5, 0]");
+    const ImagePtr out = pull();  // the same pass asked for again: kept
+    ASSERT_EQ(wholePlateAsked, asked) << "the plate was asked again: the pan left the grid's cell";
+    ASSERT_EQ(cache.entries(), entries + 2);  // the picture and the pass
+    const size_t pass = cache.bytes() - bytes - out->bytes();
+    const size_t rowBytes = size_t(H) * 4 * sizeof(float);  // a column of the pass: the output's rows at most
+    EXPECT_GT(pass, size_t(asked.width()) * rowBytes / 2);
+    EXPECT_LE(pass, size_t(3 * asked.width()) * rowBytes + 1024);
+}
+
+// An edited layer (a character's shadow in a light drag) is new at every step: its pass along
+// columns is asked for once and kept never. Each edit adds the layer, the composite and the
+// picture, and a mark of no pixels, not the pass (which is larger than the slack allowed).
+TEST(Multiplane, AnEditedLayerKeepsNoPassAlongColumns)
+{
+    Registry registry(&Registry::global());
+    registry.add(std::make_unique<CountingPlate>());
+    Graph g = parseGraph(R"({"kage": 1, "nodes": {
+      "plate": {"type": "test_CountingPlate"},
+      "near": {"type": "Shape", "params": {"type": "ellipse", "center": [30, 22], "size": [40, 30], "softness": 3, "width": 64, "height": 48}},
+      "camera": {"type": "Multiplane", "inputs": {"layer0": "plate", "layer1": "near"},
+                 "params": {"width": 64, "height": 48, "filter": "cubic", "distance_0": 200, "distance_1": 10}}}})",
+                       "drag.kage", registry);
+    Cache cache;
+    const auto pull = [&](const char* node) {
+        const ExecGraph exec = compile(g, registry);
+        return Evaluator(exec, cache).pullImage(*exec.resolve(node), 1);
+    };
+    (void)pull("camera");
+    for (const char* center : {"[31, 22]", "[32, 22.5]", "[33, 23]"}) {
+        applySet(g, registry, std::string("near.center=") + center);
+        const size_t entries = cache.entries(), bytes = cache.bytes();
+        const ImagePtr out = pull("camera");
+        const size_t added = cache.bytes() - bytes;
+        EXPECT_EQ(cache.entries(), entries + 4) << center;  // the layer, the composite, the picture, the mark
+        const ImagePtr layer = pull("near");  // the layer whole, as the camera took it
+        const size_t pass = size_t(layer->dataWindow().width()) * 20 * 4 * sizeof(float);  // 20 rows at the least
+        ASSERT_GT(pass, size_t(4096));  // far more than the slack below
+        // The layer (the region asked of it holds it whole), the picture twice (the composite kept
+        // and the camera's result) and the few bytes of an entry of no pixels.
+        EXPECT_LE(added, layer->bytes() + 2 * out->bytes() + 256) << center << ": a pass kept";
     }
 }
 
