@@ -16,7 +16,8 @@
 //   build/release/bench/kage_bench --benchmark_filter=multiplane_light
 // viewer: a light edit as kage-view shows it in a 1600 x 1000 window (its model's proxyForZoom and
 // requestRegion, as the app calls them), the frame fitted to the window or at 1:1 zoom on its
-// centre, at 1920 x 1080, 3840 x 2160 and 7680 x 4320.
+// centre, at 1920 x 1080, 3840 x 2160 and 7680 x 4320, over 200 edits: the median of all, of the
+// first 40 (a drag's first fifth of a second) and of the rest.
 //   build/release/bench/kage_bench --benchmark_filter=viewer
 // pan: the multiplane example with its far plate a 16384 x 4096 tiled half-float OpenEXR, the
 // camera panned across the whole plate in steps of a drag of its pan at display rate, each step
@@ -130,6 +131,17 @@ DragTimes timeDrag(benchmark::State& state, Graph& graph, const std::string& wha
         t.ms.push_back(s * 1e3);
         for (const auto& [path, n] : eval.computeCounts()) t.recomputed += n;
         for (const auto& [path, seconds] : eval.computeSeconds()) t.nodeSeconds[path] += seconds;
+    }
+    // Over a longer drag, its first 40 edits apart from the rest: the warm-up above stops once no
+    // pooled block (1 MiB and more) is fresh, but oneTBB's smaller blocks (a shadow's tint, a
+    // blur's rows) still take fresh pages now and then for a few dozen edits more.
+    if (t.ms.size() >= 80) {
+        const auto median = [](std::vector<double> v) {
+            std::sort(v.begin(), v.end());
+            return v[v.size() / 2];
+        };
+        state.counters["edit_median_first40_ms"] = median({t.ms.begin(), t.ms.begin() + 40});
+        state.counters["edit_median_after40_ms"] = median({t.ms.begin() + 40, t.ms.end()});
     }
     std::sort(t.ms.begin(), t.ms.end());
     state.counters["edit_median_ms"] = t.ms[t.ms.size() / 2];
@@ -504,7 +516,7 @@ BENCHMARK_CAPTURE(interactive, light_azimuth_proxy, std::string("light_azimuth")
 BENCHMARK_CAPTURE(interactive, light_azimuth_threads, std::string("light_azimuth"))->Apply(threads);
 BENCHMARK(viewer)
     ->Args({1920, 1080, 0})->Args({3840, 2160, 0})->Args({7680, 4320, 0})->Args({3840, 2160, 1})->Args({7680, 4320, 1})
-    ->ArgNames({"w", "h", "one_to_one"})->Iterations(40)->Unit(benchmark::kMillisecond)->UseManualTime();
+    ->ArgNames({"w", "h", "one_to_one"})->Iterations(200)->Unit(benchmark::kMillisecond)->UseManualTime();
 BENCHMARK(pan)->Args({1280, 720})->Args({1920, 1080})->ArgNames({"w", "h"})->Iterations(1)->Unit(benchmark::kMillisecond)->UseManualTime();
 BENCHMARK(multiplane_light)->Args({1280, 720})->Args({1920, 1080})->ArgNames({"w", "h"})->Iterations(40)->Unit(benchmark::kMillisecond)->UseManualTime();
 
