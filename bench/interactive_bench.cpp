@@ -440,9 +440,10 @@ void proxies(benchmark::internal::Benchmark* b)
     b->Args({3840, 2160, 2, 0})->Args({3840, 2160, 4, 0})->Iterations(40);
     b->ArgNames({"w", "h", "proxy", "threads"})->Unit(benchmark::kMillisecond)->UseManualTime();
 }
+// Over 200 edits, as the viewer's (the first 40 and the rest apart).
 void threads(benchmark::internal::Benchmark* b)
 {
-    b->Args({1920, 1080, 1, 1})->Args({1920, 1080, 1, 2})->Iterations(40);
+    b->Args({1920, 1080, 1, 1})->Args({1920, 1080, 1, 2})->Iterations(200);
     b->ArgNames({"w", "h", "proxy", "threads"})->Unit(benchmark::kMillisecond)->UseManualTime();
 }
 
