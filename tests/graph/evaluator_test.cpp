@@ -104,7 +104,9 @@ TEST_F(EvaluatorTest, EditingALightParameterRecomputesOnlyTheShadowAndDownstream
     computed();
     set("shadow.light_azimuth=70");
     pull("preview", 1);
-    EXPECT_EQ(computed(), (Counts{{"shadow/project", 1}, {"shadow/blur", 1}, {"shadow/color", 1}, {"under", 1}, {"preview", 1}}))
+    // The preview (the character over `under`, the shadow over the background) makes both
+    // Composites in one pass: `under` computes nothing (nodes/composite.cpp).
+    EXPECT_EQ(computed(), (Counts{{"shadow/project", 1}, {"shadow/blur", 1}, {"shadow/color", 1}, {"preview", 1}}))
         << "Read, AlphaSimplify and the background must come from the cache";
 }
 
@@ -114,7 +116,7 @@ TEST_F(EvaluatorTest, EditingDownstreamKeepsEverythingUpstream)
     computed();
     set("shadow.opacity=0.3");
     pull("preview", 1);
-    EXPECT_EQ(computed(), (Counts{{"shadow/color", 1}, {"under", 1}, {"preview", 1}}));
+    EXPECT_EQ(computed(), (Counts{{"shadow/color", 1}, {"preview", 1}}));  // `under` folded into the preview
 }
 
 TEST_F(EvaluatorTest, EqualFramesShareOneCacheEntry)
