@@ -194,3 +194,27 @@ TEST(Composite, OverAnOverIsOnePassAndTheTwoCompositesBitForBit)
                 EXPECT_EQ(compare(*folded, *twoSteps).maxAbs, 0.0) << inner << " A " << wa.x0 << "," << wa.y0 << " region " << region.x0;
             }
 }
+
+// Folded, a frame size that does not match is still the one error of the Composite it belongs
+// to: the one behind for its own inputs, the front one for its A against the background.
+TEST(Composite, FoldedTheMismatchedFrameIsNamedByItsOwnComposite)
+{
+    Registry registry(&Registry::global());
+    registry.add(std::make_unique<TestImage>());
+    const Image small = filled(20, 10, Box2i{0, 0, 20, 10}, 0.1f, 0.1f, 0.1f, 1.0f);
+    const Image large = filled(30, 12, Box2i{0, 0, 30, 12}, 0.1f, 0.1f, 0.1f, 1.0f);
+    std::string text = layered;
+    text.replace(text.find("INNER"), 5, "over");
+    const Graph g = parseGraph(text, "layered.kage", registry);
+    const ExecGraph exec = compile(g, registry);
+    const auto pullPreview = [&] {
+        Cache cache;
+        (void)Evaluator(exec, cache).pullImage(*exec.resolve("preview"), 1);
+    };
+    images = {small, large, small};  // S does not match B
+    EXPECT_EQ(errorMessage(pullPreview),
+              "node 'under' at frame 1: input 'A' is 30 x 12 but input 'B' is 20 x 10: both inputs must have the same frame size");
+    images = {large, small, small};  // A does not match the background
+    EXPECT_EQ(errorMessage(pullPreview),
+              "node 'preview' at frame 1: input 'A' is 30 x 12 but input 'B' is 20 x 10: both inputs must have the same frame size");
+}
