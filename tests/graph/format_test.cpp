@@ -664,6 +664,22 @@ TEST(FormatErrors, PortTypeMismatch)
     EXPECT_THAT(loadError(good, "global.kage"), HasSubstr("unknown node type 'PointsSource'"));
 }
 
+// Found by fuzz_graph: a group's name given as a list was nlohmann's own type_error, uncaught.
+// Each member of the interface of the wrong kind is one error naming it.
+TEST(FormatErrors, GroupInterfaceMembersOfTheWrongKind)
+{
+    const auto group = [](const std::string& members) {
+        return R"({"kage": 1, "group": {)" + members + R"(, "outputs": [{"name": "out", "from": "b"}]},
+ "nodes": {"b": {"type": "Blur", "inputs": {"in": "@src"}}}})";
+    };
+    EXPECT_THAT(loadError(group(R"("name": [1], "inputs": [{"name": "src"}])"), "g.kage"), HasSubstr("group \"name\" is a string, not"));
+    EXPECT_THAT(loadError(group(R"("doc": 3, "inputs": [{"name": "src"}])"), "g.kage"), HasSubstr("group \"doc\" is a string, not"));
+    EXPECT_THAT(loadError(group(R"("inputs": [{"name": "src", "type": 7}])"), "g.kage"), HasSubstr("group \"type\" is a string, not"));
+    EXPECT_THAT(loadError(group(R"("inputs": [{"name": "src", "optional": "yes"}])"), "g.kage"),
+                HasSubstr("group port 'src': \"optional\" is true or false, not"));
+    EXPECT_THAT(loadError(group(R"("inputs": [{"name": "src", "doc": {}}])"), "g.kage"), HasSubstr("group \"doc\" is a string, not"));
+}
+
 TEST(FormatErrors, GroupOutputTypeMismatch)
 {
     // A group's output must carry the type it declares, or a consumer would get points as an image.
