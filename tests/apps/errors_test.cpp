@@ -455,6 +455,13 @@ std::vector<Case> catalogue()
     c.push_back({"image-tiff-huge-tiles", "an 8 x 8 TIFF claiming tiles of 32768 x 32768 pixels", render1, 1,
                  {"node 'plate' at frame 1:", "bad.tif: the header claims tiles of 32768 x 32768 pixels for an image of 8 x 8"},
                  {{"g.kage", readTif}, {"bad.tif", craftedTiff(8, 8, 0, 32768)}}});
+    // Found by fuzz_read_image: OpenImageIO 2.4 overruns a heap buffer decoding a tiled CMYK TIFF.
+    c.push_back({"image-tiff-cmyk-tiled", "a tiled CMYK TIFF of 3 x 2 pixels", render1, 1,
+                 {"node 'plate' at frame 1:", "bad.tif: cannot read image: a tiled CMYK TIFF (OpenImageIO 2.4 overruns its buffer decoding one)"},
+                 {{"g.kage", readTif}}, "", 0, [](const fs::path& d) {
+                     // The fuzzer's seed (tests/nodes/read_test.cpp makes it), less the byte that picks the extension.
+                     std::ofstream(d / "bad.tif", std::ios::binary) << slurp(fs::path(KAGE_SOURCE_DIR) / "tests/fuzz/corpus/read_image/tiff-cmyk-tiled").substr(1);
+                 }});
     c.push_back({"image-tiff-huge-strips", "a 45320 x 6 deflated TIFF claiming strips of 12064 rows", render1, 1,
                  {"node 'plate' at frame 1:", "bad.tif: the header claims strips of 12064 rows (RowsPerStrip) for an image of 6 rows"},
                  {{"g.kage", readTif}, {"bad.tif", craftedTiff(45320, 6, 12064, 0, 8)}}});

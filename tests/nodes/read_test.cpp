@@ -224,6 +224,63 @@ TEST_F(ReadTest, AJpegWhoseIptcDataOverrunsItsSegmentIsRefused)
     EXPECT_NE(msg3.find("iptc3.jpg: cannot read image: corrupt JPEG: the APP13 segment at byte 2 holds an IPTC block of 65280 bytes with 4 left"), std::string::npos) << msg3;
 }
 
+// A 3 x 2 CMYK TIFF of 8 bits, uncompressed, with no InkSet tag (so CMYK), in one strip or in a
+// 16 x 16 tile; every pixel C = 0, M = 255, Y = 0, K = 0: magenta. Made by hand: OpenImageIO's
+// writer marks its CMYK files with an InkSet its reader does not convert.
+std::string cmykTiff(bool tiled)
+{
+    const auto le16 = [](uint16_t v) { return std::string{char(v & 0xff), char(v >> 8)}; };
+    const auto le32 = [&](uint32_t v) { return le16(uint16_t(v & 0xffff)) + le16(uint16_t(v >> 16)); };
+    const uint32_t pixelBytes = tiled ? 16 * 16 * 4 : 3 * 2 * 4;
+    std::string pixels;
+    for (uint32_t k = 0; k < pixelBytes / 4; ++k) pixels += std::string("\x00\xff\x00\x00", 4);
+    struct Entry {
+        uint16_t tag, type;
+        uint32_t count, value;
+    };
+    const uint32_t bits = 8 + pixelBytes;  // where the four BitsPerSample values go
+    std::vector<Entry> e{{256, 3, 1, 3}, {257, 3, 1, 2}, {258, 3, 4, bits}, {259, 3, 1, 1}, {262, 3, 1, 5}};
+    if (tiled)
+        e.insert(e.end(), {{277, 3, 1, 4}, {284, 3, 1, 1}, {322, 3, 1, 16}, {323, 3, 1, 16}, {324, 4, 1, 8}, {325, 4, 1, pixelBytes}});
+    else
+        e.insert(e.end(), {{273, 4, 1, 8}, {277, 3, 1, 4}, {278, 3, 1, 2}, {279, 4, 1, pixelBytes}, {284, 3, 1, 1}});
+    std::string t = "II" + le16(42) + le32(bits + 8) + pixels + le16(8) + le16(8) + le16(8) + le16(8) + le16(uint16_t(e.size()));
+    for (const Entry& x : e) t += le16(x.tag) + le16(x.type) + le32(x.count) + (x.type == 3 && x.count == 1 ? le16(uint16_t(x.value)) + le16(0) : le32(x.value));
+    return t + le32(0);
+}
+
+// Decoding a tiled CMYK TIFF, OpenImageIO 2.4 writes past the end of a heap buffer (found by
+// fuzz_read_image; ASan sees the heap corrupted): such a file is refused before a pixel is
+// decoded. The same picture in strips reads, converted to RGB.
+TEST_F(ReadTest, ATiledCmykTiffIsRefusedAndOneInStripsReads)
+{
+    // The fuzzer's seed of this case is this file.
+    std::ifstream seed(fs::path(KAGE_SOURCE_DIR) / "tests/fuzz/corpus/read_image/tiff-cmyk-tiled", std::ios::binary);
+    EXPECT_EQ(std::string((std::istreambuf_iterator<char>(seed)), {}), "\x01" + cmykTiff(true));  // the first byte picks .tif
+    std::ofstream(file("tiled.tif"), std::ios::binary) << cmykTiff(true);
+    kage::testing::NodeHarness read("Read");
+    read.set("file", "\"" + file("tiled.tif") + "\"");
+    const std::string msg = errorMessage([&] { read.evaluate(); });
+    EXPECT_NE(msg.find("tiled.tif: cannot read image: a tiled CMYK TIFF (OpenImageIO 2.4 overruns its buffer decoding one): save it in strips, or as RGB"),
+              std::string::npos)
+        << msg;
+
+    std::ofstream(file("strips.tif"), std::ios::binary) << cmykTiff(false);
+    kage::testing::NodeHarness ok("Read");
+    ok.set("file", "\"" + file("strips.tif") + "\"");
+    const auto img = ok.evaluate();
+    ASSERT_EQ(img->frameWidth(), 3);
+    ASSERT_EQ(img->frameHeight(), 2);
+    for (int y = 0; y < 2; ++y)
+        for (int x = 0; x < 3; ++x) {
+            const float* p = img->pixel(x, y);
+            EXPECT_NEAR(p[0], 1.0f, 1e-3f);
+            EXPECT_NEAR(p[1], 0.0f, 1e-3f);
+            EXPECT_NEAR(p[2], 1.0f, 1e-3f);
+            EXPECT_NEAR(p[3], 1.0f, 1e-3f);
+        }
+}
+
 // With missing: black a held frame only gives the frame's size, but it is a file like any other:
 // a FIFO (which would block OpenImageIO), a folder, junk bytes and a JPEG whose IPTC block overruns
 // its segment (the header walk stops it) fail at the held frame exactly as a plain read of that
