@@ -82,6 +82,13 @@ std::string shotText(const std::string& frames, int w, int h)
 }})";
 }
 
+// The pc-th percentile of `v` (50: the median), as the figures below report it.
+double percentile(std::vector<double> v, int pc)
+{
+    std::sort(v.begin(), v.end());
+    return v[v.size() * size_t(pc) / 100];
+}
+
 // Times `edits` as a drag does: warms the cache to its steady state, then each iteration makes one
 // edit (not timed: setting a parameter and compiling), pulls `what` over `region` (the whole
 // frame when empty) at `proxy`, and records the pull's time; the median and 90th percentile are
@@ -136,16 +143,11 @@ DragTimes timeDrag(benchmark::State& state, Graph& graph, const std::string& wha
     // pooled block (1 MiB and more) is fresh, but oneTBB's smaller blocks (a shadow's tint, a
     // blur's rows) still take fresh pages now and then for a few dozen edits more.
     if (t.ms.size() >= 80) {
-        const auto median = [](std::vector<double> v) {
-            std::sort(v.begin(), v.end());
-            return v[v.size() / 2];
-        };
-        state.counters["edit_median_first40_ms"] = median({t.ms.begin(), t.ms.begin() + 40});
-        state.counters["edit_median_after40_ms"] = median({t.ms.begin() + 40, t.ms.end()});
+        state.counters["edit_median_first40_ms"] = percentile({t.ms.begin(), t.ms.begin() + 40}, 50);
+        state.counters["edit_median_after40_ms"] = percentile({t.ms.begin() + 40, t.ms.end()}, 50);
     }
-    std::sort(t.ms.begin(), t.ms.end());
-    state.counters["edit_median_ms"] = t.ms[t.ms.size() / 2];
-    state.counters["edit_p90_ms"] = t.ms[t.ms.size() * 9 / 10];
+    state.counters["edit_median_ms"] = percentile(t.ms, 50);
+    state.counters["edit_p90_ms"] = percentile(t.ms, 90);
     state.counters["nodes_recomputed"] = benchmark::Counter(t.recomputed, benchmark::Counter::kAvgIterations);
     return t;
 }
@@ -368,10 +370,6 @@ void pan(benchmark::State& state)
         }
         state.SetIterationTime(std::accumulate(ms.begin(), ms.end(), 0.0) / 1e3);
     }
-    const auto percentile = [](std::vector<double> v, int pc) {
-        std::sort(v.begin(), v.end());
-        return v[v.size() * size_t(pc) / 100];
-    };
     for (const auto& [path, seconds] : nodeSeconds) state.counters[path + "_ms"] = 1e3 * seconds / double(ms.size() + 1);
     state.counters["steps"] = double(ms.size());
     state.counters["step_median_ms"] = percentile(ms, 50);
