@@ -308,9 +308,10 @@ void checkSpec(const std::string& path, const OIIO::ImageSpec& spec)
                     std::to_string(maxImagePixels) + " pixels)");
     if (spec.depth != 1 || spec.full_depth > 1) throw Error(path + ": a volume image (depth " + std::to_string(spec.depth) + ") is not a 2D frame");
     if (spec.deep) throw Error(path + ": deep images are not supported");
-    // OpenImageIO 2.4 turns a CMYK TIFF into RGB as it decodes it; decoding a tiled one it writes
-    // past the end of a heap buffer (fuzz_read_image: every bit depth, contiguous or planar, with
-    // or without extra samples), which no check around the call can catch. Strips read correctly.
+    // OpenImageIO 2.4 turns a CMYK TIFF into RGB as it decodes it; decoding a tiled one it has
+    // libtiff write the tile's four channels into a buffer sized for three (fuzz_read_image; in a
+    // sweep of hand-made TIFFs, every tiled CMYK one of 1 to 16 bits, contiguous or planar, but the
+    // 12-bit contiguous), which no check around the call can catch. Strips read correctly.
     if (spec.tile_width > 0 && spec.get_string_attribute("tiff:ColorSpace") == "CMYK")
         throw Error(path + ": cannot read image: a tiled CMYK TIFF (OpenImageIO 2.4 overruns its buffer decoding one): save it in strips, or as RGB");
     // The data window may reach beyond the frame (overscan), but not so far that box arithmetic
