@@ -750,17 +750,17 @@ private:
     void parseInterface(const json& gj, Graph& g, const FailFn& fail)
     {
         if (!gj.is_object()) fail({"group"}, "\"group\" is an object");
-        // A member of the group or of a port, or `def` when absent; of another JSON kind it is
-        // one error naming it (nlohmann's value() would throw a type_error of its own).
-        const auto text = [&](const json& j, const char* key, std::string def, const std::vector<std::string>& at) {
+        // A member of the group or of a port (`owner` says which), or `def` when absent; of another
+        // JSON kind it is one error naming it (nlohmann's value() would throw a type_error of its own).
+        const auto text = [&](const json& j, const char* key, std::string def, const std::vector<std::string>& at, const std::string& owner) {
             if (!j.contains(key)) return def;
-            if (!j[key].is_string()) fail(at, std::string("group \"") + key + "\" is a string, not " + describe(j[key]));
+            if (!j[key].is_string()) fail(at, owner + " \"" + key + "\" is a string, not " + describe(j[key]));
             return j[key].get<std::string>();
         };
         GroupDef def;
         def.path = g.path;
-        def.name = text(gj, "name", fs::path(g.path).stem().string(), {"group", "name"});
-        def.doc = text(gj, "doc", "", {"group", "doc"});
+        def.name = text(gj, "name", fs::path(g.path).stem().string(), {"group", "name"}, "group");
+        def.doc = text(gj, "doc", "", {"group", "doc"}, "group");
         const auto ports = [&](const char* key, std::vector<PortSpec>& out) {
             if (!gj.contains(key)) return;
             if (!gj[key].is_array()) fail({"group", key}, std::string("group \"") + key + "\" is a list of ports");
@@ -770,11 +770,12 @@ private:
                 PortSpec p;
                 p.name = pj["name"].get<std::string>();
                 if (!validName(p.name)) fail({"group", key}, invalidNameMessage(std::string("group ") + (key == std::string("inputs") ? "input" : "output"), p.name));
-                p.type = text(pj, "type", imagePort, {"group", key});
+                const std::string port = "group port '" + p.name + "':";
+                p.type = text(pj, "type", imagePort, {"group", key}, port);
                 if (pj.contains("optional") && !pj["optional"].is_boolean())
-                    fail({"group", key}, "group port '" + p.name + "': \"optional\" is true or false, not " + describe(pj["optional"]));
+                    fail({"group", key}, port + " \"optional\" is true or false, not " + describe(pj["optional"]));
                 p.optional = pj.value("optional", false);
-                p.doc = text(pj, "doc", "", {"group", key});
+                p.doc = text(pj, "doc", "", {"group", key}, port);
                 if (key == std::string("outputs")) {
                     Link link;
                     if (!pj.contains("from") || !pj["from"].is_string() || !parseLink(pj["from"].get<std::string>(), link))

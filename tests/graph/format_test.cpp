@@ -665,7 +665,7 @@ TEST(FormatErrors, PortTypeMismatch)
 }
 
 // Found by fuzz_graph: a group's name given as a list was nlohmann's own type_error, uncaught.
-// Each member of the interface of the wrong kind is one error naming it.
+// Each member of the interface of the wrong kind is one error naming it, and a port's its port.
 TEST(FormatErrors, GroupInterfaceMembersOfTheWrongKind)
 {
     const auto group = [](const std::string& members) {
@@ -674,10 +674,10 @@ TEST(FormatErrors, GroupInterfaceMembersOfTheWrongKind)
     };
     EXPECT_THAT(loadError(group(R"("name": [1], "inputs": [{"name": "src"}])"), "g.kage"), HasSubstr("group \"name\" is a string, not"));
     EXPECT_THAT(loadError(group(R"("doc": 3, "inputs": [{"name": "src"}])"), "g.kage"), HasSubstr("group \"doc\" is a string, not"));
-    EXPECT_THAT(loadError(group(R"("inputs": [{"name": "src", "type": 7}])"), "g.kage"), HasSubstr("group \"type\" is a string, not"));
+    EXPECT_THAT(loadError(group(R"("inputs": [{"name": "src", "type": 7}])"), "g.kage"), HasSubstr("group port 'src': \"type\" is a string, not"));
     EXPECT_THAT(loadError(group(R"("inputs": [{"name": "src", "optional": "yes"}])"), "g.kage"),
                 HasSubstr("group port 'src': \"optional\" is true or false, not"));
-    EXPECT_THAT(loadError(group(R"("inputs": [{"name": "src", "doc": {}}])"), "g.kage"), HasSubstr("group \"doc\" is a string, not"));
+    EXPECT_THAT(loadError(group(R"("inputs": [{"name": "src", "doc": {}}])"), "g.kage"), HasSubstr("group port 'src': \"doc\" is a string, not"));
 }
 
 TEST(FormatErrors, GroupOutputTypeMismatch)
